@@ -1,0 +1,26 @@
+# bridge/: the Raspberry Pi side (C++17): serial link, EKF fusion, global map, exploration, export.
+#   src/fusion/  EKF and IMU sources             -> hm_fusion
+#   src/mapping/ global map, frontiers, A*, export -> hm_mapping
+#   src/link/    libserialport link, handshake   -> hm_link
+#   app/         handymap-bridge
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+find_package(PNG REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# hm_bridge_lib(name folder libs...): one static library from bridge/src/<folder>/*.cpp.
+function(hm_bridge_lib name folder)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${folder}/*.cpp)
+  if(NOT _srcs)
+    return()
+  endif()
+  add_library(${name} STATIC ${_srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${ARGN})
+  hm_host_target(${name})
+endfunction()
+
+hm_bridge_lib(hm_fusion fusion Eigen3::Eigen)
+hm_bridge_lib(hm_mapping mapping PNG::PNG nlohmann_json::nlohmann_json)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

@@ -1,0 +1,7 @@
+# Arduino Mega 2560: ATmega2560, 16 MHz, 8 KB SRAM. Full configuration.
+set(HM_MCU atmega2560)
+set(HM_F_CPU 16000000UL)
+set(HM_RAM_BYTES 8192)
+set(HM_STACK_RESERVE_BYTES 1024 CACHE STRING "Bytes of SRAM the build must leave free for the stack")
+set(HM_BOARD_DIR ${CMAKE_SOURCE_DIR}/mcu/boards/mega2560)
+include(HmAvrCommon)

@@ -1,0 +1,21 @@
+# host_sim/: the firmware compiled natively against a simulated HAL and a simulated world.
+#   hal/    the mcu/hal interfaces bound to the simulator          -> hm_host_hal
+#   world/  world maps, robot physics, sensor models (no firmware)  -> hm_sim_world
+#   runner/ lockstep runner and the handymap-sim CLI                -> hm_sim, handymap-sim
+file(GLOB HM_HOST_HAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hal/*.cpp)
+add_library(hm_host_hal STATIC ${HM_HOST_HAL_SOURCES})
+target_include_directories(hm_host_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/hal/include)
+target_link_libraries(hm_host_hal PUBLIC hm_core)
+hm_host_target(hm_host_hal)
+
+file(GLOB HM_SIM_WORLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/world/*.cpp)
+if(HM_SIM_WORLD_SOURCES)
+  find_package(PNG REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+  add_library(hm_sim_world STATIC ${HM_SIM_WORLD_SOURCES})
+  target_include_directories(hm_sim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/world/include)
+  target_link_libraries(hm_sim_world PUBLIC PNG::PNG yaml-cpp)
+  hm_host_target(hm_sim_world)
+endif()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/runner/runner.cmake OPTIONAL)

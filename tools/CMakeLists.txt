@@ -1,0 +1,1 @@
+# tools/: host programs (benchmarks, grid-fit, viewers).

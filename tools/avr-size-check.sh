@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# avr-size-check.sh ELF MCU RAM_BYTES STACK_RESERVE_BYTES
+# Prints flash and static RAM of an AVR ELF (avr-size -C) and fails (exit 1) when
+#  - static RAM (.data + .bss + .noinit) leaves fewer than STACK_RESERVE_BYTES of RAM_BYTES free;
+#  - the ELF contains the heap (malloc, free, operator new/delete);
+#  - the ELF contains soft-float routines (the firmware is integer-only).
+set -euo pipefail
+elf=$1 mcu=$2 ram=$3 reserve=$4
+size_out=$(avr-size -C --mcu="$mcu" "$elf")
+echo "$size_out" | sed 's/^/  /'
+data=$(echo "$size_out" | awk '/^Data:/ {print $2}')
+prog=$(echo "$size_out" | awk '/^Program:/ {print $2}')
+if [ -z "$data" ]; then echo "avr-size-check: cannot read Data size of $elf" >&2; exit 1; fi
+free=$((ram - data))
+echo "avr-size-check: $(basename "$elf") [$mcu] flash ${prog} B, static RAM ${data} B of ${ram} B, ${free} B left for the stack (reserve ${reserve} B)"
+fail=0
+if [ "$free" -lt "$reserve" ]; then
+  echo "avr-size-check: FAIL static RAM leaves ${free} B < stack reserve ${reserve} B" >&2; fail=1
+fi
+syms=$(avr-nm -C "$elf" | awk '{print $NF}')
+heap=$(echo "$syms" | grep -E '^(malloc|free|calloc|realloc|operator new.*|operator delete.*|__brkval)$' || true)
+if [ -n "$heap" ]; then echo "avr-size-check: FAIL heap symbols in ELF: $(echo $heap)" >&2; fail=1; fi
+flt=$(echo "$syms" | grep -E '^__(addsf3|subsf3|mulsf3|divsf3|fixsfsi|fixunssfsi|floatsisf|floatunsisf|adddf3|muldf3)$' || true)
+if [ -n "$flt" ]; then echo "avr-size-check: FAIL soft-float in ELF: $(echo $flt)" >&2; fail=1; fi
+exit $fail
