@@ -5,7 +5,7 @@ set -euo pipefail
 
 PKGS=(
   # host build
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git python3
   # required libraries
   libeigen3-dev libserialport-dev libgtest-dev googletest
   # AVR toolchain and emulator

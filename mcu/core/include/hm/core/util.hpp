@@ -32,8 +32,8 @@ constexpr T max_of(T a, T b) { return a < b ? b : a; }
 /// @p v limited to [lo, hi]; requires lo <= hi.
 template <typename T>
 constexpr T clamp(T v, T lo, T hi) { return v < lo ? lo : (hi < v ? hi : v); }
-/// |v| for signed integers, computed in int32_t so that INT16_MIN does not overflow.
-constexpr int32_t abs32(int32_t v) { return v < 0 ? -v : v; }
+/// |v| for any int32_t; |INT32_MIN| saturates to INT32_MAX (no signed overflow on any input).
+constexpr int32_t abs32(int32_t v) { return v >= 0 ? v : (v == INT32_MIN ? INT32_MAX : -v); }
 
 /// a + b limited to [0, ceiling]. Used for bounded certainty counts.
 constexpr uint8_t sat_add_u8(uint8_t a, uint8_t b, uint8_t ceiling = 255) {
@@ -54,6 +54,10 @@ constexpr int16_t sat_sub_i16(int16_t a, int16_t b) {
 /// a + b limited to the int32_t range (no signed overflow, hence no UB, on any input).
 constexpr int32_t sat_add_i32(int32_t a, int32_t b) {
   return (b > 0 && a > INT32_MAX - b) ? INT32_MAX : (b < 0 && a < INT32_MIN - b) ? INT32_MIN : a + b;
+}
+/// a - b limited to the int32_t range (no signed overflow on any input).
+constexpr int32_t sat_sub_i32(int32_t a, int32_t b) {
+  return (b < 0 && a > INT32_MAX + b) ? INT32_MAX : (b > 0 && a < INT32_MIN + b) ? INT32_MIN : a - b;
 }
 /// v + 1 limited to @p ceiling.
 constexpr uint8_t sat_inc_u8(uint8_t v, uint8_t ceiling = 255) {
