@@ -5,7 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "hm/proto/status.hpp"
+#include "hm/status.hpp"
 
 namespace hm {
 namespace proto {

@@ -15,7 +15,7 @@
 #include <stdint.h>
 
 #include "hm/proto/messages.hpp"
-#include "hm/proto/status.hpp"
+#include "hm/status.hpp"
 #include "hm/proto/wire.hpp"
 
 namespace hm {

@@ -19,7 +19,7 @@
 #include "hm/proto/cobs.hpp"
 #include "hm/proto/codec.hpp"
 #include "hm/proto/messages.hpp"
-#include "hm/proto/status.hpp"
+#include "hm/status.hpp"
 #include "hm/proto/wire.hpp"
 
 namespace hm {
