@@ -1,1 +1,3 @@
 # tools/: host programs (benchmarks, grid-fit, viewers).
+add_subdirectory(avr-cycles)
+add_subdirectory(bench-frontier)

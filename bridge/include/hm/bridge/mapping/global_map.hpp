@@ -1,0 +1,124 @@
+/// @file
+/// The bridge's global map: a dense grid that grows (re-allocating with an origin shift, in whole
+/// chunks) as the robot explores, with two layers per cell:
+///   1. the HIMM counts assembled from the firmware's strips and live window deltas (4-bit codes:
+///      0 = never observed, k > 0 = HIMM count k - 1), and
+///   2. a Bayesian log-odds layer built from raw sonar readings and fused poses (sonar_model.hpp).
+/// Occupied / free / unknown come from the log-odds layer: Occupied when the log-odds is at least
+/// logit(occupied_prob), Free when at most logit(free_prob), Unknown otherwise (defaults 0.65 and
+/// 0.196, the map_server defaults, so the exported YAML states the same thresholds).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "hm/bridge/mapping/cell.hpp"
+#include "hm/bridge/mapping/sonar_model.hpp"
+
+namespace hm::mapping {
+
+/// Construction parameters of a GlobalMap.
+struct MapConfig {
+  double resolution_m = 0.05;     ///< cell edge (m), > 0; also the firmware strips' cell size
+  int32_t chunk_cells = 64;       ///< growth granularity (cells), > 0
+  double logodds_min = -4.0;      ///< clamp of the log-odds layer
+  double logodds_max = 4.0;
+  double occupied_prob = 0.65;    ///< classification thresholds (probabilities)
+  double free_prob = 0.196;
+  SonarModelParams sonar;
+};
+
+/// Axis along which a strip's codes run from its first cell.
+enum class StripAxis : uint8_t { X = 0, Y = 1 };
+
+/// A run of HIMM codes from the firmware (first cell in global map cells, then +1 along axis).
+struct CountStrip {
+  int32_t x0 = 0;
+  int32_t y0 = 0;
+  StripAxis axis = StripAxis::X;
+  std::vector<uint8_t> codes;  ///< 4-bit codes 0..15 (0 = never observed)
+};
+
+/// Growing two-layer map. Not thread-safe. Class changes are logged for one consumer (the
+/// explorer's incremental frontier tracker) and drained with take_class_changes().
+class GlobalMap {
+ public:
+  /// Creates an empty map (no cells allocated). cfg.resolution_m must be > 0.
+  explicit GlobalMap(const MapConfig& cfg = MapConfig{});
+
+  /// The configuration the map was built with.
+  const MapConfig& config() const { return cfg_; }
+  /// Cell edge in metres.
+  double resolution_m() const { return cfg_.resolution_m; }
+  /// Global cell containing world point (x_m, y_m) (floor division).
+  Cell cell_of(double x_m, double y_m) const;
+  /// World coordinates of the centre of cell c (m).
+  Point2 centre_of(Cell c) const;
+
+  /// Grows the allocation (never shrinks) so that every cell of [lo, hi] is inside; old cells keep
+  /// their values. Increments geometry_version() when it re-allocates.
+  void ensure_contains(Cell lo, Cell hi);
+  /// Allocated extent: global cell of local (0, 0), and size in cells (0 x 0 when empty).
+  int32_t origin_x() const { return origin_x_; }
+  int32_t origin_y() const { return origin_y_; }
+  int32_t width() const { return width_; }
+  int32_t height() const { return height_; }
+  /// Changes whenever the allocation changes (consumers holding local indices must rebuild).
+  uint64_t geometry_version() const { return geometry_version_; }
+  /// Smallest rectangle holding every cell observed in either layer; false when none is.
+  bool observed_bounds(Cell& lo, Cell& hi) const;
+
+  // ---- HIMM counts layer ----
+  /// Sets the 4-bit code of cell c (0..15; larger values are clamped to 15), growing the map.
+  void set_count_code(Cell c, uint8_t code);
+  /// Code of cell c; 0 (never observed) outside the allocation.
+  uint8_t count_code(Cell c) const;
+  /// Writes a firmware strip. Code 0 ("never observed by the firmware") leaves the cell as it is,
+  /// so an evicted strip never erases what an earlier strip delivered.
+  void apply_strip(const CountStrip& strip);
+
+  // ---- log-odds layer ----
+  /// Integrates one sonar reading with the sonar model (config().sonar). Region I is widened to at
+  /// least 0.75 cell so the cell holding the echo is always hit; cells whose centre lies within
+  /// half a cell of the beam axis count as inside the cone. Readings below min_range_m are ignored.
+  void integrate_sonar(const SonarReading& reading);
+  /// Adds delta to the log-odds of cell c (clamped), growing the map; logs class changes.
+  void add_logodds(Cell c, double delta);
+  /// Log-odds of cell c; 0 (p = 0.5) outside the allocation.
+  double logodds(Cell c) const;
+  /// True when a sonar reading or add_logodds has touched cell c.
+  bool logodds_seen(Cell c) const;
+  /// Class of cell c from the log-odds thresholds; Unknown outside the allocation.
+  CellClass cell_class(Cell c) const;
+  /// Log-odds thresholds: Occupied when >= occupied_logodds(), Free when <= free_logodds().
+  double occupied_logodds() const { return occ_logodds_; }
+  double free_logodds() const { return free_logodds_; }
+  /// View of the class layer (valid until the next call that grows the map).
+  ClassGridView class_view() const;
+  /// Cells whose class changed since the last call (may repeat a cell), then clears the log. The
+  /// log holds at most one entry per allocated cell (at least 4096); past that it is dropped and
+  /// *overflowed (optional) is set, and the consumer must recompute from class_view(). Memory stays
+  /// bounded when nobody drains the log.
+  std::vector<Cell> take_class_changes(bool* overflowed = nullptr);
+
+ private:
+  int64_t local_index(Cell c) const;
+  bool inside(Cell c) const;
+  void set_logodds_local(int64_t i, Cell c, double value);
+
+  MapConfig cfg_;
+  double occ_logodds_;
+  double free_logodds_;
+  int32_t origin_x_ = 0;
+  int32_t origin_y_ = 0;
+  int32_t width_ = 0;
+  int32_t height_ = 0;
+  uint64_t geometry_version_ = 0;
+  std::vector<uint8_t> counts_;    ///< 4-bit codes
+  std::vector<float> logodds_;     ///< clamped log-odds
+  std::vector<uint8_t> classes_;   ///< CellClass derived from logodds_
+  std::vector<uint8_t> seen_;      ///< 1 once the log-odds layer touched the cell
+  std::vector<Cell> changes_;
+  bool changes_overflowed_ = false;
+};
+
+}  // namespace hm::mapping

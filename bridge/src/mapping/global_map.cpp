@@ -1,0 +1,273 @@
+/// @file
+/// GlobalMap: growing dense storage, strip assembly, sonar integration, classification.
+#include "hm/bridge/mapping/global_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hm::mapping {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+int32_t floor_div(int32_t a, int32_t b) {
+  int32_t q = a / b;
+  if ((a % b != 0) && ((a < 0) != (b < 0))) {
+    --q;
+  }
+  return q;
+}
+
+double wrap_angle(double a) {
+  while (a > kPi) {
+    a -= 2.0 * kPi;
+  }
+  while (a < -kPi) {
+    a += 2.0 * kPi;
+  }
+  return a;
+}
+
+}  // namespace
+
+GlobalMap::GlobalMap(const MapConfig& cfg)
+    : cfg_(cfg), occ_logodds_(logit(cfg.occupied_prob)), free_logodds_(logit(cfg.free_prob)) {}
+
+Cell GlobalMap::cell_of(double x_m, double y_m) const {
+  return Cell{static_cast<int32_t>(std::floor(x_m / cfg_.resolution_m)),
+              static_cast<int32_t>(std::floor(y_m / cfg_.resolution_m))};
+}
+
+Point2 GlobalMap::centre_of(Cell c) const {
+  return Point2{(c.x + 0.5) * cfg_.resolution_m, (c.y + 0.5) * cfg_.resolution_m};
+}
+
+bool GlobalMap::inside(Cell c) const {
+  return c.x >= origin_x_ && c.y >= origin_y_ && c.x < origin_x_ + width_ &&
+         c.y < origin_y_ + height_;
+}
+
+int64_t GlobalMap::local_index(Cell c) const {
+  return int64_t(c.y - origin_y_) * width_ + (c.x - origin_x_);
+}
+
+void GlobalMap::ensure_contains(Cell lo, Cell hi) {
+  if (width_ > 0 && inside(lo) && inside(hi)) {
+    return;
+  }
+  int32_t x0 = lo.x;
+  int32_t y0 = lo.y;
+  int32_t x1 = hi.x;
+  int32_t y1 = hi.y;
+  if (width_ > 0) {
+    x0 = std::min(x0, origin_x_);
+    y0 = std::min(y0, origin_y_);
+    x1 = std::max(x1, origin_x_ + width_ - 1);
+    y1 = std::max(y1, origin_y_ + height_ - 1);
+  }
+  const int32_t k = cfg_.chunk_cells;
+  x0 = floor_div(x0, k) * k;
+  y0 = floor_div(y0, k) * k;
+  x1 = (floor_div(x1, k) + 1) * k;  // exclusive
+  y1 = (floor_div(y1, k) + 1) * k;
+  const int32_t w = x1 - x0;
+  const int32_t h = y1 - y0;
+  const size_t n = size_t(w) * size_t(h);
+  std::vector<uint8_t> counts(n, 0);
+  std::vector<float> logodds(n, 0.0f);
+  std::vector<uint8_t> classes(n, static_cast<uint8_t>(CellClass::Unknown));
+  std::vector<uint8_t> seen(n, 0);
+  for (int32_t ly = 0; ly < height_; ++ly) {
+    const size_t src = size_t(ly) * size_t(width_);
+    const size_t dst = size_t(ly + origin_y_ - y0) * size_t(w) + size_t(origin_x_ - x0);
+    std::copy_n(counts_.begin() + int64_t(src), width_, counts.begin() + int64_t(dst));
+    std::copy_n(logodds_.begin() + int64_t(src), width_, logodds.begin() + int64_t(dst));
+    std::copy_n(classes_.begin() + int64_t(src), width_, classes.begin() + int64_t(dst));
+    std::copy_n(seen_.begin() + int64_t(src), width_, seen.begin() + int64_t(dst));
+  }
+  counts_.swap(counts);
+  logodds_.swap(logodds);
+  classes_.swap(classes);
+  seen_.swap(seen);
+  origin_x_ = x0;
+  origin_y_ = y0;
+  width_ = w;
+  height_ = h;
+  ++geometry_version_;
+}
+
+bool GlobalMap::observed_bounds(Cell& lo, Cell& hi) const {
+  bool any = false;
+  for (int32_t ly = 0; ly < height_; ++ly) {
+    for (int32_t lx = 0; lx < width_; ++lx) {
+      const size_t i = size_t(ly) * size_t(width_) + size_t(lx);
+      if (counts_[i] == 0 && seen_[i] == 0) {
+        continue;
+      }
+      const Cell c{origin_x_ + lx, origin_y_ + ly};
+      if (!any) {
+        lo = c;
+        hi = c;
+        any = true;
+      } else {
+        lo.x = std::min(lo.x, c.x);
+        lo.y = std::min(lo.y, c.y);
+        hi.x = std::max(hi.x, c.x);
+        hi.y = std::max(hi.y, c.y);
+      }
+    }
+  }
+  return any;
+}
+
+void GlobalMap::set_count_code(Cell c, uint8_t code) {
+  ensure_contains(c, c);
+  counts_[size_t(local_index(c))] = std::min<uint8_t>(code, 15);
+}
+
+uint8_t GlobalMap::count_code(Cell c) const {
+  return inside(c) ? counts_[size_t(local_index(c))] : 0;
+}
+
+void GlobalMap::apply_strip(const CountStrip& strip) {
+  if (strip.codes.empty()) {
+    return;
+  }
+  const int32_t n = static_cast<int32_t>(strip.codes.size());
+  const Cell first{strip.x0, strip.y0};
+  const Cell last = strip.axis == StripAxis::X ? Cell{strip.x0 + n - 1, strip.y0}
+                                               : Cell{strip.x0, strip.y0 + n - 1};
+  ensure_contains(first, last);
+  for (int32_t i = 0; i < n; ++i) {
+    const uint8_t code = strip.codes[size_t(i)];
+    if (code == 0) {
+      continue;
+    }
+    const Cell c = strip.axis == StripAxis::X ? Cell{strip.x0 + i, strip.y0}
+                                              : Cell{strip.x0, strip.y0 + i};
+    counts_[size_t(local_index(c))] = std::min<uint8_t>(code, 15);
+  }
+}
+
+void GlobalMap::set_logodds_local(int64_t i, Cell c, double value) {
+  const double v = std::clamp(value, cfg_.logodds_min, cfg_.logodds_max);
+  logodds_[size_t(i)] = static_cast<float>(v);
+  seen_[size_t(i)] = 1;
+  const double stored = double(logodds_[size_t(i)]);
+  CellClass cls = CellClass::Unknown;
+  if (stored >= occ_logodds_) {
+    cls = CellClass::Occupied;
+  } else if (stored <= free_logodds_) {
+    cls = CellClass::Free;
+  }
+  const uint8_t b = static_cast<uint8_t>(cls);
+  if (classes_[size_t(i)] != b) {
+    classes_[size_t(i)] = b;
+    if (changes_overflowed_) {
+      return;
+    }
+    if (changes_.size() >= std::max<size_t>(4096, classes_.size())) {
+      changes_overflowed_ = true;
+      changes_.clear();
+      return;
+    }
+    changes_.push_back(c);
+  }
+}
+
+void GlobalMap::add_logodds(Cell c, double delta) {
+  ensure_contains(c, c);
+  const int64_t i = local_index(c);
+  set_logodds_local(i, c, double(logodds_[size_t(i)]) + delta);
+}
+
+double GlobalMap::logodds(Cell c) const {
+  return inside(c) ? double(logodds_[size_t(local_index(c))]) : 0.0;
+}
+
+bool GlobalMap::logodds_seen(Cell c) const {
+  return inside(c) && seen_[size_t(local_index(c))] != 0;
+}
+
+CellClass GlobalMap::cell_class(Cell c) const {
+  return inside(c) ? static_cast<CellClass>(classes_[size_t(local_index(c))]) : CellClass::Unknown;
+}
+
+ClassGridView GlobalMap::class_view() const {
+  return ClassGridView{classes_.data(), width_, height_, origin_x_, origin_y_};
+}
+
+std::vector<Cell> GlobalMap::take_class_changes(bool* overflowed) {
+  if (overflowed != nullptr) {
+    *overflowed = changes_overflowed_;
+  }
+  changes_overflowed_ = false;
+  std::vector<Cell> out;
+  out.swap(changes_);
+  return out;
+}
+
+void GlobalMap::integrate_sonar(const SonarReading& reading) {
+  const SonarModelParams& p = cfg_.sonar;
+  const double res = cfg_.resolution_m;
+  if (reading.half_angle_rad <= 0.0) {
+    return;
+  }
+  if (reading.echo && reading.range_m < p.min_range_m) {
+    return;
+  }
+  const bool echo = reading.echo && reading.range_m <= p.max_range_m;
+  const double tol = std::max(p.tolerance_m, 0.75 * res);
+  const double extent_m = echo ? reading.range_m + tol : std::min(p.free_limit_m, p.max_range_m);
+  const double beta = reading.half_angle_rad;
+  // Bounding box of the sector (apex, arc ends, and any axis-aligned extreme inside the arc),
+  // padded by one cell for the half-cell axis rule.
+  double min_x = reading.x_m;
+  double max_x = reading.x_m;
+  double min_y = reading.y_m;
+  double max_y = reading.y_m;
+  auto include_dir = [&](double a) {
+    const double x = reading.x_m + extent_m * std::cos(a);
+    const double y = reading.y_m + extent_m * std::sin(a);
+    min_x = std::min(min_x, x);
+    max_x = std::max(max_x, x);
+    min_y = std::min(min_y, y);
+    max_y = std::max(max_y, y);
+  };
+  include_dir(reading.theta_rad - beta);
+  include_dir(reading.theta_rad + beta);
+  for (int q = 0; q < 4; ++q) {
+    const double a = q * 0.5 * kPi;
+    if (std::fabs(wrap_angle(a - reading.theta_rad)) <= beta) {
+      include_dir(a);
+    }
+  }
+  const Cell lo = cell_of(min_x - res, min_y - res);
+  const Cell hi = cell_of(max_x + res, max_y + res);
+  ensure_contains(lo, hi);
+  SonarReading eff = reading;
+  eff.echo = echo;
+  for (int32_t y = lo.y; y <= hi.y; ++y) {
+    for (int32_t x = lo.x; x <= hi.x; ++x) {
+      const double dx = (x + 0.5) * res - reading.x_m;
+      const double dy = (y + 0.5) * res - reading.y_m;
+      const double r = std::hypot(dx, dy);
+      double alpha = r > 1e-9 ? std::fabs(wrap_angle(std::atan2(dy, dx) - reading.theta_rad)) : 0.0;
+      if (alpha > beta) {
+        if (alpha >= 0.5 * kPi || r * std::sin(alpha) > 0.5 * res) {
+          continue;
+        }
+        alpha = beta;
+      }
+      const std::optional<double> delta = sonar_logodds_delta(p, eff, r, alpha, tol);
+      if (delta) {
+        const Cell c{x, y};
+        const int64_t i = local_index(c);
+        set_logodds_local(i, c, double(logodds_[size_t(i)]) + *delta);
+      }
+    }
+  }
+}
+
+}  // namespace hm::mapping

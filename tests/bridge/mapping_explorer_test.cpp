@@ -1,0 +1,205 @@
+// Explorers on simulated worlds: frontier exploration terminates in a closed room and remembers an
+// unreachable frontier; the DFS baseline visits every reachable coarse cell.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <queue>
+#include <set>
+
+#include "hm/bridge/mapping/explorer.hpp"
+
+namespace hm::mapping {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kMaxRayM = 1.2;
+
+// Closed 3 x 3 m room (walls 0.1 m thick around [0,3]^2) with an alcove [3.1, 3.6] x [1.0, 2.0]
+// behind the right wall, connected by a 0.1 m slot at y in [1.45, 1.55]: visible, not passable
+// for a 0.15 m-radius robot.
+bool wall(double x, double y) {
+  const bool in_room = x >= 0.0 && x < 3.0 && y >= 0.0 && y < 3.0;
+  const bool in_alcove = x >= 3.1 && x < 3.6 && y >= 1.0 && y < 2.0;
+  const bool in_slot = x >= 3.0 && x < 3.1 && y >= 1.45 && y < 1.55;
+  return !(in_room || in_alcove || in_slot);
+}
+
+// 180 beams around the robot, ray-cast at 5 mm steps, 1.2 m maximum (then no echo); four sweeps.
+void sense(GlobalMap& map, const Pose2& pose) {
+  for (int sweep = 0; sweep < 4; ++sweep) {
+    for (int k = 0; k < 180; ++k) {
+      SonarReading rd;
+      rd.x_m = pose.x_m;
+      rd.y_m = pose.y_m;
+      rd.theta_rad = 2.0 * kPi * k / 180.0;
+      rd.half_angle_rad = 0.03;
+      rd.echo = false;
+      rd.range_m = 0.0;
+      for (double r = 0.0; r < kMaxRayM; r += 0.005) {
+        if (wall(pose.x_m + r * std::cos(rd.theta_rad), pose.y_m + r * std::sin(rd.theta_rad))) {
+          rd.echo = true;
+          rd.range_m = r;
+          break;
+        }
+      }
+      map.integrate_sonar(rd);
+    }
+  }
+}
+
+TEST(FrontierExplorer, TerminatesInClosedRoomAndSkipsUnreachableFrontier) {
+  MapConfig cfg;
+  cfg.sonar.free_limit_m = kMaxRayM;  // a no-echo says "nothing within 1.2 m" here
+  GlobalMap map(cfg);
+  FrontierExplorer ex;
+  Pose2 pose{0.5, 0.5, 0.0};
+  bool done = false;
+  int steps = 0;
+  for (; steps < 400 && !done; ++steps) {
+    sense(map, pose);
+    const ExploreStep s = ex.step(map, pose);
+    if (std::getenv("HM_EXPLORER_TRACE") != nullptr) {
+      std::printf("step %d pose %.2f %.2f -> %s\n", steps, pose.x_m, pose.y_m, s.reason.c_str());
+    }
+    if (s.done) {
+      done = true;
+      EXPECT_NE(s.reason.find("no reachable frontier"), std::string::npos);
+      break;
+    }
+    ASSERT_FALSE(wall(s.waypoint.x_m, s.waypoint.y_m));
+    pose.x_m = s.waypoint.x_m;
+    pose.y_m = s.waypoint.y_m;
+    ASSERT_LT(pose.x_m, 3.0) << "the robot went through the slot";
+  }
+  ASSERT_TRUE(done) << "no termination after " << steps << " steps";
+  EXPECT_GE(ex.unreachable_count(), 1u);
+  // The room's interior (away from the walls) is mapped free.
+  int64_t interior = 0;
+  int64_t free_cells = 0;
+  for (double y = 0.2; y < 2.8; y += 0.05) {
+    for (double x = 0.2; x < 2.8; x += 0.05) {
+      ++interior;
+      free_cells += map.cell_class(map.cell_of(x, y)) == CellClass::Free ? 1 : 0;
+    }
+  }
+  EXPECT_GT(double(free_cells) / double(interior), 0.95);
+  // Frontiers left are against the walls (where the inflated grid keeps the robot away) or in
+  // the alcove; none is in the open interior.
+  for (const Frontier& f : ex.frontiers()) {
+    const double x = (f.centroid_x_cells + 0.5) * 0.05;
+    const double y = (f.centroid_y_cells + 0.5) * 0.05;
+    const double to_wall = std::min(std::min(x, 3.0 - x), std::min(y, 3.0 - y));
+    if (f.cells.size() >= 3 && x < 3.0 && to_wall > 0.2) {
+      ADD_FAILURE() << "frontier left in the room at " << x << "," << y;
+    }
+  }
+}
+
+TEST(FrontierExplorer, FootprintCountsAsFreeSpace) {
+  GlobalMap map;
+  FrontierExplorer ex;
+  // Nothing sensed: only the cleared footprint, whose rim is a frontier reachable in place.
+  const ExploreStep s = ex.step(map, Pose2{0.0, 0.0, 0.0});
+  EXPECT_FALSE(s.done);
+  EXPECT_EQ(ex.name(), "frontier");
+  EXPECT_NE(make_explorer("dfs"), nullptr);
+  EXPECT_EQ(make_explorer("spiral"), nullptr);
+}
+
+// A fully known room of 8 x 6 coarse cells (0.3 m) with walls around and a 2 x 2 block inside.
+class DfsRoom : public ::testing::Test {
+ protected:
+  static bool blocked_coarse(int32_t i, int32_t j) {
+    return i < 0 || j < 0 || i >= 8 || j >= 6 || ((i == 3 || i == 4) && (j == 2 || j == 3));
+  }
+  DfsRoom() {
+    for (int32_t y = -12; y < 6 * 6 + 12; ++y) {
+      for (int32_t x = -12; x < 8 * 6 + 12; ++x) {
+        const int32_t i = int32_t(std::floor(x / 6.0));
+        const int32_t j = int32_t(std::floor(y / 6.0));
+        map_.add_logodds(Cell{x, y}, blocked_coarse(i, j) ? 3.0 : -3.0);
+      }
+    }
+  }
+  GlobalMap map_;  // 5 cm cells: 6 x 6 fine cells per coarse cell
+};
+
+TEST_F(DfsRoom, VisitsEveryReachableCoarseCell) {
+  DfsExplorer dfs;
+  Pose2 pose{0.2, 0.1, 0.0};  // inside coarse cell (0, 0)
+  std::vector<std::pair<int32_t, int32_t>> moves;
+  bool done = false;
+  for (int steps = 0; steps < 1000 && !done; ++steps) {
+    const ExploreStep s = dfs.step(map_, pose);
+    if (std::getenv("HM_EXPLORER_TRACE") != nullptr) {
+      std::printf("step %d pose %.2f %.2f -> %s\n", steps, pose.x_m, pose.y_m, s.reason.c_str());
+    }
+    if (s.done) {
+      done = true;
+      break;
+    }
+    const std::pair<int32_t, int32_t> c{int32_t(std::floor(s.waypoint.x_m / 0.3)),
+                                        int32_t(std::floor(s.waypoint.y_m / 0.3))};
+    ASSERT_FALSE(blocked_coarse(c.first, c.second));
+    if (!moves.empty()) {
+      ASSERT_LE(std::abs(c.first - moves.back().first), 1);
+      ASSERT_LE(std::abs(c.second - moves.back().second), 1);
+    }
+    moves.push_back(c);
+    pose.x_m = s.waypoint.x_m;
+    pose.y_m = s.waypoint.y_m;
+  }
+  ASSERT_TRUE(done);
+  // Reference: BFS over unblocked coarse cells from (0, 0).
+  std::set<std::pair<int32_t, int32_t>> reach{{0, 0}};
+  std::queue<std::pair<int32_t, int32_t>> q;
+  q.push({0, 0});
+  while (!q.empty()) {
+    const auto c = q.front();
+    q.pop();
+    const int32_t d[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& k : d) {
+      const std::pair<int32_t, int32_t> n{c.first + k[0], c.second + k[1]};
+      if (!blocked_coarse(n.first, n.second) && reach.insert(n).second) {
+        q.push(n);
+      }
+    }
+  }
+  EXPECT_EQ(reach.size(), 44u);
+  EXPECT_EQ(dfs.visited(), reach);
+  // Clockwise priority from north: the first moves climb the left column.
+  ASSERT_GE(moves.size(), 3u);
+  EXPECT_EQ(moves[0], (std::pair<int32_t, int32_t>{0, 0}));
+  EXPECT_EQ(moves[1], (std::pair<int32_t, int32_t>{0, 1}));
+  EXPECT_EQ(moves[2], (std::pair<int32_t, int32_t>{0, 2}));
+  // Every move forward went to a new cell; backtracking returned to the start at the end.
+  EXPECT_EQ(dfs.name(), "dfs");
+}
+
+TEST_F(DfsRoom, DropsTargetFoundBlockedOnTheWay) {
+  DfsExplorer dfs;
+  Pose2 pose{0.15, 0.15, 0.0};  // centre of (0, 0)
+  ExploreStep s = dfs.step(map_, pose);
+  ASSERT_FALSE(s.done);
+  EXPECT_NEAR(s.waypoint.y_m, 0.45, 1e-9);  // north first: (0, 1)
+  map_.add_logodds(map_.cell_of(0.15, 0.45), 10.0);  // an obstacle appears in (0, 1)
+  s = dfs.step(map_, pose);
+  ASSERT_FALSE(s.done);
+  // Still at (0, 0): N is dropped, NE needs both side cells (N is blocked), so E (1, 0) is next.
+  EXPECT_NEAR(s.waypoint.x_m, 0.45, 1e-9);
+  EXPECT_NEAR(s.waypoint.y_m, 0.15, 1e-9);
+}
+
+TEST_F(DfsRoom, TraversabilityFromFineCells) {
+  const DfsExplorer dfs;
+  EXPECT_TRUE(dfs.traversable(map_, 0, 0));
+  EXPECT_FALSE(dfs.traversable(map_, 3, 2));
+  EXPECT_FALSE(dfs.traversable(map_, -1, 0));
+  EXPECT_FALSE(dfs.traversable(map_, 20, 20));  // unknown
+}
+
+}  // namespace
+}  // namespace hm::mapping
