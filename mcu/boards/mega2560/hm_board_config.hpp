@@ -4,3 +4,32 @@
 #pragma once
 #define HM_CFG_BOARD_NAME "mega2560"
 #define HM_CFG_MCU_ID 1
+
+// --- Motion / sonar hardware (H4a: HAL, encoders, HC-SR04) ---
+/// Number of HC-SR04 sonars wired (ring of 8 at 45 deg, sensor 0 straight ahead, CCW order).
+#define HM_CFG_SONAR_COUNT 8
+/// 1: one sonar on the sweep servo (HandyBoard lab setup); 0: fixed ring.
+#define HM_CFG_SONAR_SWEEP 0
+/// Capacity of the port's echo-edge queue (all sensors), entries of 6 bytes.
+#define HM_CFG_SONAR_EDGE_QUEUE 16
+/// 1: quadrature (A/B) encoders; 0: single-channel, direction from the last motor command.
+#define HM_CFG_ENCODER_QUADRATURE 1
+/// UART to the bridge: default baud and ring buffer sizes (bytes, powers of two <= 256).
+#define HM_CFG_UART_BAUD 115200UL
+#define HM_CFG_UART_RX_BYTES 128
+#define HM_CFG_UART_TX_BYTES 256
+
+// --- Mapping core (H3: HIMM grid, sonar rays, VFH; see docs/grid.md) ---
+/// Active window 80 x 80 cells of 50 mm (4 m square): 3200 B of cells + 16 B bookkeeping (the
+/// firmware app needs ~2.4 KB more static RAM; 96 x 96 = 4608 B would break the 1 KB stack reserve).
+#define HM_CFG_GRID_W 80
+#define HM_CFG_GRID_H 80
+#define HM_CFG_GRID_CELL_MM 50
+/// HIMM counts 0..14 (+3 hit, -1 pass-through); decay off; growth-rate operator off.
+#define HM_CFG_GRID_CEILING 14
+#define HM_CFG_GRID_DECAY_TICKS 0
+#define HM_CFG_GRID_GRO 0
+/// VFH: 72 sectors of 5 deg over a circular region of radius 16 cells (0.8 m), l = 5.
+#define HM_CFG_VFH_SECTORS 72
+#define HM_CFG_VFH_RADIUS_CELLS 16
+#define HM_CFG_VFH_SMOOTH_L 5
