@@ -1,0 +1,211 @@
+// Planar EKF: predict from odometry, Joseph-form gated updates. See ekf.hpp / ekf_model.hpp.
+#include "hm/bridge/fusion/ekf.hpp"
+
+#include <Eigen/LU>
+
+#include <cmath>
+#include <limits>
+
+namespace hm::fusion {
+
+namespace {
+
+void bump(uint32_t& c) {
+  if (c < std::numeric_limits<uint32_t>::max()) ++c;
+}
+
+bool finite_all(std::initializer_list<double> values) {
+  for (double v : values) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+template <int N>
+BasicEkf<N>::BasicEkf(const EkfConfig& config)
+    : config_(config), s_(Vec::Zero(kStateSize)), P_(Mat::Identity(kStateSize, kStateSize)) {
+  P_(kBias, kBias) = 1e-4;
+}
+
+template <int N>
+void BasicEkf<N>::reset(double time_s, const Vec& s0, const Mat& P0) {
+  t_s_ = time_s;
+  s_ = s0;
+  s_(kTheta) = wrap_angle_rad(s_(kTheta));
+  P_ = 0.5 * (P0 + P0.transpose());
+  last_nis_ = 0.0;
+  counters_ = {};
+}
+
+template <int N>
+Outcome BasicEkf<N>::predict(double time_s, double ds_m, double dtheta_rad) {
+  const double dt_s = time_s - t_s_;
+  if (!finite_all({time_s, ds_m, dtheta_rad}) || !(dt_s > 0.0)) return Outcome::Invalid;
+  const OdomIncrement u{ds_m, dtheta_rad, dt_s};
+  Mat F;
+  InputMat<N> G;
+  motion_jacobians<N>(s_, u, F, G);
+  const double ads = std::fabs(ds_m);
+  Eigen::Matrix2d U = Eigen::Matrix2d::Zero();
+  U(0, 0) =
+      config_.ds_var_floor_m2 + config_.ds_var_per_m * ads + config_.ds_scale_var * ds_m * ds_m;
+  U(1, 1) = config_.dtheta_var_floor_rad2 + config_.dtheta_var_per_m * ads +
+            config_.dtheta_var_per_rad * std::fabs(dtheta_rad);
+  s_ = motion_model<N>(s_, u);
+  P_ = F * P_ * F.transpose() + G * U * G.transpose();
+  P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * dt_s;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  t_s_ = time_s;
+  return Outcome::Applied;
+}
+
+template <int N>
+Outcome BasicEkf<N>::predict_wheels(double time_s, double d_left_m, double d_right_m,
+                                    double track_m) {
+  if (!(track_m > 0.0)) return Outcome::Invalid;
+  return predict(time_s, 0.5 * (d_left_m + d_right_m), (d_right_m - d_left_m) / track_m);
+}
+
+template <int N>
+Outcome BasicEkf<N>::count(Meas kind, Outcome o) {
+  MeasCounters& c = counters_[static_cast<size_t>(kind)];
+  switch (o) {
+    case Outcome::Applied:
+      bump(c.applied);
+      break;
+    case Outcome::Gated:
+      bump(c.gated);
+      break;
+    case Outcome::Disabled:
+      bump(c.disabled);
+      break;
+    case Outcome::Stale:
+      bump(c.stale);
+      break;
+    case Outcome::Invalid:
+      bump(c.invalid);
+      break;
+  }
+  return o;
+}
+
+template <int N>
+bool BasicEkf<N>::lag_ok(Meas kind, double time_s, double& lag_s) {
+  lag_s = t_s_ - time_s;
+  if (std::fabs(lag_s) > config_.max_lag_s) {
+    count(kind, Outcome::Stale);
+    return false;
+  }
+  return true;
+}
+
+template <int N>
+template <int M>
+Outcome BasicEkf<N>::fuse(Meas kind, const Eigen::Matrix<double, M, 1>& innovation,
+                          const Eigen::Matrix<double, M, N>& H,
+                          const Eigen::Matrix<double, M, M>& R, double gate_chi2) {
+  using MM = Eigen::Matrix<double, M, M>;
+  const Eigen::Matrix<double, N, M> PHt = P_ * H.transpose();
+  const MM S = H * PHt + R;
+  const MM S_inv = S.inverse();
+  const double nis = (innovation.transpose() * S_inv * innovation)(0, 0);
+  if (!std::isfinite(nis)) return count(kind, Outcome::Invalid);
+  last_nis_ = nis;
+  if (nis > gate_chi2) return count(kind, Outcome::Gated);
+  const Eigen::Matrix<double, N, M> K = PHt * S_inv;
+  s_ += K * innovation;
+  s_(kTheta) = wrap_angle_rad(s_(kTheta));
+  const Mat IKH = Mat::Identity(kStateSize, kStateSize) - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  return count(kind, Outcome::Applied);
+}
+
+template <int N>
+Outcome BasicEkf<N>::scalar_update(Meas kind, double innovation, const RowVec<N>& H, double var) {
+  constexpr int M = meas_dim<N>(1);
+  Eigen::Matrix<double, M, 1> y(1);
+  y(0) = innovation;
+  Eigen::Matrix<double, M, M> R(1, 1);
+  R(0, 0) = var;
+  return fuse<M>(kind, y, H, R, config_.gate_chi2_1dof);
+}
+
+template <int N>
+Outcome BasicEkf<N>::update_gyro(double time_s, double gyro_z_rad_s, double var_rad2_s2) {
+  if (!finite_all({time_s, gyro_z_rad_s}) || !(var_rad2_s2 > 0.0))
+    return count(Meas::Gyro, Outcome::Invalid);
+  double lag_s = 0.0;
+  if (!lag_ok(Meas::Gyro, time_s, lag_s)) return Outcome::Stale;
+  RowVec<N> H;
+  const double h = gyro_model<N>(s_, H);
+  return scalar_update(Meas::Gyro, gyro_z_rad_s - h, H, var_rad2_s2);
+}
+
+template <int N>
+Outcome BasicEkf<N>::update_mag_heading(double time_s, double heading_rad, double var_rad2) {
+  if (!config_.mag_enabled) return count(Meas::Mag, Outcome::Disabled);
+  if (!finite_all({time_s, heading_rad}) || !(var_rad2 > 0.0))
+    return count(Meas::Mag, Outcome::Invalid);
+  double lag_s = 0.0;
+  if (!lag_ok(Meas::Mag, time_s, lag_s)) return Outcome::Stale;
+  RowVec<N> H;
+  const double h = heading_model<N>(s_, lag_s, H);
+  return scalar_update(Meas::Mag, wrap_angle_rad(heading_rad - h), H, var_rad2);
+}
+
+template <int N>
+Outcome BasicEkf<N>::update_heading(double time_s, double heading_rad, double var_rad2) {
+  if (!finite_all({time_s, heading_rad}) || !(var_rad2 > 0.0))
+    return count(Meas::Heading, Outcome::Invalid);
+  double lag_s = 0.0;
+  if (!lag_ok(Meas::Heading, time_s, lag_s)) return Outcome::Stale;
+  RowVec<N> H;
+  const double h = heading_model<N>(s_, lag_s, H);
+  return scalar_update(Meas::Heading, wrap_angle_rad(heading_rad - h), H, var_rad2);
+}
+
+template <int N>
+Outcome BasicEkf<N>::update_landmark(double time_s, Axis axis, double coordinate_m,
+                                     double offset_x_m, double offset_y_m, double var_m2) {
+  if (!finite_all({time_s, coordinate_m, offset_x_m, offset_y_m}) || !(var_m2 > 0.0))
+    return count(Meas::Landmark, Outcome::Invalid);
+  double lag_s = 0.0;
+  if (!lag_ok(Meas::Landmark, time_s, lag_s)) return Outcome::Stale;
+  RowVec<N> H;
+  const double h = landmark_model<N>(s_, axis, offset_x_m, offset_y_m, lag_s, H);
+  return scalar_update(Meas::Landmark, coordinate_m - h, H, var_m2);
+}
+
+template <int N>
+Outcome BasicEkf<N>::update_pose(double time_s, double x_m, double y_m, double theta_rad,
+                                 double var_x_m2, double var_y_m2, double var_theta_rad2) {
+  if (!finite_all({time_s, x_m, y_m, theta_rad}) || !(var_x_m2 > 0.0) || !(var_y_m2 > 0.0) ||
+      !(var_theta_rad2 > 0.0))
+    return count(Meas::Pose, Outcome::Invalid);
+  double lag_s = 0.0;
+  if (!lag_ok(Meas::Pose, time_s, lag_s)) return Outcome::Stale;
+  constexpr int M = meas_dim<N>(3);
+  PoseJac<N> H;
+  const PoseVec<N> h = pose_model<N>(s_, lag_s, H);
+  Eigen::Matrix<double, M, 1> y(3);
+  y << x_m - h(0), y_m - h(1), wrap_angle_rad(theta_rad - h(2));
+  Eigen::Matrix<double, M, M> R = Eigen::Matrix<double, M, M>::Zero(3, 3);
+  R(0, 0) = var_x_m2;
+  R(1, 1) = var_y_m2;
+  R(2, 2) = var_theta_rad2;
+  return fuse<M>(Meas::Pose, y, H, R, config_.gate_chi2_3dof);
+}
+
+double mag_heading_rad(double mag_x, double mag_y, double north_rad) {
+  if (mag_x == 0.0 && mag_y == 0.0) return std::numeric_limits<double>::quiet_NaN();
+  // North appears in the body frame at angle atan2(mag_y, mag_x) = north_rad - theta.
+  return wrap_angle_rad(north_rad - std::atan2(mag_y, mag_x));
+}
+
+template class BasicEkf<kStateSize>;
+template class BasicEkf<Eigen::Dynamic>;
+
+}  // namespace hm::fusion

@@ -1,0 +1,138 @@
+// EKF updates: magnetometer gating and default-off, landmarks, absolute pose, counters, invalid
+// input, Joseph-form covariance against the textbook scalar Kalman formulas.
+#include "hm/bridge/fusion/ekf.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace hm::fusion {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Ekf settled_filter(const EkfConfig& c, double theta_rad, double theta_var) {
+  Ekf ekf(c);
+  Ekf::Vec s = Ekf::Vec::Zero();
+  s(kTheta) = theta_rad;
+  Ekf::Mat P = Ekf::Mat::Zero();
+  P.diagonal() << 0.01, 0.01, theta_var, 0.01, 0.01, 1e-4;
+  ekf.reset(10.0, s, P);
+  return ekf;
+}
+
+TEST(EkfUpdate, MagnetometerIsOffByDefault) {
+  Ekf ekf = settled_filter(EkfConfig(), 0.0, 0.01);
+  const Ekf::Vec before = ekf.state();
+  EXPECT_EQ(ekf.update_mag_heading(10.0, 0.05, 0.01), Outcome::Disabled);
+  EXPECT_EQ(ekf.state(), before);
+  EXPECT_EQ(ekf.counters(Meas::Mag).disabled, 1u);
+}
+
+TEST(EkfUpdate, GatingRejectsAnOutlierMagnetometerReading) {
+  EkfConfig c;
+  c.mag_enabled = true;
+  Ekf ekf = settled_filter(c, 0.2, 0.01);  // sigma 0.1 rad
+  const Ekf::Vec before = ekf.state();
+  const Ekf::Mat P_before = ekf.covariance();
+  // 90 degrees off (a steel cabinet): NIS = (pi/2)^2 / (0.01 + 0.0025) ~ 197 > 9.
+  EXPECT_EQ(ekf.update_mag_heading(10.0, 0.2 + kPi / 2.0, 0.0025), Outcome::Gated);
+  EXPECT_EQ(ekf.state(), before);
+  EXPECT_EQ(ekf.covariance(), P_before);
+  EXPECT_EQ(ekf.counters(Meas::Mag).gated, 1u);
+  EXPECT_NEAR(ekf.last_nis(), (kPi / 2.0) * (kPi / 2.0) / 0.0125, 1e-9);
+  // A plausible reading 0.1 rad off passes and moves theta by the scalar Kalman gain.
+  EXPECT_EQ(ekf.update_mag_heading(10.0, 0.3, 0.0025), Outcome::Applied);
+  EXPECT_NEAR(ekf.theta_rad(), 0.2 + 0.1 * 0.01 / 0.0125, 1e-12);
+  EXPECT_NEAR(ekf.covariance()(kTheta, kTheta), 0.01 * 0.0025 / 0.0125, 1e-12);
+  EXPECT_EQ(ekf.counters(Meas::Mag).applied, 1u);
+}
+
+TEST(EkfUpdate, HeadingInnovationIsWrapped) {
+  Ekf ekf = settled_filter(EkfConfig(), kPi - 0.05, 0.01);
+  // Measured -pi + 0.05 is only 0.1 rad away across the +-pi seam.
+  EXPECT_EQ(ekf.update_heading(10.0, -kPi + 0.05, 0.01), Outcome::Applied);
+  EXPECT_NEAR(std::fabs(ekf.theta_rad()), kPi, 1e-9);  // halfway: exactly on the seam
+  EXPECT_GE(ekf.theta_rad(), -kPi);
+  EXPECT_LT(ekf.theta_rad(), kPi);
+}
+
+TEST(EkfUpdate, LandmarkCorrectsOneCoordinateAndGatesAConfusedLine) {
+  Ekf ekf = settled_filter(EkfConfig(), 0.0, 1e-6);
+  // Sensor 0.1 m ahead sees the line x = 0.15: the robot is at 0.05, the filter says 0.
+  EXPECT_EQ(ekf.update_landmark(10.0, Axis::X, 0.15, 0.1, 0.0, 0.0001), Outcome::Applied);
+  EXPECT_NEAR(ekf.x_m(), 0.05 * 0.01 / 0.0101, 1e-6);
+  EXPECT_NEAR(ekf.y_m(), 0.0, 1e-9);
+  // The next line 1 m further is not this one: gated.
+  EXPECT_EQ(ekf.update_landmark(10.0, Axis::X, 1.15, 0.1, 0.0, 0.0001), Outcome::Gated);
+  EXPECT_EQ(ekf.counters(Meas::Landmark).gated, 1u);
+}
+
+TEST(EkfUpdate, PoseUpdateAndStaleAndInvalid) {
+  Ekf ekf = settled_filter(EkfConfig(), 0.0, 0.01);
+  EXPECT_EQ(ekf.update_pose(10.0, 0.1, -0.1, 0.05, 0.01, 0.01, 0.01), Outcome::Applied);
+  EXPECT_NEAR(ekf.x_m(), 0.05, 1e-9);
+  EXPECT_NEAR(ekf.y_m(), -0.05, 1e-9);
+  EXPECT_NEAR(ekf.theta_rad(), 0.025, 1e-9);
+  EXPECT_EQ(ekf.update_pose(5.0, 0.0, 0.0, 0.0, 0.01, 0.01, 0.01), Outcome::Stale);
+  EXPECT_EQ(ekf.update_gyro(10.0, NAN, 1e-4), Outcome::Invalid);
+  EXPECT_EQ(ekf.update_gyro(10.0, 0.0, 0.0), Outcome::Invalid);
+  EXPECT_EQ(ekf.predict(10.0, 0.1, 0.0), Outcome::Invalid);  // time does not advance
+  EXPECT_EQ(ekf.counters(Meas::Pose).stale, 1u);
+  EXPECT_EQ(ekf.counters(Meas::Gyro).invalid, 2u);
+}
+
+TEST(EkfUpdate, GyroAtRestEstimatesBiasAndPredictGrowsCovarianceWithDistance) {
+  EkfConfig c;
+  Ekf ekf(c);
+  Ekf::Mat P0 = Ekf::Mat::Zero();
+  P0.diagonal() << 1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-4;
+  ekf.reset(0.0, Ekf::Vec::Zero(), P0);
+  double t = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    t += 0.02;
+    ekf.predict(t, 0.0, 0.0);
+    ekf.update_gyro(t, 0.01, 1e-4);
+  }
+  EXPECT_NEAR(ekf.gyro_bias_rad_s(), 0.01, 1e-3);
+  const double var_before = ekf.covariance()(kTheta, kTheta);
+  ekf.predict(t + 0.02, 1.0, 0.0);  // 1 m straight in one step
+  EXPECT_NEAR(ekf.covariance()(kTheta, kTheta) - var_before,
+              c.dtheta_var_per_m * 1.0 + c.dtheta_var_floor_rad2, 1e-9);
+}
+
+TEST(EkfUpdate, MagHeadingFromFieldComponents) {
+  // North along map +y (pi/2). Robot facing north sees the field straight ahead.
+  EXPECT_NEAR(mag_heading_rad(20.0, 0.0, kPi / 2.0), kPi / 2.0, 1e-12);
+  // Robot facing map +x (east): north is to its left (+y body).
+  EXPECT_NEAR(mag_heading_rad(0.0, 20.0, kPi / 2.0), 0.0, 1e-12);
+  EXPECT_TRUE(std::isnan(mag_heading_rad(0.0, 0.0, 0.0)));
+}
+
+TEST(EkfUpdate, DynamicBaselineRunsTheSameMath) {
+  // The benchmark's MatrixXd instantiation must track the fixed-size filter step for step.
+  Ekf fixed;
+  BasicEkf<Eigen::Dynamic> dynamic;
+  Ekf::Mat P0 = Ekf::Mat::Identity() * 0.01;
+  fixed.reset(0.0, Ekf::Vec::Zero(), P0);
+  dynamic.reset(0.0, Eigen::VectorXd::Zero(6), Eigen::MatrixXd(P0));
+  double t = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    t += 0.02;
+    const double dth = 0.004 * std::sin(0.05 * k);
+    EXPECT_EQ(fixed.predict(t, 0.01, dth), dynamic.predict(t, 0.01, dth));
+    EXPECT_EQ(fixed.update_gyro(t, dth / 0.02 + 0.003, 1e-4),
+              dynamic.update_gyro(t, dth / 0.02 + 0.003, 1e-4));
+    if (k % 20 == 0) {
+      EXPECT_EQ(fixed.update_landmark(t, Axis::Y, 0.0, 0.1, 0.0, 1e-4),
+                dynamic.update_landmark(t, Axis::Y, 0.0, 0.1, 0.0, 1e-4));
+      EXPECT_EQ(fixed.update_pose(t, 0.01 * k, 0.0, 0.0, 0.01, 0.01, 0.1),
+                dynamic.update_pose(t, 0.01 * k, 0.0, 0.0, 0.01, 0.01, 0.1));
+    }
+  }
+  EXPECT_LT((fixed.state() - dynamic.state()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((fixed.covariance() - dynamic.covariance()).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace hm::fusion
