@@ -2,7 +2,7 @@
 #   core/  pure logic (hm_core): compiled for every board, no clock, no I/O, no C++ library.
 #   hal/   interfaces only (free functions bound at link time).
 #   ports/ implementations of hal/ for a CPU family; boards/ pin maps, clocks and configuration.
-#   app/   the firmware main loop that ties them together (AVR builds; host_sim runs it natively).
+#   app/   the firmware app (hm_app, every board) and the AVR image handymap-fw (AVR boards).
 
 # Board configuration header (hm_board_config.hpp) for this build.
 if(HM_BOARD STREQUAL "host")
@@ -35,5 +35,6 @@ if(HM_BOARD STREQUAL "host")
   hm_firmware_target(hm_header_check)
 else()
   add_subdirectory(ports/avr)
-  add_subdirectory(app)
+  add_subdirectory(bench)
 endif()
+add_subdirectory(app)

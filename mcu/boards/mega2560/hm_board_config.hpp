@@ -5,7 +5,7 @@
 #define HM_CFG_BOARD_NAME "mega2560"
 #define HM_CFG_MCU_ID 1
 
-// --- Motion / sonar hardware (H4a: HAL, encoders, HC-SR04) ---
+// --- Motion / sonar hardware (HAL, encoders, HC-SR04) ---
 /// Number of HC-SR04 sonars wired (ring of 8 at 45 deg, sensor 0 straight ahead, CCW order).
 #define HM_CFG_SONAR_COUNT 8
 /// 1: one sonar on the sweep servo (HandyBoard lab setup); 0: fixed ring.
@@ -19,7 +19,7 @@
 #define HM_CFG_UART_RX_BYTES 128
 #define HM_CFG_UART_TX_BYTES 256
 
-// --- Mapping core (H3: HIMM grid, sonar rays, VFH; see docs/grid.md) ---
+// --- Mapping core (HIMM grid, sonar rays, VFH; see mcu/core/docs/grid.md) ---
 /// Active window 80 x 80 cells of 50 mm (4 m square): 3200 B of cells + 16 B bookkeeping (the
 /// firmware app needs ~2.4 KB more static RAM; 96 x 96 = 4608 B would break the 1 KB stack reserve).
 #define HM_CFG_GRID_W 80

@@ -5,7 +5,7 @@
 #define HM_CFG_BOARD_NAME "uno"
 #define HM_CFG_MCU_ID 2
 
-// --- Motion / sonar hardware (H4a: HAL, encoders, HC-SR04) ---
+// --- Motion / sonar hardware (HAL, encoders, HC-SR04) ---
 /// Number of HC-SR04 sonars wired: one on the sweep servo (the pin map has room for 3).
 #define HM_CFG_SONAR_COUNT 1
 /// 1: one sonar on the sweep servo (HandyBoard lab setup); 0: fixed ring.
@@ -19,7 +19,7 @@
 #define HM_CFG_UART_RX_BYTES 64
 #define HM_CFG_UART_TX_BYTES 64
 
-// --- Mapping core (H3: HIMM grid, sonar rays, VFH; see docs/grid.md) ---
+// --- Mapping core (HIMM grid, sonar rays, VFH; see mcu/core/docs/grid.md) ---
 /// Active window 40 x 40 cells of 50 mm (2 m square): 800 B of cells + 16 B bookkeeping.
 #define HM_CFG_GRID_W 40
 #define HM_CFG_GRID_H 40

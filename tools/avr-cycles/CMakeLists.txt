@@ -1,0 +1,10 @@
+# tools/avr-cycles: cycle-exact benchmark runner on Debian's libsimavr (see avr_cycles.cpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SIMAVR REQUIRED IMPORTED_TARGET simavr)
+find_package(CLI11 CONFIG QUIET)
+add_executable(avr-cycles avr_cycles.cpp)
+target_link_libraries(avr-cycles PRIVATE PkgConfig::SIMAVR)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(avr-cycles PRIVATE CLI11::CLI11)
+endif()
+hm_host_target(avr-cycles)
