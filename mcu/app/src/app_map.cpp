@@ -1,0 +1,205 @@
+// Firmware app, mapping side: sonar schedule -> range slots + HIMM grid + SonarScan batches; the
+// window following the robot (evicted strips into the StripQueue); VFH; strip and delta traffic.
+#include <string.h>
+
+#include "app_state.hpp"
+#include "hm/core/util.hpp"
+
+namespace hm {
+namespace app {
+namespace {
+
+void bump(uint16_t& c) {
+  if (c != 0xFFFFu) ++c;
+}
+
+#if HM_CFG_APP_GRID
+uint8_t g_cells[kGridW / 2u * kGridH];
+GridView g_view(g_cells, kGridW, kGridH);
+
+Status strip_sink(void* /*ctx*/, const EvictedStrip& strip) {
+  uint16_t dropped_seq = 0;
+  if (g_app.strips.push(strip, &dropped_seq) == Status::Full) {
+    bump(g_app.status.strips_dropped);
+    post_event(proto::EventId::StripDropped, dropped_seq);
+  }
+  return Status::Ok;  // never block the scroll (see strip_queue.hpp)
+}
+
+/// Mount of the sensor that produced a reading with bearing @p bearing_bam: on the ring (or the
+/// servo) at kSonarRingMm from the centre, looking outwards.
+SonarMount mount_for(int16_t bearing_bam) {
+  const bam16_t a = static_cast<bam16_t>(bearing_bam);
+  return make_sonar_mount(static_cast<int16_t>(mul_q15(kSonarRingMm, cos_q15(a))),
+                          static_cast<int16_t>(mul_q15(kSonarRingMm, sin_q15(a))), a);
+}
+
+/// Blocks checked per next_delta() call.
+constexpr uint16_t kDeltaScanBlocks = kDeltaBlocks / 4u > 0 ? kDeltaBlocks / 4u : 1u;
+#endif  // HM_CFG_APP_GRID
+
+uint8_t slot_of(const BearingReading& r) {
+  if (!kSonarSweep) return r.reading.sensor < kRangeSlots ? r.reading.sensor : 0;
+  const int32_t k = (static_cast<int32_t>(r.bearing_bam) - kSweepScheduleDefaults.sweep_min_bam +
+                     kSweepScheduleDefaults.sweep_step_bam / 2) /
+                    kSweepScheduleDefaults.sweep_step_bam;
+  return static_cast<uint8_t>(clamp<int32_t>(k, 0, kRangeSlots - 1));
+}
+
+}  // namespace
+
+#if HM_CFG_APP_GRID
+GridView& grid() { return g_view; }
+#endif
+
+void map_init(uint32_t now_us) {
+  App& a = g_app;
+#if HM_CFG_APP_GRID
+  const PoseMm p = current_pose();
+  g_view = GridView(g_cells, kGridW, kGridH, static_cast<int16_t>(cell_of_mm(p.x_mm) - kGridW / 2),
+                    static_cast<int16_t>(cell_of_mm(p.y_mm) - kGridH / 2));
+  a.strips.clear();
+  a.deltas.reset();
+#endif
+  a.sonar = SonarScheduler();
+  a.sonar.init(kSonarSweep ? kSweepScheduleDefaults : kRingScheduleDefaults, kHcsr04Defaults,
+               sound_speed_from_temp(200), now_us);
+  memset(&a.sonar_stats, 0, sizeof(a.sonar_stats));
+  a.scan.count = 0;
+#if HM_CFG_APP_VFH
+  a.vfh.reset();
+#endif
+}
+
+void map_poll_sonar(uint32_t now_us) {
+  App& a = g_app;
+  a.sonar.poll(now_us);
+  BearingReading r;
+  while (a.sonar.take(&r)) {
+    const uint8_t slot = slot_of(r);
+    a.range_mm[slot] = r.reading.status == Status::Ok ? r.reading.range_mm : kRangeNoEcho;
+    a.bearing_bam[slot] = r.bearing_bam;
+    a.range_ms[slot] = static_cast<uint16_t>(a.now_ms);
+
+    const PoseMm p = current_pose();
+#if HM_CFG_APP_GRID
+    const Status s = sonar_update(g_view, make_pose_frame(p), mount_for(r.bearing_bam),
+                                  RangeSample{r.reading.range_mm, r.reading.status},
+                                  kDefaultSonarModel, a.sonar_stats);
+#else
+    // No on-board map: the same range checks, the bridge maps from the SonarScan stream.
+    const Status s = r.reading.status == Status::Ok || r.reading.status == Status::NoEcho
+                         ? Status::Ok
+                         : r.reading.status;
+#endif
+    if (s == Status::Ok) {
+      bump(a.status.sonar_readings);
+    } else {
+      bump(a.status.sonar_rejected);
+    }
+
+    if (a.scan.count == 0) {
+      a.scan.time_ms = a.now_ms;
+      a.scan.pose = p;
+    }
+    proto::SonarReading& out = a.scan.readings[a.scan.count++];
+    out.sensor_index = kSonarSweep ? slot : r.reading.sensor;
+    out.range_mm = r.reading.range_mm;
+    out.status = static_cast<uint8_t>(r.reading.status);
+    if (a.scan.count == kScanReadings) map_flush_scan();
+  }
+  if (a.scan.count > 0 && a.now_ms - a.scan.time_ms >= kScanMaxAgeMs) map_flush_scan();
+}
+
+void map_flush_scan() {
+  App& a = g_app;
+  if (a.scan.count == 0) return;
+  proto::SonarScan m;
+  memset(&m, 0, sizeof(m));
+  m.time_ms = a.scan.time_ms;
+  m.x_mm = a.scan.pose.x_mm;
+  m.y_mm = a.scan.pose.y_mm;
+  m.heading_bam = a.scan.pose.heading_bam;
+  m.count = a.scan.count;
+  for (uint8_t i = 0; i < a.scan.count; ++i) m.readings[i] = a.scan.readings[i];
+  link_send(m);  // dropped (and counted) when the UART is full: scans are not retransmitted
+  a.scan.count = 0;
+}
+
+void map_follow_and_vfh() {
+  App& a = g_app;
+#if HM_CFG_APP_GRID
+  const PoseMm p = current_pose();
+  const int16_t cx = cell_of_mm(p.x_mm);
+  const int16_t cy = cell_of_mm(p.y_mm);
+  // Scroll only when the robot leaves a small box around the centre, one cell at a time per
+  // tick at most in the normal case (the robot moves less than a cell per grid tick).
+  const int16_t mid_x = static_cast<int16_t>(g_view.origin_x() + kGridW / 2);
+  const int16_t mid_y = static_cast<int16_t>(g_view.origin_y() + kGridH / 2);
+  int16_t nx = g_view.origin_x();
+  int16_t ny = g_view.origin_y();
+  if (cx > mid_x + kFollowSlackCells) nx = static_cast<int16_t>(nx + (cx - mid_x - kFollowSlackCells));
+  if (cx < mid_x - kFollowSlackCells) nx = static_cast<int16_t>(nx - (mid_x - kFollowSlackCells - cx));
+  if (cy > mid_y + kFollowSlackCells) ny = static_cast<int16_t>(ny + (cy - mid_y - kFollowSlackCells));
+  if (cy < mid_y - kFollowSlackCells) ny = static_cast<int16_t>(ny - (mid_y - kFollowSlackCells - cy));
+  if (nx != g_view.origin_x() || ny != g_view.origin_y()) {
+    const int16_t ox = g_view.origin_x();
+    const int16_t oy = g_view.origin_y();
+    g_view.scroll_to(nx, ny, strip_sink, nullptr);
+    a.deltas.on_scroll(g_view, ox, oy);
+  }
+  g_view.tick();
+
+#if HM_CFG_APP_VFH
+  // VFH toward the waypoint when there is one, else straight on.
+  bam16_t target = p.heading_bam;
+  if (a.wp_index < a.wp_count) {
+    target = atan2_bam(a.waypoints[a.wp_index].y_mm - p.y_mm, a.waypoints[a.wp_index].x_mm - p.x_mm);
+  }
+  VfhResult res;
+  const Status s = a.vfh.evaluate(g_view, cx, cy, target, p.heading_bam, kDefaultVfhParams, res);
+  a.status.vfh_valid = s == Status::Ok;
+  if (s == Status::Ok) a.status.vfh_heading_bam = res.steer_bam;
+#endif
+#endif
+#if !HM_CFG_APP_VFH
+  a.status.vfh_valid = false;  // no VFH: the behaviours steer on raw ranges only
+#endif
+}
+
+void map_tx() {
+#if HM_CFG_APP_GRID
+  App& a = g_app;
+  // Strips first (they are the only copy of evicted cells), one per tick.
+  const QueuedStrip* q = a.strips.due(a.now_ms, kStripResendMs);
+  if (q != nullptr && link_has_room()) {
+    proto::GridStrip m;
+    StripQueue::to_message(*q, &m);
+    if (link_send(m)) {
+      a.strips.mark_sent(q, a.now_ms);
+      bump(a.status.strips_sent);
+    }
+  }
+#endif
+  flush_events();
+#if HM_CFG_APP_GRID
+  // Then changed blocks while the UART has room (at most two frames per tick).
+  for (uint8_t n = 0; n < 2 && link_has_room(); ++n) {
+    proto::GridDelta d;
+    if (!a.deltas.next_delta(g_view, kDeltaScanBlocks, &d)) break;
+    if (link_send(d)) bump(a.status.deltas_sent);
+  }
+#endif
+}
+
+}  // namespace app
+}  // namespace hm
+
+// Rationale
+// - Range slots vs. grid: the behaviours react to the latest raw range per direction (fast, no
+//   grid lookup), the grid integrates evidence for mapping and VFH. A slot ages out after
+//   kRangeMaxAgeMs so a sonar that stops answering cannot hold the robot in collision reaction.
+// - A SonarScan carries one pose; readings are batched for at most kScanMaxAgeMs (60 ms, under
+//   20 mm of travel at 300 mm/s) so that pose is a fair stand-in for each reading's own.
+// - Deltas check a quarter of the blocks per call (kDeltaScanBlocks): on the ATmega2560 64 blocks
+//   of 18 bytes, a few hundred microseconds at 16 MHz; a change is reported within 4 map ticks.

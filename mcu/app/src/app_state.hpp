@@ -1,0 +1,202 @@
+// Internal state of the firmware app, shared by its translation units (app.cpp: tasks and
+// control; app_link.cpp: the wire protocol; app_map.cpp: sonar, grid, VFH and map traffic).
+// Not a public header: the app's API is hm/app/app.hpp.
+#pragma once
+#include <stdint.h>
+
+#include "hm/app/app.hpp"
+#include "hm/app/app_config.hpp"
+#include "hm/app/delta_tracker.hpp"
+#include "hm/app/strip_queue.hpp"
+#include "hm/core/arbiter.hpp"
+#include "hm/core/behaviour.hpp"
+#include "hm/core/encoder.hpp"
+#include "hm/core/grid.hpp"
+#include "hm/core/kinematics.hpp"
+#include "hm/core/landmark.hpp"
+#include "hm/core/scheduler.hpp"
+#include "hm/core/sonar_ray.hpp"
+#include "hm/core/sonar_schedule.hpp"
+#include "hm/core/vfh.hpp"
+#include "hm/hal/uart.hpp"
+#include "hm/proto/frame.hpp"
+#include "hm/proto/messages.hpp"
+
+namespace hm {
+namespace app {
+
+/// Latest-range slots the behaviours see: one per ring sensor, or one per sweep step.
+constexpr uint8_t kSweepSlots = static_cast<uint8_t>(
+    (static_cast<int32_t>(kSweepScheduleDefaults.sweep_max_bam) - kSweepScheduleDefaults.sweep_min_bam) /
+        kSweepScheduleDefaults.sweep_step_bam + 1);
+constexpr uint8_t kRangeSlots = kSonarSweep ? kSweepSlots : kSonarCount;
+/// A range slot older than this reads as "no echo" (a dead sonar must not keep a stale obstacle).
+constexpr uint16_t kRangeMaxAgeMs = 500;
+/// Pose snapshots kept for PoseCorrection (taken with each Telemetry).
+constexpr uint8_t kPoseHistory = HM_CFG_APP_REDUCED ? 2 : 4;
+/// The lab's square demo: 4 x (36 in = 914 mm straight, 90 deg turn CCW).
+constexpr uint8_t kSquareSegments = 8;
+constexpr int32_t kSquareSideMm = 914;
+/// Scheduled tasks: sense, control, grid, map_tx, telemetry, status.
+constexpr uint8_t kTaskCount = 6;
+/// Behaviour tuning of this robot (default tuning with the configured wheel base).
+extern const BehaviourConfig kAppBehaviourConfig;
+/// Events waiting to go out as StatusLog.
+constexpr uint8_t kEventQueue = HM_CFG_APP_REDUCED ? 2 : 4;
+/// SonarScan batches are sent at most this long after their first reading.
+constexpr uint16_t kScanMaxAgeMs = 60;
+/// The window scrolls when the robot's cell is more than this many cells from its centre.
+constexpr uint8_t kFollowSlackCells = 2;
+
+struct PoseSnap {
+  uint32_t time_ms;
+  Pose pose;
+  bool used;
+};
+
+struct PendingEvent {
+  uint16_t event_id;  // proto::EventId
+  int32_t value;
+};
+
+/// Readings collected for one SonarScan (pose of the first reading).
+struct ScanBatch {
+  uint32_t time_ms;
+  PoseMm pose;
+  uint8_t count;
+  proto::SonarReading readings[kScanReadings];
+};
+
+/// The whole app; one static instance (g_app). Constructed once at startup; app_init() resets
+/// every member in place (no App-sized temporary: it would not fit the AVR stack).
+struct App {
+  App();
+
+  // --- time
+  uint32_t last_us;
+  uint32_t now_ms;
+  uint16_t us_acc;
+  uint16_t worst_tick_us;
+  uint32_t overrun_event_ms;   // time of the last LoopOverrun event
+
+  // --- link
+  proto::FrameDecoder<kRxFrameBytes> rx;
+  uint8_t tx_seq;
+  uint8_t tx_buf[kTxFrameBytes];
+  uint32_t last_rx_ms;
+  BootInfo boot;
+
+  // --- commands
+  uint8_t robot_mode;          // proto::RobotMode as commanded
+  MotorCmd manual;             // from Velocity
+  uint32_t manual_until_ms;
+  proto::Waypoint waypoints[kMaxWaypoints];
+  uint8_t wp_count;
+  uint8_t wp_index;
+  uint8_t goal_seq;
+
+  // --- closed-loop wheel motion: the square demo (RobotMode::Square) and a goal's final turn
+  MotionExecutor motion;
+  uint8_t square_next;         // next segment of the square to queue (kSquareSegments = done)
+  bool final_turn;             // turning in place to the goal's heading
+  bool goal_has_heading;       // the current Goal asks for a final heading ...
+  bam16_t goal_heading_bam;    // ... this one
+  WheelCounts control_delta;   // wheel counts since the last control tick
+
+  // --- control
+  BehaviourState bst;
+  Arbiter<kBehaviourCount> arb;
+  uint16_t range_mm[kRangeSlots];
+  int16_t bearing_bam[kRangeSlots];
+  uint16_t range_ms[kRangeSlots];  // low 16 bits of now_ms at the reading (ages < 65 s)
+
+  // --- odometry and landmarks
+  EncoderTracker enc;
+  Odometry odo;
+  PoseSnap history[kPoseHistory];
+  uint8_t history_next;
+  Pose telemetry_pose;         // pose and time of the previous Telemetry (speed estimate)
+  uint32_t telemetry_ms;
+#if HM_CFG_APP_LANDMARK
+  Landmark landmarks[kMaxLandmarks];
+  LandmarkDetector landmark;
+#endif
+
+  // --- sonar and map
+  SonarScheduler sonar;
+  SonarStats sonar_stats;
+  ScanBatch scan;              // readings waiting for the next SonarScan
+#if HM_CFG_APP_VFH
+  Vfh vfh;
+#endif
+#if HM_CFG_APP_GRID
+  StripQueue strips;
+  DeltaTracker deltas;
+#endif
+
+  // --- status
+  PendingEvent events[kEventQueue];
+  uint8_t event_count;
+  Scheduler<kTaskCount> sched;
+  AppStatus status;
+};
+
+extern App g_app;
+
+#if HM_CFG_APP_GRID
+/// The grid window (owned by app_map.cpp).
+GridView& grid();
+#endif
+
+// app_link.cpp
+/// Drains the UART into the frame decoder and handles every complete frame.
+void link_poll();
+/// Writes an encoded frame of @p wire_bytes from g_app.tx_buf when the UART has room for all of
+/// it; advances the sequence number and counts tx_frames, else counts tx_dropped. Returns true
+/// when written.
+bool link_write(size_t wire_bytes);
+/// Encodes @p m as the next frame and writes it to the UART if the whole frame fits; returns false
+/// (and counts tx_dropped) when it does not.
+template <typename M>
+bool link_send(const M& m) {
+  size_t wire_bytes = 0;
+  if (proto::encode_frame(m, g_app.tx_seq, g_app.tx_buf, sizeof(g_app.tx_buf), &wire_bytes) !=
+      Status::Ok) {
+    if (g_app.status.tx_dropped != 0xFFFFu) ++g_app.status.tx_dropped;
+    return false;
+  }
+  return link_write(wire_bytes);
+}
+/// True when the UART tx buffer can take a frame of the largest size the app sends.
+inline bool link_has_room() { return hal::uart_tx_free() >= kTxFrameBytes; }
+void send_hello();
+void send_telemetry();
+void send_status_log(uint16_t event_id, int32_t value);
+/// Queues an event for the next StatusLog (the oldest is overwritten when full).
+void post_event(proto::EventId id, int32_t value);
+/// Sends queued events while the UART has room.
+void flush_events();
+
+// app_map.cpp
+/// Resets the grid (centred on the pose), the sonar schedule, VFH and map traffic.
+void map_init(uint32_t now_us);
+/// Polls the sonars; applies finished readings to the grid and the range slots; batches scans.
+void map_poll_sonar(uint32_t now_us);
+/// Keeps the window around the robot and evaluates VFH (grid task).
+void map_follow_and_vfh();
+/// Sends due strips and changed blocks (map tx task).
+void map_tx();
+/// Sends the pending SonarScan batch now (when it holds readings).
+void map_flush_scan();
+
+// app.cpp
+/// Current pose in whole mm / bam.
+PoseMm current_pose();
+/// Applies a PoseCorrection taken at @p time_ms (app clock); Status::Timeout when no snapshot
+/// of that time is kept.
+Status apply_pose_correction(const proto::PoseCorrection& c);
+/// Sets the commanded mode; Status::Invalid for modes the firmware does not run.
+Status set_robot_mode(uint8_t mode);
+
+}  // namespace app
+}  // namespace hm
