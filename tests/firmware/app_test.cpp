@@ -3,6 +3,7 @@
 // The bridge side is played with hm_proto's own encoder/decoder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -294,9 +295,12 @@ TEST(App, SquareModeDrivesTheLabSquareAndReturns) {
   EXPECT_NEAR(x, 0, 30);
   EXPECT_NEAR(y, 0, 30);
   EXPECT_NEAR(std::remainder(th, 2 * M_PI), 0, 3 * M_PI / 180);
-  // The firmware's own estimate agrees with the truth (ideal wheels).
-  EXPECT_NEAR(hm::app::app_status().x_mm, x, 3);
-  EXPECT_NEAR(hm::app::app_status().y_mm, y, 3);
+  // The firmware's own estimate agrees with the truth (ideal wheels) to within three encoder
+  // counts: truth integrates every 1 ms, the firmware once per control tick, so with coarse counts
+  // (2.75 mm on the thesis robot) the midpoint headings differ by up to a count's worth per turn.
+  const double tol_mm = std::max(3.0, 3.0 * mm_per_count);
+  EXPECT_NEAR(hm::app::app_status().x_mm, x, tol_mm);
+  EXPECT_NEAR(hm::app::app_status().y_mm, y, tol_mm);
   bool done = false;
   for (const auto& f : r.take(proto::MsgType::StatusLog)) {
     const auto st = r.decode<proto::StatusLog>(f);

@@ -33,3 +33,13 @@
 #define HM_CFG_VFH_SECTORS 72
 #define HM_CFG_VFH_RADIUS_CELLS 16
 #define HM_CFG_VFH_SMOOTH_L 5
+
+// --- Robot geometry: the thesis robot (host_sim/robots/thesis.yaml) ---
+// 42 mm wheels, 150 mm between the wheel contact points, quadrature encoders with 48 counts per
+// wheel turn (encoder on the wheel shaft, so no gear factor).
+#define HM_CFG_APP_WHEEL_DIAMETER_UM 42000UL
+#define HM_CFG_APP_WHEEL_BASE_UM 150000UL
+#define HM_CFG_APP_COUNTS_PER_MOTOR_REV 48
+#define HM_CFG_APP_GEAR_NUM 1
+#define HM_CFG_APP_GEAR_DEN 1
+#define HM_CFG_APP_SONAR_RING_MM 90
