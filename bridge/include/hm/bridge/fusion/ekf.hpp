@@ -111,6 +111,8 @@ class BasicEkf {
   /// Counters of one measurement kind since the last reset.
   const MeasCounters& counters(Meas kind) const { return counters_[static_cast<size_t>(kind)]; }
   const EkfConfig& config() const { return config_; }  ///< the tuning in use
+  /// Replaces the tuning from the next call on (state, covariance and counters are kept).
+  void set_config(const EkfConfig& config) { config_ = config; }
 
  private:
   template <int M>

@@ -1,0 +1,247 @@
+// handymap-bridge: the Raspberry Pi program next to the board. Opens the serial port, runs
+// BridgeCore (handshake, fusion, mapping, exploration) and exports the map on exit, on
+// SIGINT/SIGTERM (then exits 130/143) and on demand (SIGUSR1).
+//
+// Exit codes: 0 done / --max-s reached; 2 bad arguments (CLI11 parse errors use CLI11's codes);
+// 3 serial port error; 4 IMU error; 5 export failure; 130 SIGINT; 143 SIGTERM.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hm/bridge/fusion/imu.hpp"
+#include "hm/bridge/fusion/replay.hpp"
+#include "hm/bridge/link/bridge_core.hpp"
+#include "hm/bridge/link/transport.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+volatile std::sig_atomic_t g_export_request = 0;
+
+void on_stop(int sig) { g_stop_signal = sig; }
+void on_export(int) { g_export_request = 1; }
+
+double monotonic_s() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+void log_line(const std::string& s) { std::fprintf(stderr, "handymap-bridge: %s\n", s.c_str()); }
+
+/// IMU feed of the program: hardware or CSV samples moved into a queue BridgeCore reads.
+struct ImuFeed {
+  std::string kind = "none";
+  hm::fusion::SimulatedImu queue;
+  hm::fusion::Mpu9250I2c mpu;
+  hm::fusion::CsvImuReplay csv;
+  bool have_next = false;
+  hm::fusion::ImuSample next;
+  double csv_offset_s = 0.0;
+  double next_read_s = 0.0;
+
+  /// Moves the samples due at now_s into the queue.
+  void service(double now_s) {
+    if (kind == "i2c") {
+      if (now_s < next_read_s) return;
+      next_read_s = now_s + 0.005;
+      hm::fusion::ImuSample s;
+      if (mpu.next(s) == hm::Status::Ok) queue.push(s);
+    } else if (kind == "csv") {
+      for (;;) {
+        if (!have_next) {
+          if (csv.next(next) != hm::Status::Ok) return;
+          next.time_s += csv_offset_s;
+          have_next = true;
+        }
+        if (next.time_s > now_s) return;
+        queue.push(next);
+        have_next = false;
+      }
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"handymap-bridge: serial link, fusion, mapping and exploration for a HandyMap board"};
+  bool list_ports = false;
+  std::string port;
+  int baud = 115200;
+  std::string explore = "frontier";
+  std::string imu = "none";
+  std::string out_dir = "out";
+  double max_s = 0.0;
+  double pose_hz = 2.0;
+  double cell_mm = 50.0;
+  bool keep_running = false;
+  app.add_flag("--list-ports", list_ports, "list serial ports with descriptions and exit");
+  app.add_option("--port", port, "serial port, e.g. /dev/ttyACM0 (or the simulator's pty link)");
+  app.add_option("--baud", baud, "baud rate (8N1)")->capture_default_str();
+  app.add_option("--explore", explore, "exploration strategy")
+      ->check(CLI::IsMember({"frontier", "dfs", "none"}))
+      ->capture_default_str();
+  app.add_option("--imu", imu, "IMU source: sim | csv:FILE | i2c:/dev/i2c-N | none")->capture_default_str();
+  app.add_option("--out", out_dir, "export directory")->capture_default_str();
+  app.add_option("--max-s", max_s, "stop (and export) after this many seconds; 0 = no limit")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--pose-hz", pose_hz, "PoseCorrection rate, Hz (0 = off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--cell-mm", cell_mm, "map cell size, mm (should equal the firmware's)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_flag("--keep-running", keep_running, "keep running after exploration is done");
+  CLI11_PARSE(app, argc, argv);
+
+  if (list_ports) {
+    std::string error;
+    const std::vector<hm::link::PortInfo> ports = hm::link::list_serial_ports(&error);
+    if (!error.empty()) {
+      log_line(error);
+      return 3;
+    }
+    if (ports.empty()) std::printf("no serial ports found\n");
+    for (const auto& p : ports) std::printf("%-24s %-10s %s\n", p.path.c_str(), p.transport.c_str(), p.description.c_str());
+    return 0;
+  }
+  if (port.empty()) {
+    log_line("--port is required (see --list-ports)");
+    return 2;
+  }
+  const std::string baud_error = hm::link::check_baud(baud);
+  if (!baud_error.empty()) {
+    log_line(baud_error);
+    return 2;
+  }
+
+  ImuFeed feed;
+  if (imu.rfind("csv:", 0) == 0) {
+    feed.kind = "csv";
+    if (feed.csv.open(imu.substr(4)) != hm::Status::Ok) {
+      log_line("imu: " + feed.csv.last_error());
+      return 4;
+    }
+  } else if (imu.rfind("i2c:", 0) == 0) {
+    feed.kind = "i2c";
+    hm::fusion::Mpu9250Config mc;
+    mc.device = imu.substr(4);
+    feed.mpu.set_clock(monotonic_s);
+    if (feed.mpu.open(mc) != hm::Status::Ok) {
+      log_line("imu: " + feed.mpu.last_error());
+      return 4;
+    }
+  } else if (imu == "sim") {
+    feed.kind = "sim";
+    log_line("imu sim: samples come from the in-process simulator only; none over a serial port");
+  } else if (imu != "none") {
+    log_line("bad --imu '" + imu + "' (sim, csv:FILE, i2c:/dev/i2c-N or none)");
+    return 2;
+  }
+
+  hm::link::ReconnectingSerial serial(port, baud);
+  if (serial.open() != hm::Status::Ok) {
+    log_line(serial.last_error());
+    return 3;
+  }
+
+  hm::link::BridgeConfig cfg;
+  cfg.explore = explore;
+  cfg.pose_correction_hz = pose_hz;
+  cfg.map.resolution_m = cell_mm / 1000.0;
+  cfg.log = log_line;
+  hm::link::BridgeCore core(cfg, feed.kind == "none" || feed.kind == "sim" ? nullptr : &feed.queue);
+
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+  std::signal(SIGUSR1, on_export);
+
+  const double start_s = monotonic_s();
+  if (feed.kind == "csv") {
+    hm::fusion::ImuSample first;
+    if (feed.csv.next(first) == hm::Status::Ok) {
+      feed.csv_offset_s = start_s - first.time_s;
+      feed.next = first;
+      feed.next.time_s += feed.csv_offset_s;
+      feed.have_next = true;
+    }
+  }
+  log_line("port " + port + " open at " + std::to_string(baud) + " 8N1, explore " + explore +
+           ", imu " + imu + ", out " + out_dir);
+
+  auto do_export = [&](const char* why) {
+    hm::link::BridgeCore& c = core;
+    nlohmann::ordered_json extra;
+    extra["wall_time_s"] = monotonic_s() - start_s;
+    const hm::mapping::IoResult r = c.export_to(out_dir, {}, extra);
+    if (r.ok) {
+      log_line(std::string("exported map to ") + out_dir + " (" + why + ")");
+    } else {
+      log_line("export failed: " + r.error);
+    }
+    return r.ok;
+  };
+
+  std::vector<uint8_t> tx;
+  std::vector<uint8_t> rx(4096);
+  double next_progress_s = start_s + 5.0;
+  bool was_connected = true;
+  int exit_code = 0;
+  for (;;) {
+    const double now_s = monotonic_s();
+    if (g_stop_signal != 0) {
+      const int sig = g_stop_signal;
+      log_line(sig == SIGINT ? "SIGINT: exporting and exiting" : "SIGTERM: exporting and exiting");
+      exit_code = 128 + sig;
+      break;
+    }
+    if (g_export_request != 0) {
+      g_export_request = 0;
+      do_export("SIGUSR1");
+    }
+    if (max_s > 0.0 && now_s - start_s >= max_s) {
+      log_line("--max-s reached");
+      break;
+    }
+    if (core.exploration_done() && !keep_running) break;
+
+    if (serial.service(now_s)) core.on_transport_reopened(now_s);
+    if (was_connected && !serial.connected()) log_line("link lost: " + serial.last_error() + "; reopening with backoff");
+    if (!was_connected && serial.connected()) log_line("link: " + port + " reopened");
+    was_connected = serial.connected();
+
+    size_t got = 0;
+    serial.read(rx.data(), rx.size(), &got);
+    if (got > 0) core.on_bytes(rx.data(), got, now_s);
+    feed.service(now_s);
+    core.poll(now_s, tx);
+    if (!tx.empty()) {
+      size_t sent = 0;
+      serial.write(tx.data(), tx.size(), &sent);
+      tx.erase(tx.begin(), tx.begin() + static_cast<std::ptrdiff_t>(sent));
+      if (tx.size() > 65536 || !serial.connected()) tx.clear();  // stale commands: resent anyway
+    }
+    if (now_s >= next_progress_s) {
+      next_progress_s = now_s + 5.0;
+      const hm::mapping::Pose2 p = core.fused_pose();
+      char buf[200];
+      std::snprintf(buf, sizeof(buf), "t=%.0f s %s, pose (%.2f, %.2f) m, %.1f m driven, %llu strips",
+                    now_s - start_s,
+                    core.linked() ? "linked" : (core.handshake_error().empty() ? "waiting for Hello" : "refused"),
+                    p.x_m, p.y_m, core.distance_m(),
+                    static_cast<unsigned long long>(core.stats().strips_applied));
+      log_line(buf);
+    }
+    if (got == 0) ::usleep(2000);
+  }
+  log_line(core.stats_line());
+  if (core.exploration_done()) log_line("exploration done: " + core.exploration_reason());
+  if (!do_export(exit_code == 0 ? "exit" : "signal") && exit_code == 0) exit_code = 5;
+  return exit_code;
+}

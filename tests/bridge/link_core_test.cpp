@@ -1,0 +1,385 @@
+// BridgeCore against a scripted firmware: handshake, resync, board reset, strips, pose
+// corrections, sonar integration. Expected values are hand-computed from the protocol spec.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "hm/bridge/link/bridge_core.hpp"
+#include "hm/bridge/link/transport.hpp"
+#include "link_test_util.hpp"
+
+namespace hm::link {
+namespace {
+
+using testing::FakeFirmware;
+using testing::of_type;
+using testing::parse_frames;
+using testing::RxFrame;
+
+BridgeConfig quiet_config(const std::string& explore = "none") {
+  BridgeConfig c;
+  c.explore = explore;
+  c.stats_log_period_s = 0.0;
+  return c;
+}
+
+struct Harness {
+  explicit Harness(BridgeConfig cfg = quiet_config()) : core(std::move(cfg)) {}
+  void feed(const std::vector<uint8_t>& bytes, double now_s) { core.on_bytes(bytes.data(), bytes.size(), now_s); }
+  std::vector<RxFrame> poll(double now_s) {
+    std::vector<uint8_t> tx;
+    core.poll(now_s, tx);
+    all_tx.insert(all_tx.end(), tx.begin(), tx.end());
+    return parse_frames(tx);
+  }
+  BridgeCore core;
+  FakeFirmware fw;
+  std::vector<uint8_t> all_tx;
+};
+
+std::string hex8(uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof(b), "%08x", v);
+  return b;
+}
+
+TEST(LinkCore, AcceptsMatchingHelloAndSendsModeAndPing) {
+  Harness h;
+  EXPECT_FALSE(h.core.linked());
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  EXPECT_TRUE(h.core.linked());
+  EXPECT_EQ(h.core.handshake_error(), "");
+  const auto out = h.poll(0.0);
+  const auto modes = of_type(out, proto::MsgType::Mode);
+  ASSERT_EQ(modes.size(), 1u);
+  EXPECT_EQ(modes[0].as<proto::Mode>().mode, static_cast<uint8_t>(proto::RobotMode::Explore));  // explore none
+  EXPECT_EQ(of_type(out, proto::MsgType::Ping).size(), 1u);
+  EXPECT_EQ(of_type(out, proto::MsgType::HelloRequest).size(), 0u);
+}
+
+TEST(LinkCore, ExplorerPutsFirmwareInGoalMode) {
+  Harness h(quiet_config("frontier"));
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  const auto modes = of_type(h.poll(0.0), proto::MsgType::Mode);
+  ASSERT_EQ(modes.size(), 1u);
+  EXPECT_EQ(modes[0].as<proto::Mode>().mode, static_cast<uint8_t>(proto::RobotMode::Goal));
+}
+
+TEST(LinkCore, RefusesOtherProtocolVersionByName) {
+  Harness h;
+  const auto req = of_type(h.poll(0.0), proto::MsgType::HelloRequest);
+  ASSERT_EQ(req.size(), 1u);  // asks for a Hello while unlinked
+  h.feed(h.fw.frame(FakeFirmware::hello(proto::kProtocolVersion + 1)), 0.1);
+  EXPECT_FALSE(h.core.linked());
+  EXPECT_EQ(h.core.handshake_error(), "firmware refused: protocol version " +
+                                          std::to_string(proto::kProtocolVersion + 1) +
+                                          " differs from the bridge's " +
+                                          std::to_string(proto::kProtocolVersion));
+  // Commands are not sent and firmware data is ignored while refused.
+  h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.2);
+  EXPECT_EQ(h.core.stats().telemetry, 0u);
+  EXPECT_EQ(h.core.stats().frames_ignored, 1u);
+  const auto out = h.poll(0.3);
+  EXPECT_EQ(of_type(out, proto::MsgType::Mode).size(), 0u);
+  EXPECT_EQ(of_type(out, proto::MsgType::Ping).size(), 0u);
+  // Keeps refusing (and asking) until a matching Hello arrives.
+  EXPECT_EQ(of_type(h.poll(2.5), proto::MsgType::HelloRequest).size(), 1u);
+  h.feed(h.fw.frame(FakeFirmware::hello(proto::kProtocolVersion + 1)), 2.6);
+  EXPECT_FALSE(h.core.linked());
+  EXPECT_EQ(h.core.stats().handshake_refusals, 2u);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 2.7);
+  EXPECT_TRUE(h.core.linked());
+  EXPECT_EQ(h.core.handshake_error(), "");
+}
+
+TEST(LinkCore, RefusesOtherSchemaHashByName) {
+  Harness h;
+  const uint32_t other = proto::kSchemaHash ^ 0x00010000u;
+  h.feed(h.fw.frame(FakeFirmware::hello(proto::kProtocolVersion, other)), 0.0);
+  EXPECT_FALSE(h.core.linked());
+  EXPECT_EQ(h.core.handshake_error(), "firmware refused: schema hash 0x" + hex8(other) +
+                                          " differs from the bridge's 0x" + hex8(proto::kSchemaHash));
+  EXPECT_EQ(handshake_refusal(proto::kProtocolVersion, 0xdeadbeefu),
+            "firmware refused: schema hash 0xdeadbeef differs from the bridge's 0x" + hex8(proto::kSchemaHash));
+  // A version mismatch is reported first (it explains the hash too).
+  EXPECT_EQ(handshake_refusal(7, 0xdeadbeefu).rfind("firmware refused: protocol version 7", 0), 0u);
+}
+
+TEST(LinkCore, ResyncsAfterGarbage) {
+  Harness h;
+  // 01 02 03 00: a 3-byte COBS block that decodes to 2 bytes -> too short for a frame (1 resync).
+  h.feed({0x01, 0x02, 0x03, 0x00}, 0.0);
+  EXPECT_EQ(h.core.stats().resyncs, 1u);
+  // A valid frame with one payload byte flipped -> CRC error (2nd resync), then frames accepted.
+  std::vector<uint8_t> bad = h.fw.frame(FakeFirmware::hello());
+  bad[6] ^= 0x40;
+  h.feed(bad, 0.0);
+  EXPECT_EQ(h.core.stats().crc_errors, 1u);
+  EXPECT_EQ(h.core.stats().resyncs, 2u);
+  EXPECT_FALSE(h.core.linked());
+  // Random garbage without any delimiter, then a valid frame: the garbage and the frame merge
+  // into one rejected block (3rd resync); the next frame is accepted.
+  std::vector<uint8_t> junk;
+  uint32_t x = 12345;
+  for (int i = 0; i < 300; ++i) {
+    x = x * 1103515245u + 12345u;
+    junk.push_back(static_cast<uint8_t>(((x >> 16) % 255u) + 1u));  // 1..255, never 0
+  }
+  junk.push_back(0x00);
+  h.feed(junk, 0.0);
+  EXPECT_EQ(h.core.stats().resyncs, 3u);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
+  EXPECT_TRUE(h.core.linked());
+  EXPECT_EQ(h.core.stats().telemetry, 1u);
+  EXPECT_EQ(h.core.stats().resyncs, 3u);
+}
+
+TEST(LinkCore, BoardResetKeepsMapAndReregistersPose) {
+  BridgeConfig cfg = quiet_config();
+  cfg.pose_correction_hz = 0.0;  // only the re-registration correction
+  Harness h(cfg);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  for (int i = 1; i <= 10; ++i) h.feed(h.fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 100 * i, 0, 0)), 0.1 * i);
+  proto::GridStrip s{};
+  s.strip_seq = 5;
+  s.origin_x_cells = 30;
+  s.origin_y_cells = -3;
+  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
+  s.length_cells = 3;
+  s.cells_packed[0] = 0x72;  // cell 0 code 2, cell 1 code 7
+  s.cells_packed[1] = 0x05;  // cell 2 code 5
+  h.feed(h.fw.frame(s), 1.05);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{30, -2}), 7);
+  h.poll(1.05);
+  const mapping::Pose2 before = h.core.fused_pose();
+  EXPECT_NEAR(before.x_m, 1.0, 1e-6);
+
+  // Reset: new Hello with sequence 0, firmware clock restarted at its origin.
+  h.fw.reset();
+  h.feed(h.fw.frame(FakeFirmware::hello()), 1.2);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(7, 0, 0, 0)), 1.21);
+  EXPECT_EQ(h.core.stats().board_resets, 1u);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{30, -2}), 7);  // map kept
+  EXPECT_NEAR(h.core.fused_pose().x_m, before.x_m, 1e-6);        // no jump to the new origin
+  const auto out = h.poll(1.22);
+  const auto corr = of_type(out, proto::MsgType::PoseCorrection);
+  ASSERT_EQ(corr.size(), 1u);
+  const auto c = corr[0].as<proto::PoseCorrection>();
+  EXPECT_EQ(c.time_ms, 7u);
+  EXPECT_EQ(c.x_mm, 1000);
+  EXPECT_EQ(c.y_mm, 0);
+  ASSERT_EQ(of_type(out, proto::MsgType::Mode).size(), 1u);  // state resent
+  // The strip counter restarted: strip 0 of the new boot is new, not a duplicate.
+  s.strip_seq = 0;
+  s.origin_x_cells = 40;
+  h.feed(h.fw.frame(s), 1.3);
+  EXPECT_EQ(h.core.stats().strips_duplicate, 0u);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{40, -1}), 5);
+}
+
+TEST(LinkCore, AcksEveryStripAndAppliesEachOnce) {
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.poll(0.0);
+  proto::GridStrip s{};
+  s.strip_seq = 0;
+  s.origin_x_cells = -2;
+  s.origin_y_cells = 4;
+  s.axis = static_cast<uint8_t>(proto::StripAxis::Row);
+  s.length_cells = 2;
+  s.cells_packed[0] = 0x93;  // (-2,4) code 3, (-1,4) code 9
+  h.feed(h.fw.frame(s), 0.1);
+  auto acks = of_type(h.poll(0.1), proto::MsgType::StripAck);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].as<proto::StripAck>().strip_seq, 0u);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{-2, 4}), 3);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{-1, 4}), 9);
+
+  // The firmware resends strip 0 (our ack was lost) while the cells moved on: acked again, not
+  // applied again.
+  h.feed(h.fw.frame(FakeFirmware::telemetry(10, 0, 0, 0)), 0.15);
+  proto::GridStrip later = s;
+  later.cells_packed[0] = 0x11;
+  h.feed(h.fw.frame(later), 0.2);
+  acks = of_type(h.poll(0.2), proto::MsgType::StripAck);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].as<proto::StripAck>().strip_seq, 0u);
+  EXPECT_EQ(h.core.stats().strips_duplicate, 1u);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{-2, 4}), 3);
+
+  // Strips 1 and 2 lost, 3 arrives: one gap, two missing; 1 arrives late: one missing.
+  s.strip_seq = 3;
+  h.feed(h.fw.frame(s), 0.3);
+  EXPECT_EQ(h.core.stats().strip_seq_gaps, 1u);
+  EXPECT_EQ(h.core.stats().strips_missing, 2u);
+  s.strip_seq = 1;
+  h.feed(h.fw.frame(s), 0.4);
+  EXPECT_EQ(h.core.stats().strips_missing, 1u);
+  EXPECT_EQ(h.core.stats().strips_received, 4u);
+  EXPECT_EQ(h.core.stats().strips_applied, 3u);
+  EXPECT_EQ(h.core.stats().strips_acked, 4u);
+}
+
+// PoseCorrections at the configured rate: 100 telemetries 0.1001 s apart; a correction is due
+// 1/r s after the previous one and goes out on the first telemetry at or after that time, i.e.
+// every ceil((1/r) / 0.1001) telemetries: every 10, 5, 2 for r = 1, 2, 5 -> 10, 20, 50 in all.
+class PoseRate : public ::testing::TestWithParam<double> {};
+
+TEST_P(PoseRate, SentAtConfiguredRate) {
+  BridgeConfig cfg = quiet_config();
+  cfg.pose_correction_hz = GetParam();
+  Harness h(cfg);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  size_t count = 0;
+  uint32_t last_time_ms = 0;
+  for (int i = 0; i < 100; ++i) {
+    const double now = 0.1001 * i;
+    h.feed(h.fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 10 * i, 0, 0)), now);
+    for (const RxFrame& f : of_type(h.poll(now), proto::MsgType::PoseCorrection)) {
+      const auto c = f.as<proto::PoseCorrection>();
+      EXPECT_GE(c.time_ms, last_time_ms);  // always refers to a recent telemetry
+      last_time_ms = c.time_ms;
+      EXPECT_EQ(c.time_ms, 100u * static_cast<uint32_t>(i));
+      EXPECT_NEAR(c.x_mm, 10 * i, 1);
+      ++count;
+    }
+  }
+  EXPECT_EQ(count, static_cast<size_t>(std::lround(10.0 * GetParam())));
+}
+INSTANTIATE_TEST_SUITE_P(Rates, PoseRate, ::testing::Values(1.0, 2.0, 5.0));
+
+TEST(LinkCore, AckedCorrectionShiftsOdometryBaseline) {
+  // The firmware applies a correction of +0.2 m in y: later telemetry is shifted by it, which is
+  // no motion. Feed an IMU-free straight drive; the fused pose must not jump by the shift.
+  BridgeConfig cfg = quiet_config();
+  cfg.pose_correction_hz = 0.0;
+  Harness h(cfg);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(100, 100, 0, 0)), 0.1);
+  EXPECT_NEAR(h.core.fused_pose().x_m, 0.1, 1e-9);
+  // A board reset makes the core send one correction (re-registration at the kept pose).
+  h.fw.reset();
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.15);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.2);  // board reset at its origin
+  const auto corr = of_type(h.poll(0.2), proto::MsgType::PoseCorrection);
+  ASSERT_EQ(corr.size(), 1u);
+  proto::Ack ack{};
+  ack.acked_type = static_cast<uint8_t>(proto::MsgType::PoseCorrection);
+  ack.acked_seq = corr[0].seq;
+  ack.result = 0;
+  h.feed(h.fw.frame(ack), 0.25);
+  EXPECT_EQ(h.core.stats().pose_corrections_applied, 1u);
+  // Firmware now reports the corrected pose (0.1, 0) and drives on 0.05 m.
+  h.feed(h.fw.frame(FakeFirmware::telemetry(105, 150, 0, 0)), 0.3);
+  EXPECT_NEAR(h.core.fused_pose().x_m, 0.15, 1e-6);
+  EXPECT_NEAR(h.core.fused_pose().y_m, 0.0, 1e-6);
+}
+
+TEST(LinkCore, SonarScanMarksEchoCellAndClearsBeam) {
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
+  proto::SonarScan s{};
+  s.time_ms = 0;
+  s.count = 1;
+  s.readings[0] = proto::SonarReading{0, 1000, 0, 0};  // sensor 0 looks along +x from (0.09, 0)
+  for (int k = 0; k < 5; ++k) h.feed(h.fw.frame(s), 0.01 * k);
+  // Echo 1.0 m from the sensor at x = 0.09: world x = 1.09 m -> cell (21, 0) of 5 cm cells.
+  const mapping::GlobalMap& m = h.core.map();
+  EXPECT_GT(m.logodds(mapping::Cell{21, 0}), 0.0);
+  EXPECT_LT(m.logodds(mapping::Cell{10, 0}), 0.0);   // x = 0.525 m: inside the beam, free
+  EXPECT_FALSE(m.logodds_seen(mapping::Cell{30, 0}));  // beyond the echo: untouched
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 5u);
+}
+
+TEST(LinkCore, StatsLineAndReportNameTheCounters) {
+  Harness h;
+  h.feed({0x01, 0x02, 0x03, 0x00}, 0.0);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  const nlohmann::ordered_json j = h.core.report_json();
+  EXPECT_EQ(j["link"]["resyncs"], 1);
+  EXPECT_EQ(j["link"]["hellos"], 1);
+  EXPECT_EQ(j["firmware"]["board"], "testboard");
+  EXPECT_NE(h.core.stats_line().find("resyncs 1"), std::string::npos);
+}
+
+TEST(LinkCore, MemoryPipeCarriesBytesBothWays) {
+  MemoryPipe pipe;
+  size_t n = 0;
+  const uint8_t msg[3] = {1, 2, 3};
+  ASSERT_EQ(pipe.a().write(msg, 3, &n), Status::Ok);
+  EXPECT_EQ(n, 3u);
+  uint8_t buf[8];
+  ASSERT_EQ(pipe.b().read(buf, sizeof(buf), &n), Status::Ok);
+  ASSERT_EQ(n, 3u);
+  EXPECT_EQ(buf[2], 3);
+  ASSERT_EQ(pipe.b().write(msg, 2, &n), Status::Ok);
+  ASSERT_EQ(pipe.a().read(buf, 1, &n), Status::Ok);
+  EXPECT_EQ(n, 1u);
+  EXPECT_EQ(pipe.a().pending(), 1u);
+  pipe.set_broken(true);
+  EXPECT_EQ(pipe.a().read(buf, 1, &n), Status::Invalid);
+  EXPECT_EQ(pipe.a().last_error(), "pipe broken");
+}
+
+TEST(LinkCore, FusesGyroSamplesUpToEachTelemetry) {
+  // 100 Hz gyro samples stamped in the caller's clock; each telemetry (10 Hz) fuses the samples
+  // stamped at or before it and keeps later ones for the next.
+  fusion::SimulatedImu imu;
+  BridgeConfig cfg = quiet_config();
+  BridgeCore core(cfg, &imu);
+  FakeFirmware fw;
+  auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
+  feed(fw.frame(FakeFirmware::hello()), 0.0);
+  for (int k = 0; k <= 200; ++k) {
+    fusion::ImuSample s;
+    s.time_s = 0.005 + 0.01 * k;  // 0.005 .. 2.005 s
+    s.gyro_z_rad_s = 0.0;
+    imu.push(s);
+  }
+  for (int i = 0; i <= 10; ++i) {
+    feed(fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 0, 0, 0)), 0.1 * i);
+  }
+  // Telemetry at t = 1.0 s: samples 0.005 .. 0.995 (100 of them) taken, the rest still queued;
+  // one gyro update (the interval's mean rate) per odometry interval after the first telemetry.
+  EXPECT_EQ(core.stats().imu_samples, 100u);
+  EXPECT_EQ(imu.pending(), 100u);  // plus one held back inside the core
+  EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).applied, 10u);
+}
+
+TEST(LinkCore, GyroCarriesTheHeadingOverScaledWheelOdometry) {
+  // The robot turns at 0.5 rad/s for 2 s. Its wheels over-read the turn by 5 % (a base-width
+  // error), the gyro (200 Hz, bias 0) is right: the fused heading follows the gyro.
+  fusion::SimulatedImu imu;
+  BridgeCore core(quiet_config(), &imu);
+  FakeFirmware fw;
+  auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
+  feed(fw.frame(FakeFirmware::hello()), 0.0);
+  for (int k = 1; k <= 400; ++k) {
+    fusion::ImuSample s;
+    s.time_s = 0.005 * k;
+    s.gyro_z_rad_s = 0.5;
+    s.gyro_var_rad2_s2 = 4e-6;
+    imu.push(s);
+  }
+  constexpr double kPi = 3.14159265358979323846;
+  for (int i = 0; i <= 20; ++i) {
+    const double wheel_rad = 1.05 * 0.5 * 0.1 * i;
+    const auto bam = static_cast<uint16_t>(std::lround(wheel_rad / (2.0 * kPi) * 65536.0) & 0xFFFF);
+    feed(fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 0, 0, bam)), 0.1 * i);
+  }
+  EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).gated, 0u);
+  EXPECT_NEAR(core.fused_pose().theta_rad, 1.0, 0.01);  // the wheels say 1.05
+}
+
+TEST(LinkCore, UnknownExplorerIsRejected) {
+  EXPECT_THROW(BridgeCore(quiet_config("spiral")), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hm::link
