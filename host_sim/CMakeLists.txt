@@ -21,3 +21,4 @@ if(HM_SIM_WORLD_SOURCES)
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/runner/runner.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/avr/avr.cmake OPTIONAL)

@@ -43,7 +43,7 @@ imu:
   accel_rate_hz: 200
   mag_rate_hz: 50
   gyro_bias_sigma_rad_s: 0.01
-  gyro_bias_rw_rad_s_sqrt_s: 0.0002
+  gyro_bias_rw_rad_s_sqrt_s: 0.00002  # MPU-9250 class: bias wanders ~0.1 deg/s over an hour
   gyro_noise_rad_s: 0.002
   accel_bias_sigma_m_s2: 0.05
   accel_noise_m_s2: 0.03

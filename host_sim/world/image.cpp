@@ -2,6 +2,8 @@
 // uncompressed BMP.
 #include <png.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -15,6 +17,16 @@
 namespace hm {
 namespace sim {
 namespace {
+
+// Largest image accepted, in pixels (2^25, e.g. 5792 x 5792; a 4000 x 4000 map is 16 M). Checked
+// before any buffer is sized from a header, so a forged header cannot ask for gigabytes.
+constexpr uint64_t kMaxImagePixels = uint64_t(1) << 25;
+
+void check_image_size(uint64_t w, uint64_t h, const std::string& path) {
+  if (w * h > kMaxImagePixels)
+    throw SimError(path, "image too large: " + std::to_string(w) + "x" + std::to_string(h) +
+                             " pixels (limit " + std::to_string(kMaxImagePixels) + ")");
+}
 
 std::vector<uint8_t> read_all(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -68,14 +80,16 @@ Image decode_pnm(const std::vector<uint8_t>& bytes, const std::string& path) {
                                                  std::to_string(h));
   if (maxval <= 0 || maxval > 65535)
     throw SimError(path, "bad maxval " + std::to_string(maxval) + " (must be 1..65535)");
+  check_image_size(static_cast<uint64_t>(w), static_cast<uint64_t>(h), path);
   Image img;
   img.width = static_cast<int>(w);
   img.height = static_cast<int>(h);
   img.channels = channels;
   const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels);
-  img.data.resize(n);
   const double scale = 255.0 / static_cast<double>(maxval);
   if (ascii) {
+    // Every sample takes at least one byte, so the file size bounds what a truncated file needs.
+    img.data.resize(std::min(n, bytes.size()));
     for (size_t i = 0; i < n; ++i) {
       cur.skip_space_and_comments();
       if (cur.pos >= bytes.size())
@@ -83,6 +97,7 @@ Image decode_pnm(const std::vector<uint8_t>& bytes, const std::string& path) {
                                  std::to_string(i));
       const long v = cur.number("sample");
       if (v > maxval) throw SimError(path, "bad sample " + std::to_string(v) + " above maxval");
+      if (i >= img.data.size()) img.data.resize(n);
       img.data[i] = static_cast<double>(v) * scale;
     }
     cur.skip_space_and_comments();
@@ -104,6 +119,7 @@ Image decode_pnm(const std::vector<uint8_t>& bytes, const std::string& path) {
                              std::to_string(h) + " (" + std::to_string(need) +
                              " bytes) but the file has " + std::to_string(have) +
                              " bytes of pixel data");
+  img.data.resize(n);
   for (size_t i = 0; i < n; ++i) {
     unsigned v = bytes[start + i * bps];
     if (bps == 2) v = (v << 8) | bytes[start + i * bps + 1];  // Netpbm 16-bit is big-endian
@@ -122,6 +138,12 @@ Image decode_png(const std::string& path) {
   png.version = PNG_IMAGE_VERSION;
   if (!png_image_begin_read_from_file(&png, path.c_str()))
     throw SimError(path, std::string("bad PNG: ") + png.message);
+  try {
+    check_image_size(png.width, png.height, path);
+  } catch (const SimError&) {
+    png_image_free(&png);
+    throw;
+  }
   const bool color = (png.format & PNG_FORMAT_FLAG_COLOR) != 0;
   const bool alpha = (png.format & PNG_FORMAT_FLAG_ALPHA) != 0;
   png.format = PNG_FORMAT_RGBA;  // 8 bits per channel; gray is replicated into R, G and B
@@ -177,9 +199,11 @@ Image decode_bmp(const std::vector<uint8_t>& bytes, const std::string& path) {
     throw SimError(path, "unsupported image format (BMP with " + std::to_string(bpp) +
                              " bits per pixel)");
   const bool top_down = h_raw < 0;
-  const int32_t h = top_down ? -h_raw : h_raw;
-  if (w <= 0 || h <= 0)
-    throw SimError(path, "bad image size " + std::to_string(w) + "x" + std::to_string(h));
+  const int64_t h64 = top_down ? -int64_t(h_raw) : int64_t(h_raw);  // INT32_MIN has no int32 negation
+  if (w <= 0 || h64 <= 0)
+    throw SimError(path, "bad image size " + std::to_string(w) + "x" + std::to_string(h64));
+  check_image_size(static_cast<uint64_t>(w), static_cast<uint64_t>(h64), path);
+  const int32_t h = static_cast<int32_t>(h64);
   const size_t row_bytes = ((static_cast<size_t>(w) * bpp + 31) / 32) * 4;
   const size_t need = row_bytes * static_cast<size_t>(h);
   if (data_off > bytes.size() || bytes.size() - data_off < need)

@@ -8,6 +8,7 @@ namespace sim {
 
 namespace {
 constexpr double kGravity_m_s2 = 9.80665;
+constexpr double kPi = 3.14159265358979323846;
 }
 
 Imu::Imu(const ImuConfig& config, const World& world, Rng rng) : config_(config), rng_(rng) {
@@ -30,13 +31,19 @@ Imu::Imu(const ImuConfig& config, const World& world, Rng rng) : config_(config)
 }
 
 double Imu::gyro_z_rad_s(uint64_t t_us, const ImuTruth& truth) {
+  // The rate is the mean since the previous sample (the output of a MEMS gyro's low-pass
+  // filter), not the rate of the last physics step: wheel slip makes the step rates jitter, and a
+  // point sample would miss the rotation between samples that a real gyro does see.
+  double rate_rad_s = truth.omega_rad_s;
   if (gyro_started_ && t_us > gyro_last_us_) {
     const double dt = static_cast<double>(t_us - gyro_last_us_) * 1e-6;
     gyro_bias_rad_s_ += rng_.normal(0.0, config_.gyro_bias_rw_rad_s_sqrt_s * std::sqrt(dt));
+    rate_rad_s = std::remainder(truth.pose.theta_rad - gyro_last_theta_rad_, 2.0 * kPi) / dt;
   }
   gyro_started_ = true;
   gyro_last_us_ = t_us;
-  return truth.omega_rad_s + gyro_bias_rad_s_ + rng_.normal(0.0, config_.gyro_noise_rad_s);
+  gyro_last_theta_rad_ = truth.pose.theta_rad;
+  return rate_rad_s + gyro_bias_rad_s_ + rng_.normal(0.0, config_.gyro_noise_rad_s);
 }
 
 Vec3 Imu::accel_m_s2(const ImuTruth& truth) {

@@ -83,7 +83,12 @@ class Section {
   void check_unknown() const {
     if (!node_.IsMap()) return;
     for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())  // e.g. "? [a, b] : 1": a key YAML allows but no name
+        throw SimError(path_, "bad key in " +
+                                  (prefix_.empty() ? std::string("the top level")
+                                                   : "'" + prefix_ + "'") +
+                                  ": expected a name");
+      const std::string k = kv.first.Scalar();
       if (used_.count(k) == 0) throw SimError(path_, "unknown key '" + full(k) + "'");
     }
   }

@@ -95,11 +95,24 @@ void World::map_to_world(double mx_m, double my_m, double& x_m, double& y_m) con
   y_m = origin_.y_m + sin_origin_ * mx_m + cos_origin_ * my_m;
 }
 
+namespace {
+
+// floor(v) as an int, saturated to +-2^30 (far outside any map) so that huge or non-finite
+// coordinates cannot overflow the conversion.
+int floor_to_cell(double v) {
+  constexpr double kLimit = 1073741824.0;
+  if (!(v > -kLimit)) return -static_cast<int>(kLimit);
+  if (v >= kLimit) return static_cast<int>(kLimit);
+  return static_cast<int>(std::floor(v));
+}
+
+}  // namespace
+
 bool World::cell_of(double x_m, double y_m, int& ix, int& iy) const {
   double mx, my;
   world_to_map(x_m, y_m, mx, my);
-  ix = static_cast<int>(std::floor(mx / resolution_m_));
-  iy = static_cast<int>(std::floor(my / resolution_m_));
+  ix = floor_to_cell(mx / resolution_m_);
+  iy = floor_to_cell(my / resolution_m_);
   return ix >= 0 && iy >= 0 && ix < width_ && iy < height_;
 }
 
@@ -373,7 +386,8 @@ World load_world(const std::string& yaml_path) {
         } else if (mode == MapMode::Trinary || alpha < 1.0) {
           value = kCellUnknown;
         } else {
-          value = static_cast<int16_t>(1.0 + 98.0 * (p_occ - fre) / (occ - fre));
+          // occ == fre leaves only p_occ == occ here: the bottom of the scale, not 0 / 0.
+          value = occ > fre ? static_cast<int16_t>(1.0 + 98.0 * (p_occ - fre) / (occ - fre)) : 1;
         }
       }
       cells[(h - 1 - row) * w + col] = value;  // image row 0 is the top of the map

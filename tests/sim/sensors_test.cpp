@@ -57,6 +57,7 @@ TEST(Imu, GyroBiasNoiseAndRandomWalk) {
   const int n = 20000;
   double s = 0, s2 = 0;
   for (int i = 0; i < n; ++i) {
+    t.pose.theta_rad = std::remainder(0.5 * 0.005 * i, 2.0 * 3.14159265358979323846);
     const double g = imu.gyro_z_rad_s(static_cast<uint64_t>(i) * 5000u, t) - 0.5 -
                      imu.gyro_bias_rad_s();
     s += g;
@@ -76,6 +77,25 @@ TEST(Imu, GyroBiasNoiseAndRandomWalk) {
     v += j.gyro_bias_rad_s() * j.gyro_bias_rad_s();
   }
   EXPECT_NEAR(std::sqrt(v / m), 0.001 * std::sqrt(10.0), 0.15 * 0.001 * std::sqrt(10.0));
+}
+
+TEST(Imu, GyroSeesRotationBetweenSamples) {
+  // A gyro's low-pass output is the mean rate since its last sample: a heading jump between two
+  // samples (a wheel slipping in one physics step) shows up in full even though the rate at the
+  // sampling instant is zero.
+  const World w = open_world();
+  ImuConfig cfg;
+  cfg.gyro_bias_sigma_rad_s = 0.0;
+  cfg.gyro_bias_rw_rad_s_sqrt_s = 0.0;
+  cfg.gyro_noise_rad_s = 0.0;
+  Imu imu(cfg, w, Rng(5));
+  ImuTruth t;
+  t.omega_rad_s = 0.0;
+  imu.gyro_z_rad_s(0, t);
+  t.pose.theta_rad = 3.1;  // crosses +pi on the next step: the rate must not see a 2 pi jump
+  EXPECT_NEAR(imu.gyro_z_rad_s(5000, t), 3.1 / 0.005, 1e-6);
+  t.pose.theta_rad = -3.1;
+  EXPECT_NEAR(imu.gyro_z_rad_s(10000, t), (2.0 * 3.14159265358979323846 - 6.2) / 0.005, 1e-6);
 }
 
 TEST(Imu, AccelAndMagnetometerInDisturbedField) {

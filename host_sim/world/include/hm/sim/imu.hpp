@@ -17,7 +17,7 @@ struct ImuConfig {
   double accel_rate_hz = 200.0;
   double mag_rate_hz = 50.0;
   double gyro_bias_sigma_rad_s = 0.01;      ///< initial bias ~ N(0, this)
-  double gyro_bias_rw_rad_s_sqrt_s = 2e-4;  ///< bias random walk density
+  double gyro_bias_rw_rad_s_sqrt_s = 2e-5;  ///< bias random walk density, rad/s per sqrt(s)
   double gyro_noise_rad_s = 0.002;          ///< white noise sigma per sample
   double accel_bias_sigma_m_s2 = 0.05;
   double accel_noise_m_s2 = 0.03;
@@ -72,6 +72,7 @@ class Imu {
   Vec3 accel_bias_m_s2_;
   bool gyro_started_ = false;
   uint64_t gyro_last_us_ = 0;
+  double gyro_last_theta_rad_ = 0.0;  // true heading at the last gyro sample
   std::vector<Blob> blobs_;
 };
 

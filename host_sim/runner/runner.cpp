@@ -1,0 +1,494 @@
+// Lockstep runner (see runner.hpp).
+#include "hm/sim/runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "hm/app/app.hpp"
+#include "hm/app/app_config.hpp"
+#include "hm/core/grid_config.hpp"
+#include "hm/hal/motor.hpp"
+#include "hm/hal/system.hpp"
+#include "hm/proto/messages.hpp"
+#include "hm/sim/sim_board.hpp"
+#include "hm/sim/sim_error.hpp"
+
+namespace hm::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr uint64_t kAdcPeriodUs = 10000;  // the firmware's sense task rate
+
+double wall_now_s() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+double wrap_rad(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0.0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+uint16_t to_10bit(uint16_t v, uint16_t adc_max) {
+  if (adc_max == 0) return 0;
+  const uint32_t s = (static_cast<uint32_t>(v) * 1023u + adc_max / 2u) / adc_max;
+  return static_cast<uint16_t>(std::min<uint32_t>(s, 1023u));
+}
+
+SimBoard& board() { return SimBoard::instance(); }
+
+// Landmark table <-> "axis:coord:from:to;..." (sensor log meta, so a replay sets the same table).
+std::string landmarks_to_text(const std::vector<Landmark>& v) {
+  std::ostringstream s;
+  for (size_t i = 0; i < v.size(); ++i) {
+    s << (i ? ";" : "") << (v[i].axis == LandmarkAxis::X ? "X" : "Y") << ":" << v[i].coord_mm << ":"
+      << v[i].from_mm << ":" << v[i].to_mm;
+  }
+  return s.str();
+}
+
+std::vector<Landmark> landmarks_from_text(const std::string& t) {
+  std::vector<Landmark> out;
+  std::stringstream ss(t);
+  std::string item;
+  while (std::getline(ss, item, ';')) {
+    Landmark l{};
+    char axis = 'X';
+    long c = 0, f = 0, to = 0;
+    if (std::sscanf(item.c_str(), "%c:%ld:%ld:%ld", &axis, &c, &f, &to) != 4) continue;
+    l.axis = axis == 'Y' ? LandmarkAxis::Y : LandmarkAxis::X;
+    l.coord_mm = static_cast<int32_t>(c);
+    l.from_mm = static_cast<int32_t>(f);
+    l.to_mm = static_cast<int32_t>(to);
+    out.push_back(l);
+  }
+  return out;
+}
+
+}  // namespace
+
+FirmwareGeometry firmware_geometry() {
+  FirmwareGeometry g{};
+  g.wheel_diameter_m = HM_CFG_APP_WHEEL_DIAMETER_UM / 1e6;
+  g.base_width_m = HM_CFG_APP_WHEEL_BASE_UM / 1e6;
+  g.counts_per_wheel_rev = static_cast<double>(HM_CFG_APP_COUNTS_PER_MOTOR_REV) * HM_CFG_APP_GEAR_NUM /
+                           HM_CFG_APP_GEAR_DEN;
+  g.sonar_count = app::kSonarCount;
+  g.sonar_sweep = app::kSonarSweep;
+  g.quadrature = app::kEncoderQuadrature;
+  g.sonar_ring_m = app::kSonarRingMm / 1000.0;
+  g.ground_sensor_fwd_m = app::kGroundSensorFwdMm / 1000.0;
+  g.cell_mm = kGridCellMm;
+  return g;
+}
+
+std::string firmware_compatibility(const RobotConfig& robot) {
+  const FirmwareGeometry g = firmware_geometry();
+  std::ostringstream build;
+  build << "this firmware build has " << g.sonar_count << (g.sonar_sweep ? " sonar(s) on a servo" : " fixed sonars")
+        << " and " << (g.quadrature ? "quadrature" : "single-channel")
+        << " encoders (compile-time: HM_CFG_SONAR_COUNT, HM_CFG_SONAR_SWEEP, HM_CFG_ENCODER_QUADRATURE "
+           "in mcu/boards/host/hm_board_config.hpp)";
+  bool on_servo = false;
+  for (const SonarMount& m : robot.sonars) on_servo = on_servo || m.on_servo;
+  const bool quad = robot.drive.encoder == EncoderType::Quadrature;
+  std::string why;
+  if (on_servo != g.sonar_sweep) {
+    why = on_servo ? "its sonar sweeps on a servo" : "its sonars are fixed";
+  } else if (static_cast<int>(robot.sonars.size()) != g.sonar_count) {
+    why = "it has " + std::to_string(robot.sonars.size()) + " sonars";
+  } else if (quad != g.quadrature) {
+    why = quad ? "it has quadrature encoders" : "it has single-channel encoders";
+  } else if (!g.sonar_sweep) {
+    for (size_t i = 0; i < robot.sonars.size(); ++i) {
+      const double want = 2.0 * kPi * static_cast<double>(i) / g.sonar_count;
+      if (std::fabs(wrap_rad(robot.sonars[i].yaw_rad - want)) > 1.0 * kPi / 180.0) {
+        why = "its sonar " + std::to_string(i) + " does not look at " +
+              std::to_string(static_cast<int>(std::lround(want * 180.0 / kPi))) +
+              " degrees (the firmware's ring: sensor i at i * 360 / N, counter-clockwise)";
+        break;
+      }
+    }
+  }
+  if (why.empty()) return "";
+  return "robot '" + robot.name + "' cannot run on this firmware: " + why + ", but " + build.str();
+}
+
+std::string adapt_drive_to_firmware(RobotConfig& robot) {
+  const FirmwareGeometry g = firmware_geometry();
+  DriveConfig& d = robot.drive;
+  const double cpr = d.encoder_on_motor_shaft ? d.counts_per_rev * d.gear_ratio : d.counts_per_rev;
+  if (std::fabs(d.wheel_diameter_m - g.wheel_diameter_m) < 1e-6 &&
+      std::fabs(d.base_width_m - g.base_width_m) < 1e-6 && std::fabs(cpr - g.counts_per_wheel_rev) < 1e-6) {
+    return "";
+  }
+  char note[400];
+  std::snprintf(note, sizeof(note),
+                "robot '%s': drive geometry (wheels %.0f mm, base %.0f mm, %.0f counts/turn) differs "
+                "from the firmware's compile-time geometry (%.0f mm, %.0f mm, %.0f counts/turn); "
+                "simulating the firmware's geometry with the preset's top speed and errors",
+                robot.name.c_str(), d.wheel_diameter_m * 1e3, d.base_width_m * 1e3, cpr,
+                g.wheel_diameter_m * 1e3, g.base_width_m * 1e3, g.counts_per_wheel_rev);
+  const double top_speed_m_s = d.max_motor_rpm / d.gear_ratio / 60.0 * kPi * d.wheel_diameter_m;
+  d.wheel_diameter_m = g.wheel_diameter_m;
+  d.base_width_m = g.base_width_m;
+  d.counts_per_rev = g.counts_per_wheel_rev;
+  d.encoder_on_motor_shaft = false;
+  d.max_motor_rpm = top_speed_m_s / (kPi * g.wheel_diameter_m) * 60.0 * d.gear_ratio;
+  d.robot_radius_m = std::max(d.robot_radius_m, g.base_width_m / 2.0 + 0.01);
+  return note;
+}
+
+const char* stop_reason_name(StopReason r) {
+  switch (r) {
+    case StopReason::MaxTime: return "max-sim-s";
+    case StopReason::Done: return "done";
+    case StopReason::ReplayEnd: return "replay-end";
+    case StopReason::Interrupted: return "interrupted";
+    case StopReason::Watchdog: return "watchdog";
+    case StopReason::ReplayDiverged: return "replay-diverged";
+  }
+  return "?";
+}
+
+Runner::Runner(const World& world, const RobotConfig& robot, const RunnerOptions& opt)
+    : opt_(opt), world_(&world) {
+  if (!world.start()) throw SimError(world.source_path(), "the world has no start pose (key 'start')");
+  const std::string incompatible = firmware_compatibility(robot);
+  if (!incompatible.empty()) throw SimError(robot.name, incompatible);
+  start_ = *world.start();
+  robot_ = std::make_unique<SimRobot>(robot, world, start_, opt.seed);
+  log_.meta["step_us"] = std::to_string(opt_.step_us);
+  log_.meta["seed"] = std::to_string(opt_.seed);
+  log_.meta["robot"] = robot.name;
+  log_.meta["world"] = world.source_path();
+  char start[96];
+  std::snprintf(start, sizeof(start), "%.17g,%.17g,%.17g", start_.x_m, start_.y_m, start_.theta_rad);
+  log_.meta["start"] = start;
+  boot();
+}
+
+Runner::Runner(const SensorLog& log, const World* world, const RunnerOptions& opt)
+    : opt_(opt), world_(world), replay_(true), log_(log) {
+  auto it = log_.meta.find("step_us");
+  if (it != log_.meta.end()) opt_.step_us = static_cast<uint32_t>(std::stoul(it->second));
+  it = log_.meta.find("start");
+  if (it != log_.meta.end()) {
+    std::sscanf(it->second.c_str(), "%lf,%lf,%lf", &start_.x_m, &start_.y_m, &start_.theta_rad);
+  }
+  for (size_t i = 0; i < log_.records.size(); ++i) {
+    if (log_.records[i].kind == RecordKind::Sonar) replay_sonar_index_.push_back(i);
+  }
+  replay_end_us_ = log_.records.empty() ? 0 : log_.records.back().t_us;
+  boot();
+  it = log_.meta.find("landmarks");
+  if (it != log_.meta.end()) {
+    const std::vector<Landmark> l = landmarks_from_text(it->second);
+    app::app_set_landmarks(l.data(), static_cast<uint8_t>(l.size()));
+  }
+}
+
+Runner::~Runner() { board().on_trigger_fall = nullptr; }
+
+void Runner::boot() {
+  if (opt_.step_us < 100 || opt_.step_us > 1000) throw SimError("step_us", "must be 100..1000 us");
+  SimBoard& b = board();
+  b.reset();
+  b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) { on_trigger_fall(sensor, fall_us); };
+  hal::board_init();
+  app::BootInfo boot{proto::kResetPowerOn, 0};
+  app::app_init(b.time_us(), boot);
+  encoder_reads_ = b.encoder_reads;
+  next_traj_us_ = 0;
+  next_progress_us_ = opt_.progress_period_s > 0.0 ? static_cast<uint64_t>(opt_.progress_period_s * 1e6) : 0;
+  sample_trajectory();
+}
+
+int Runner::set_landmarks_from_world() {
+  if (world_ == nullptr || replay_) return 0;
+  std::vector<Landmark> table;
+  for (const TapeLine& t : world_->tapes()) {
+    const Pose2 a = world_to_map(Pose2{t.x0_m, t.y0_m, 0.0});
+    const Pose2 b = world_to_map(Pose2{t.x1_m, t.y1_m, 0.0});
+    Landmark l{};
+    auto mm = [](double m) { return static_cast<int32_t>(std::lround(m * 1000.0)); };
+    if (std::fabs(a.x_m - b.x_m) < 0.005) {
+      l = Landmark{LandmarkAxis::X, mm(0.5 * (a.x_m + b.x_m)), mm(std::min(a.y_m, b.y_m)), mm(std::max(a.y_m, b.y_m))};
+    } else if (std::fabs(a.y_m - b.y_m) < 0.005) {
+      l = Landmark{LandmarkAxis::Y, mm(0.5 * (a.y_m + b.y_m)), mm(std::min(a.x_m, b.x_m)), mm(std::max(a.x_m, b.x_m))};
+    } else {
+      continue;  // the firmware corrects one coordinate: only axis-parallel lines qualify
+    }
+    if (table.size() < app::kMaxLandmarks) table.push_back(l);
+  }
+  app::app_set_landmarks(table.data(), static_cast<uint8_t>(table.size()));
+  log_.meta["landmarks"] = landmarks_to_text(table);
+  return static_cast<int>(table.size());
+}
+
+Pose2 Runner::world_to_map(const Pose2& p) const {
+  const double c = std::cos(start_.theta_rad), s = std::sin(start_.theta_rad);
+  const double dx = p.x_m - start_.x_m, dy = p.y_m - start_.y_m;
+  return Pose2{c * dx + s * dy, -s * dx + c * dy, wrap_rad(p.theta_rad - start_.theta_rad)};
+}
+
+Pose2 Runner::map_to_world(const Pose2& p) const {
+  const double c = std::cos(start_.theta_rad), s = std::sin(start_.theta_rad);
+  return Pose2{start_.x_m + c * p.x_m - s * p.y_m, start_.y_m + s * p.x_m + c * p.y_m,
+               wrap_rad(p.theta_rad + start_.theta_rad)};
+}
+
+Pose2 Runner::true_pose_map() const {
+  if (!robot_) return Pose2{};
+  return world_to_map(robot_->body.pose());
+}
+
+double Runner::wall_s() const { return wall_accum_s_; }
+
+void Runner::on_trigger_fall(uint8_t sensor, uint32_t fall_us) {
+  SimBoard& b = board();
+  SensorRecord r;
+  r.t_us = now_us_;
+  r.kind = RecordKind::Sonar;
+  r.id = sensor;
+  if (replay_) {
+    if (replay_sonar_pos_ >= replay_sonar_index_.size()) {
+      if (replay_error_.empty()) replay_error_ = "firmware fired sonar " + std::to_string(sensor) +
+                                                 " at t=" + std::to_string(now_us_) + " us after the log's last echo";
+      return;
+    }
+    const SensorRecord& rec = log_.records[replay_sonar_index_[replay_sonar_pos_++]];
+    if ((rec.t_us != now_us_ || rec.id != sensor) && replay_error_.empty()) {
+      replay_error_ = "firmware fired sonar " + std::to_string(sensor) + " at t=" + std::to_string(now_us_) +
+                      " us, the log has sonar " + std::to_string(rec.id) + " at t=" + std::to_string(rec.t_us) + " us";
+    }
+    r = rec;
+  } else {
+    if (sensor >= robot_->sonars.size()) return;  // no such sensor: the trigger goes unanswered
+    const double servo = robot_->config.has_servo ? robot_->servo.angle_rad() : 0.0;
+    const SonarReading s = robot_->sonars.fire(sensor, now_us_, *world_, robot_->body.pose(), servo);
+    r.rise_delay_us = kEchoRiseDelayUs;
+    r.width_us = s.echo_us;
+    r.echo = s.echo;
+    r.range_mm = s.echo ? static_cast<uint32_t>(std::lround(s.range_m * 1000.0)) : 0;
+    r.true_range_mm = s.echo ? static_cast<uint32_t>(std::lround(s.true_range_m * 1000.0)) : 0;
+    if (opt_.record) log_.records.push_back(r);
+  }
+  b.inject_echo(sensor, fall_us + r.rise_delay_us, r.width_us);
+  if (r.echo) {
+    ++echoes_;
+  } else {
+    ++timeouts_;
+  }
+}
+
+void Runner::apply_world_inputs(uint32_t dt_us) {
+  SimBoard& b = board();
+  SimRobot& rb = *robot_;
+  rb.body.set_duty(static_cast<double>(b.motor_left_duty) / hal::kMotorDutyMax,
+                   static_cast<double>(b.motor_right_duty) / hal::kMotorDutyMax);
+  if (rb.config.has_servo) rb.servo.set_target_rad(b.servo_angle_bam * (2.0 * kPi / 65536.0));
+  rb.step(dt_us);
+  rb.body.take_edges();  // the counters below carry the same information; the edge list would grow forever
+  // Counters as the port's 16-bit registers hold them (two's complement for quadrature).
+  b.encoders.left = static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(0)) & 0xFFFFu);
+  b.encoders.right = static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(1)) & 0xFFFFu);
+  b.encoders.invalid = 0;
+  if ((!rb.lights.empty() || !rb.grounds.empty()) && now_us_ >= next_adc_us_) {
+    next_adc_us_ = now_us_ + kAdcPeriodUs;
+    SensorRecord r;
+    r.t_us = now_us_;
+    r.kind = RecordKind::Adc;
+    const Pose2 pose = rb.body.pose();
+    if (rb.lights.size() >= 1) r.adc[0] = to_10bit(rb.lights[0].read(*world_, pose), rb.config.light.adc_max);
+    if (rb.lights.size() >= 2) r.adc[1] = to_10bit(rb.lights[1].read(*world_, pose), rb.config.light.adc_max);
+    if (!rb.grounds.empty()) r.adc[2] = to_10bit(rb.grounds[0].read(*world_, pose), rb.config.ground.adc_max);
+    for (uint8_t i = 0; i < 3; ++i) b.adc[i] = r.adc[i];
+    if (opt_.record) log_.records.push_back(r);
+  }
+}
+
+void Runner::apply_replay_inputs() {
+  SimBoard& b = board();
+  while (replay_pos_ < log_.records.size() && log_.records[replay_pos_].t_us <= now_us_) {
+    const SensorRecord& r = log_.records[replay_pos_++];
+    switch (r.kind) {
+      case RecordKind::Encoder: b.encoders = hal::EncoderCounts{r.enc[0], r.enc[1], r.enc[2]}; break;
+      case RecordKind::Adc:
+        for (uint8_t i = 0; i < 3; ++i) b.adc[i] = r.adc[i];
+        break;
+      case RecordKind::Imu:
+        if (imu_sink_) imu_sink_(r.imu);
+        break;
+      case RecordKind::Sonar:
+      case RecordKind::End: break;
+    }
+  }
+}
+
+void Runner::sample_imu() {
+  if (!robot_ || !robot_->imu || now_us_ < next_gyro_us_) return;
+  Imu& imu = *robot_->imu;
+  const ImuConfig& c = imu.config();
+  next_gyro_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.gyro_rate_hz)));
+  const ImuTruth truth = robot_->truth();
+  SensorRecord r;
+  r.t_us = now_us_;
+  r.kind = RecordKind::Imu;
+  r.imu.t_us = now_us_;
+  r.imu.gyro_z_rad_s = imu.gyro_z_rad_s(now_us_, truth);
+  const Vec3 a = imu.accel_m_s2(truth);
+  r.imu.accel_x_m_s2 = a.x;
+  r.imu.accel_y_m_s2 = a.y;
+  if (now_us_ >= next_mag_us_) {
+    next_mag_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.mag_rate_hz)));
+    const Vec3 m = imu.mag_ut(truth);
+    r.imu.has_mag = true;
+    r.imu.mag_x_ut = m.x;
+    r.imu.mag_y_ut = m.y;
+  }
+  r.id = r.imu.has_mag ? 1 : 0;
+  if (opt_.record) log_.records.push_back(r);
+  if (imu_sink_) imu_sink_(r.imu);
+}
+
+void Runner::move_uart(double now_s) {
+  SimBoard& b = board();
+  // Wire credit per direction in byte-microseconds; at most one step's worth plus one byte saved.
+  const uint64_t per_step = static_cast<uint64_t>(opt_.step_us) * kUartBytesPerS;
+  const uint64_t cap = per_step + 1000000u;
+  up_credit_ = std::min(up_credit_ + per_step, cap);
+  size_t n_up = std::min<size_t>(b.uart_tx.size(), static_cast<size_t>(up_credit_ / 1000000u));
+  if (n_up > 0) {
+    up_credit_ -= static_cast<uint64_t>(n_up) * 1000000u;
+    std::vector<uint8_t> chunk(b.uart_tx.begin(), b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
+    b.uart_tx.erase(b.uart_tx.begin(), b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
+    bytes_up_ += n_up;
+    if (peer_ != nullptr) peer_->from_firmware(chunk.data(), chunk.size(), now_s);
+  }
+  if (peer_ != nullptr) peer_->to_firmware(now_s, down_queue_);
+  down_credit_ = std::min(down_credit_ + per_step, cap);
+  const size_t waiting = down_queue_.size() - down_head_;
+  const size_t n_down = std::min<size_t>(waiting, static_cast<size_t>(down_credit_ / 1000000u));
+  if (n_down > 0) {
+    down_credit_ -= static_cast<uint64_t>(n_down) * 1000000u;
+    b.push_rx(down_queue_.data() + down_head_, n_down);
+    down_head_ += n_down;
+    bytes_down_ += n_down;
+  }
+  if (down_head_ == down_queue_.size()) {
+    down_queue_.clear();
+    down_head_ = 0;
+  } else if (down_head_ > 65536) {
+    down_queue_.erase(down_queue_.begin(), down_queue_.begin() + static_cast<std::ptrdiff_t>(down_head_));
+    down_head_ = 0;
+  }
+}
+
+void Runner::sample_trajectory() {
+  if (now_us_ < next_traj_us_) return;
+  next_traj_us_ = now_us_ + static_cast<uint64_t>(std::llround(opt_.trajectory_period_s * 1e6));
+  TrajectorySample s;
+  s.t_s = now_s();
+  if (robot_) {
+    s.true_world = robot_->body.pose();
+    s.true_map = world_to_map(s.true_world);
+  }
+  if (estimate_) s.has_estimate = estimate_(s.estimate);
+  const app::AppStatus& st = app::app_status();
+  s.firmware = Pose2{st.x_mm / 1000.0, st.y_mm / 1000.0, wrap_rad(st.heading_bam * (2.0 * kPi / 65536.0))};
+  trajectory_.push_back(s);
+}
+
+bool Runner::step() {
+  if (over_) return false;
+  const double w0 = wall_now_s();
+  if (pace_origin_wall_s_ < 0.0) pace_origin_wall_s_ = w0;
+  SimBoard& b = board();
+  now_us_ += opt_.step_us;
+  b.advance_us(opt_.step_us);
+  if (replay_) {
+    apply_replay_inputs();
+  } else {
+    apply_world_inputs(opt_.step_us);
+    sample_imu();
+  }
+  app::app_step(b.time_us());
+  if (b.encoder_reads != encoder_reads_) {
+    encoder_reads_ = b.encoder_reads;
+    if (!replay_ && opt_.record) {
+      SensorRecord r;
+      r.t_us = now_us_;
+      r.kind = RecordKind::Encoder;
+      r.enc[0] = b.encoders.left;
+      r.enc[1] = b.encoders.right;
+      r.enc[2] = b.encoders.invalid;
+      log_.records.push_back(r);
+    }
+  }
+  move_uart(now_s());
+  sample_trajectory();
+  if (progress_ && next_progress_us_ > 0 && now_us_ >= next_progress_us_) {
+    next_progress_us_ += static_cast<uint64_t>(opt_.progress_period_s * 1e6);
+    progress_(now_s());
+  }
+
+  if (b.watchdog_expired()) {
+    over_ = true;
+    reason_ = StopReason::Watchdog;
+  } else if (replay_ && !replay_error_.empty()) {
+    over_ = true;
+    reason_ = StopReason::ReplayDiverged;
+  } else if (replay_ && now_us_ >= replay_end_us_) {
+    over_ = true;
+    reason_ = StopReason::ReplayEnd;
+  } else if (interrupted_) {
+    over_ = true;
+    reason_ = StopReason::Interrupted;
+  } else if (!replay_ && stop_check_ && stop_check_(now_s())) {
+    over_ = true;
+    reason_ = StopReason::Done;
+  } else if (!replay_ && now_s() >= opt_.max_sim_s - 1e-9) {
+    over_ = true;
+    reason_ = StopReason::MaxTime;
+  }
+  if (over_ && !replay_ && opt_.record) {
+    SensorRecord r;
+    r.t_us = now_us_;
+    r.kind = RecordKind::End;
+    log_.records.push_back(r);
+  }
+  const double w1 = wall_now_s();
+  wall_accum_s_ += w1 - w0;
+  if (opt_.realtime) {
+    const double ahead_s = pace_origin_wall_s_ + now_s() - w1;
+    if (ahead_s > 0.002) std::this_thread::sleep_for(std::chrono::duration<double>(ahead_s));
+  }
+  return !over_;
+}
+
+StopReason Runner::run() {
+  while (step()) {
+  }
+  return reason_;
+}
+
+}  // namespace hm::sim
+
+// Rationale
+// - Step order: the duties the firmware set in the previous step drive the physics over this
+//   step, the encoders then show where the wheels are now, and app_step() sees them; a trigger
+//   that falls inside app_step() is answered at once by firing the world's sonar at the current
+//   pose and queueing the echo edges in the future (SimBoard releases them when time gets there).
+// - The sensor log keeps only what the firmware can observe: the encoder counters at the steps
+//   where it read them (hal::encoder_read counts calls), not every physics step. Replaying those
+//   values at those steps gives the firmware bit-identical inputs; any difference in its own
+//   behaviour (a trigger at another time) is reported as a divergence instead of silently mapping
+//   garbage.
+// - UART: 115200 8N1 carries 11520 bytes/s; each direction earns step_us * 11520 / 1e6 bytes per
+//   step (integer credit in byte-microseconds, so no rounding drift), at most one step and one byte
+//   saved up, the way a real wire cannot burst after a silence.
