@@ -1,0 +1,443 @@
+// The firmware image in simavr, wired to the simulated world (see avr_mission.hpp).
+#include "hm/avrsim/avr_mission.hpp"
+
+#include <simavr/avr_adc.h>
+#include <simavr/avr_ioport.h>
+#include <simavr/avr_uart.h>
+#include <simavr/sim_avr.h>
+#include <simavr/sim_elf.h>
+#include <simavr/sim_io.h>
+#include <simavr/sim_irq.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "hm/avrsim/elf_symbols.hpp"
+#include "hm/proto/codec.hpp"
+#include "hm/status.hpp"
+
+namespace hm::avrsim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// ATmega2560 data-space addresses and the pin map of mcu/boards/mega2560/pins.hpp (the firmware
+// headers include <avr/io.h>, so the values are repeated here; Hello's board name is checked).
+constexpr uint32_t kDataOffset = 0x800000;  // AVR data addresses in the ELF
+constexpr uint16_t kAddrPortC = 0x28;       // motor direction: PC7 left, PC6 right (high = forward)
+constexpr uint16_t kAddrMcusr = 0x54;
+constexpr uint16_t kAddrTccr4a = 0xA0;  // COM4A1 bit 7 (left PWM on), COM4B1 bit 5 (right)
+constexpr uint16_t kAddrOcr4al = 0xA8;
+constexpr uint16_t kAddrOcr4bl = 0xAA;
+constexpr uint16_t kAddrOcr5al = 0x128;  // servo (0.5 us ticks, 3000 = centre, +-1000 = +-90 deg)
+constexpr uint8_t kMcusrWdrf = 0x08;
+constexpr char kTrigPort = 'A';  // sonar i trigger = PAi
+constexpr char kEchoPort = 'B';  // sonar i echo = PBi (PCINT0..7)
+constexpr char kEncPort = 'D';   // PD0 left A, PD1 left B, PD2 right A, PD3 right B (INT0..3)
+constexpr int kMaxSonars = 8;
+constexpr double kMotorDutyMax = 255.0;  // hal::kMotorDutyMax
+constexpr uint32_t kTriggerMinUs = 10;
+constexpr uint8_t kPaint = 0xC5;  // mcu/ports/avr/system.cpp hm_paint_stack()
+constexpr uint64_t kAdcPeriodUs = 10000;
+constexpr uint32_t kAvccMv = 5000;
+
+// The world model's quadrature phase order is 00, 10, 11, 01 in (A, B) for forward motion (A
+// leads); the firmware's quad_step counts 00, 01, 11, 10 as forward (B leads). The harness wires
+// the model's channel A to the firmware's B input and B to A, so forward decodes as forward.
+uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel) {
+  const uint8_t fw_channel = model_channel == 0 ? 1 : 0;
+  return static_cast<uint8_t>(wheel * 2 + fw_channel);
+}
+
+uint16_t to_10bit(uint16_t v, uint16_t adc_max) {
+  if (adc_max == 0) return 0;
+  const uint32_t s = (static_cast<uint32_t>(v) * 1023u + adc_max / 2u) / adc_max;
+  return static_cast<uint16_t>(std::min<uint32_t>(s, 1023u));
+}
+
+double wrap_rad(double a) {
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a < 0.0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+}  // namespace
+
+AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
+                       const AvrSimOptions& opt)
+    : opt_(opt), world_(world) {
+  if (opt_.step_us < 100 || opt_.step_us > 10000) throw std::runtime_error("step_us must be 100..10000");
+  if (!world.start()) throw std::runtime_error(world.source_path() + ": the world has no start pose");
+  const std::string why = sim::firmware_compatibility(robot);
+  if (!why.empty()) throw std::runtime_error(why);
+  if (robot.sonars.size() > static_cast<size_t>(kMaxSonars)) {
+    throw std::runtime_error("the Mega pin map wires at most 8 sonars");
+  }
+  start_ = *world.start();
+  robot_ = std::make_unique<sim::SimRobot>(robot, world, start_, opt_.seed);
+
+  const ElfSymbols syms(opt_.elf_path);
+  // Data symbols carry the 0x800000 offset; the linker's absolute __stack may not.
+  auto data_addr = [&](const char* name) {
+    const uint32_t v = syms.at(name);
+    return v >= kDataOffset ? v - kDataOffset : v;
+  };
+  data_start_addr_ = data_addr("__data_start");
+  end_addr_ = data_addr("_end");
+  stack_top_addr_ = data_addr("__stack");
+  if (const auto p = syms.find("hm_paint_stack")) paint_pc_ = *p;
+  if (const auto p = syms.find("__vector_9")) echo_isr_pc_ = *p;  // PCINT0_vect
+  if (end_addr_ > stack_top_addr_) throw std::runtime_error(opt_.elf_path + ": static RAM beyond the stack top");
+
+  auto fw = std::make_unique<elf_firmware_t>();
+  if (elf_read_firmware(opt_.elf_path.c_str(), fw.get()) != 0) {
+    throw std::runtime_error(opt_.elf_path + ": simavr cannot read the firmware");
+  }
+  avr_ = avr_make_mcu_by_name(opt_.mcu.c_str());
+  if (avr_ == nullptr) throw std::runtime_error("simavr has no MCU named " + opt_.mcu);
+  avr_init(avr_);
+  avr_->log = LOG_ERROR;  // after avr_init, which sets its own default
+  avr_->frequency = opt_.f_cpu_hz;
+  avr_->vcc = avr_->avcc = avr_->aref = kAvccMv;
+  avr_load_firmware(avr_, fw.get());
+  avr_->frequency = opt_.f_cpu_hz;  // the image may carry no .mmcu section
+
+  // USART0: no console echo, no host sleeping while the firmware polls.
+  uint32_t flags = 0;
+  avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+  flags &= ~static_cast<uint32_t>(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
+  avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                          &AvrMission::on_uart_out_irq, this);
+  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
+                          &AvrMission::on_uart_xoff_irq, this);
+  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
+                          &AvrMission::on_uart_xon_irq, this);
+  uart_in_irq_ = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+
+  sonars_.resize(robot_->sonars.size());
+  for (size_t i = 0; i < sonars_.size(); ++i) {
+    sonars_[i].self = this;
+    sonars_[i].index = static_cast<uint8_t>(i);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kTrigPort), static_cast<int>(i)),
+                            &AvrMission::on_trigger_irq, &sonars_[i]);
+    echo_irq_[i] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEchoPort), static_cast<int>(i));
+  }
+  for (int b = 0; b < 4; ++b) enc_irq_[b] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEncPort), b);
+  for (int c = 0; c < 3; ++c) adc_irq_[c] = avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + c);
+  if (uart_in_irq_ == nullptr || enc_irq_[0] == nullptr || adc_irq_[0] == nullptr) {
+    throw std::runtime_error("simavr's " + opt_.mcu + " lacks USART0, port D or the ADC");
+  }
+  // Encoder inputs start at the wheels' current levels.
+  for (uint8_t w = 0; w < 2; ++w) {
+    for (uint8_t ch = 0; ch < 2; ++ch) avr_raise_irq(enc_irq_[encoder_bit(w, ch)], robot_->body.encoder_level(w, ch));
+  }
+}
+
+AvrMission::~AvrMission() {
+  if (avr_ != nullptr) {
+    avr_terminate(avr_);
+    std::free(avr_);
+  }
+}
+
+uint64_t AvrMission::cycles() const { return avr_->cycle; }
+
+uint64_t AvrMission::us_to_cycles(uint64_t us) const { return us * opt_.f_cpu_hz / 1000000u; }
+
+sim::Pose2 AvrMission::world_to_map(const sim::Pose2& p) const {
+  const double c = std::cos(start_.theta_rad), s = std::sin(start_.theta_rad);
+  const double dx = p.x_m - start_.x_m, dy = p.y_m - start_.y_m;
+  return sim::Pose2{c * dx + s * dy, -s * dx + c * dy, wrap_rad(p.theta_rad - start_.theta_rad)};
+}
+
+void AvrMission::on_trigger_irq(avr_irq_t*, uint32_t value, void* param) {
+  SonarPin& s = *static_cast<SonarPin*>(param);
+  s.self->trigger_edge(s, value != 0);
+}
+
+void AvrMission::on_uart_out_irq(avr_irq_t*, uint32_t value, void* param) {
+  static_cast<AvrMission*>(param)->up_bytes_.push_back(static_cast<uint8_t>(value));
+}
+
+void AvrMission::on_uart_xoff_irq(avr_irq_t*, uint32_t, void* param) { static_cast<AvrMission*>(param)->uart_xoff_ = true; }
+
+void AvrMission::on_uart_xon_irq(avr_irq_t*, uint32_t, void* param) { static_cast<AvrMission*>(param)->uart_xoff_ = false; }
+
+void AvrMission::trigger_edge(SonarPin& s, bool high) {
+  if (high == s.trig_high) return;  // a PORTA write that left this bit alone
+  s.trig_high = high;
+  const uint64_t now = avr_->cycle;
+  if (high) {
+    s.trig_rise_cycle = now;
+    return;
+  }
+  if (now - s.trig_rise_cycle < us_to_cycles(kTriggerMinUs)) {
+    ++pins_.short_triggers;
+    return;
+  }
+  if (now < s.busy_until_cycle) {
+    ++pins_.busy_triggers;
+    return;
+  }
+  ++pins_.triggers;
+  const uint64_t t_us = now * 1000000u / opt_.f_cpu_hz;
+  const double servo = robot_->config.has_servo ? robot_->servo.angle_rad() : 0.0;
+  const sim::SonarReading r = robot_->sonars.fire(s.index, t_us, world_, robot_->body.pose(), servo);
+  const uint64_t rise = now + us_to_cycles(opt_.echo_rise_delay_us);
+  const uint64_t fall = rise + us_to_cycles(r.echo_us);
+  schedule(rise, EventKind::EchoRise, s.index, 1);
+  schedule(fall, EventKind::EchoFall, s.index, 0);
+  s.busy_until_cycle = fall;
+  if (r.echo) {
+    ++pins_.echoes;
+    s.recent.push_back(Injected{t_us, static_cast<uint32_t>(std::lround(r.range_m * 1000.0))});
+    if (s.recent.size() > 8) s.recent.pop_front();
+  } else {
+    ++pins_.timeouts;
+  }
+}
+
+void AvrMission::schedule(uint64_t cycle, EventKind kind, uint8_t index, uint8_t level) {
+  events_.push(Event{cycle, event_order_++, kind, index, level});
+}
+
+void AvrMission::apply(const Event& e) {
+  switch (e.kind) {
+    case EventKind::EchoRise:
+    case EventKind::EchoFall:
+      avr_raise_irq(echo_irq_[e.index], e.level);
+      if (echo_pending_cycle_ == 0) echo_pending_cycle_ = avr_->cycle;
+      break;
+    case EventKind::EncoderPin:
+      avr_raise_irq(enc_irq_[e.index], e.level);
+      ++pins_.encoder_edges;
+      break;
+  }
+}
+
+void AvrMission::on_boot() {
+  ++boots_;
+  if (boots_ > 1) {
+    stack_max_prev_boots_ = std::max(stack_max_prev_boots_, scan_stack());
+    if ((avr_->data[kAddrMcusr] & kMcusrWdrf) != 0) ++watchdog_resets_;
+  }
+}
+
+void AvrMission::run_cpu_until(uint64_t end_cycle) {
+  while (avr_->cycle < end_cycle && cpu_error_.empty()) {
+    const uint64_t next = events_.empty() ? end_cycle : std::min(end_cycle, events_.top().cycle);
+    while (avr_->cycle < next) {
+      const int state = avr_run(avr_);
+      if (avr_->pc == paint_pc_) on_boot();
+      if (avr_->pc == echo_isr_pc_ && echo_pending_cycle_ != 0) {
+        const uint64_t lat = avr_->cycle - echo_pending_cycle_;
+        echo_pending_cycle_ = 0;
+        ++isr_.echo_isr_entries;
+        isr_.echo_latency_sum_cycles += lat;
+        isr_.echo_latency_max_cycles = std::max(isr_.echo_latency_max_cycles, lat);
+        if (lat > us_to_cycles(100)) ++isr_.echo_latency_over_100us;
+      }
+      if (state == cpu_Done || state == cpu_Crashed) {
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "simavr stopped the CPU (%s) at pc 0x%05x, cycle %llu",
+                      state == cpu_Done ? "sleep with interrupts off, or done" : "crashed",
+                      static_cast<unsigned>(avr_->pc), static_cast<unsigned long long>(avr_->cycle));
+        cpu_error_ = buf;
+        return;
+      }
+    }
+    while (!events_.empty() && events_.top().cycle <= avr_->cycle) {
+      apply(events_.top());
+      events_.pop();
+    }
+  }
+}
+
+void AvrMission::step_world() {
+  sim::SimRobot& rb = *robot_;
+  const uint8_t* d = avr_->data;
+  const bool fwd_l = (d[kAddrPortC] & 0x80u) != 0, fwd_r = (d[kAddrPortC] & 0x40u) != 0;
+  const double mag_l = (d[kAddrTccr4a] & 0x80u) != 0 ? d[kAddrOcr4al] / kMotorDutyMax : 0.0;
+  const double mag_r = (d[kAddrTccr4a] & 0x20u) != 0 ? d[kAddrOcr4bl] / kMotorDutyMax : 0.0;
+  rb.body.set_duty(fwd_l ? mag_l : -mag_l, fwd_r ? mag_r : -mag_r);
+  if (rb.config.has_servo) {
+    const int32_t ticks = d[kAddrOcr5al] | (d[kAddrOcr5al + 1] << 8);
+    rb.servo.set_target_rad((ticks - 3000) * (kPi / 2.0) / 1000.0);
+  }
+  // The physics runs one step ahead of the CPU: the edges of [now, now + step) are queued at
+  // their own cycles, then the CPU executes that interval.
+  rb.step(opt_.step_us);
+  for (const sim::EncoderEdge& e : rb.body.take_edges()) {
+    schedule(us_to_cycles(e.t_us), EventKind::EncoderPin, encoder_bit(e.wheel, e.channel), e.level);
+  }
+  if (now_us_ >= next_adc_us_) {
+    next_adc_us_ = now_us_ + kAdcPeriodUs;
+    uint16_t v[3] = {0, 0, 0};
+    const sim::Pose2 pose = rb.body.pose();
+    if (rb.lights.size() >= 1) v[0] = to_10bit(rb.lights[0].read(world_, pose), rb.config.light.adc_max);
+    if (rb.lights.size() >= 2) v[1] = to_10bit(rb.lights[1].read(world_, pose), rb.config.light.adc_max);
+    if (!rb.grounds.empty()) v[2] = to_10bit(rb.grounds[0].read(world_, pose), rb.config.ground.adc_max);
+    for (int c = 0; c < 3; ++c) avr_raise_irq(adc_irq_[c], static_cast<uint32_t>(v[c]) * kAvccMv / 1023u);
+  }
+  if (rb.imu && now_us_ >= next_gyro_us_) {
+    sim::Imu& imu = *rb.imu;
+    const sim::ImuConfig& c = imu.config();
+    next_gyro_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.gyro_rate_hz)));
+    const sim::ImuTruth truth = rb.truth();
+    sim::ImuRecord r;
+    r.t_us = now_us_;
+    r.gyro_z_rad_s = imu.gyro_z_rad_s(now_us_, truth);
+    const sim::Vec3 a = imu.accel_m_s2(truth);
+    r.accel_x_m_s2 = a.x;
+    r.accel_y_m_s2 = a.y;
+    if (now_us_ >= next_mag_us_) {
+      next_mag_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.mag_rate_hz)));
+      const sim::Vec3 m = imu.mag_ut(truth);
+      r.has_mag = true;
+      r.mag_x_ut = m.x;
+      r.mag_y_ut = m.y;
+    }
+    if (imu_sink_) imu_sink_(r);
+  }
+}
+
+void AvrMission::exchange_uart() {
+  const double t_s = now_s();
+  if (!up_bytes_.empty()) {
+    pins_.uart_bytes_up += up_bytes_.size();
+    tap(up_bytes_.data(), up_bytes_.size());
+    if (peer_ != nullptr) peer_->from_firmware(up_bytes_.data(), up_bytes_.size(), t_s);
+    up_bytes_.clear();
+  }
+  if (peer_ != nullptr) peer_->to_firmware(t_s, down_queue_);
+  // Downstream at the wire rate (one step and one byte of credit at most), and never into a full
+  // USART input FIFO.
+  const uint64_t per_step = static_cast<uint64_t>(opt_.step_us) * sim::kUartBytesPerS;
+  down_credit_ = std::min(down_credit_ + per_step, per_step + 1000000u);
+  while (down_head_ < down_queue_.size() && down_credit_ >= 1000000u && !uart_xoff_) {
+    avr_raise_irq(uart_in_irq_, down_queue_[down_head_++]);
+    down_credit_ -= 1000000u;
+    ++pins_.uart_bytes_down;
+  }
+  if (down_head_ == down_queue_.size()) {
+    down_queue_.clear();
+    down_head_ = 0;
+  }
+}
+
+void AvrMission::tap(const uint8_t* data, size_t n) {
+  traffic_.bytes += n;
+  for (size_t i = 0; i < n; ++i) {
+    proto::Frame f{};
+    const Status s = decoder_.push(data[i], &f);
+    if (s == Status::Empty) continue;
+    if (s != Status::Ok) {
+      ++traffic_.rejected_frames;
+      continue;
+    }
+    ++traffic_.frames;
+    ++traffic_.by_type[static_cast<uint8_t>(f.type) & 63u];
+    switch (f.type) {
+      case proto::MsgType::Hello: {
+        proto::Hello h{};
+        if (proto::decode_message(f, &h) != Status::Ok) {
+          ++traffic_.decode_errors;
+          break;
+        }
+        ++traffic_.hellos;
+        traffic_.hello = h;
+        traffic_.hello_valid = proto::check_peer(h.protocol_version, h.schema_hash) == proto::PeerCheck::Ok;
+        break;
+      }
+      case proto::MsgType::Telemetry: {
+        proto::Telemetry t{};
+        if (proto::decode_message(f, &t) != Status::Ok) {
+          ++traffic_.decode_errors;
+          break;
+        }
+        ++traffic_.telemetry;
+        traffic_.has_telemetry = true;
+        traffic_.last_telemetry = t;
+        break;
+      }
+      case proto::MsgType::SonarScan: {
+        proto::SonarScan sc{};
+        if (proto::decode_message(f, &sc) != Status::Ok) {
+          ++traffic_.decode_errors;
+          break;
+        }
+        for (uint8_t k = 0; k < sc.count && k < proto::SonarScan::kMaxReadings; ++k) {
+          const proto::SonarReading& r = sc.readings[k];
+          ++traffic_.sonar_readings;
+          if (r.status != static_cast<uint8_t>(Status::Ok)) continue;
+          ++traffic_.sonar_ok;
+          traffic_.sonar_min_mm = std::min(traffic_.sonar_min_mm, r.range_mm);
+          traffic_.sonar_max_mm = std::max(traffic_.sonar_max_mm, r.range_mm);
+          if (r.range_mm >= 20 && r.range_mm <= 4000) ++traffic_.sonar_in_range;
+          if (r.sensor_index < sonars_.size()) {
+            bool matched = false;
+            for (const Injected& inj : sonars_[r.sensor_index].recent) {
+              const double tol = 0.03 * inj.range_mm + 15.0;
+              matched = matched || std::fabs(static_cast<double>(r.range_mm) - inj.range_mm) <= tol;
+            }
+            if (matched) ++traffic_.sonar_matched;
+          }
+        }
+        break;
+      }
+      case proto::MsgType::StatusLog: {
+        proto::StatusLog l{};
+        if (proto::decode_message(f, &l) != Status::Ok) {
+          ++traffic_.decode_errors;
+          break;
+        }
+        ++traffic_.status_logs;
+        traffic_.min_free_stack_bytes = std::min(traffic_.min_free_stack_bytes, l.free_stack_bytes);
+        traffic_.loop_overruns = l.loop_overruns;
+        traffic_.worst_tick_us = std::max(traffic_.worst_tick_us, l.worst_tick_us);
+        if (l.event_id == static_cast<uint16_t>(proto::EventId::AssertFailed)) ++traffic_.assert_events;
+        break;
+      }
+      default: break;
+    }
+  }
+}
+
+uint32_t AvrMission::scan_stack() const {
+  uint32_t a = end_addr_;
+  while (a <= stack_top_addr_ && avr_->data[a] == kPaint) ++a;
+  return stack_top_addr_ + 1 - a;
+}
+
+uint32_t AvrMission::stack_high_water_bytes() const {
+  if (boots_ == 0 || !stack_painted_) return 0;
+  return std::max(stack_max_prev_boots_, scan_stack());
+}
+
+bool AvrMission::step() {
+  if (!cpu_error_.empty()) return false;
+  step_world();
+  run_cpu_until(us_to_cycles(now_us_ + opt_.step_us));
+  now_us_ += opt_.step_us;
+  if (!stack_painted_ && boots_ > 0) stack_painted_ = avr_->data[end_addr_] == kPaint;
+  exchange_uart();
+  return cpu_error_.empty();
+}
+
+}  // namespace hm::avrsim
+
+// Rationale
+// - Timing: the CPU is the clock (cycle / f_cpu). Pin events are applied between instructions at
+//   the first instruction boundary at or after their cycle (<= 4 cycles = 0.25 us late), which is
+//   how an asynchronous input reaches the AVR's synchronisers anyway.
+// - The physics step is computed ahead of the CPU over the interval the CPU is about to run, with
+//   the duty read at its start, so encoder edges land at their interpolated cycles; a sonar fired
+//   inside the interval sees the body pose at the end of the step (<= 1 ms ahead: 0.4 mm at the
+//   thesis robot's top speed).
+// - HC-SR04: the module ignores a trigger while its echo line is busy, and needs >= 10 us high;
+//   the echo rises kEchoRiseDelayUs after the trigger's fall (its 8-cycle burst), as in host_sim.
+// - Stack: the firmware paints _end..__stack with 0xC5 in .init1; the deepest stack is the
+//   distance from __stack to the lowest byte that no longer holds the pattern (a pushed 0xC5 at
+//   the very edge would read one byte short, as the firmware's own stack_free_bytes() does).

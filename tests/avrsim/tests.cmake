@@ -1,0 +1,13 @@
+# tests/avrsim: the real firmware image (avr-mega2560 preset) on the emulated ATmega2560 in the
+# simulated thesis room, 10 simulated seconds with the bridge in-process (mission.sh says what is
+# checked). Needs handymap-avrsim (host_sim/avr) and the ELF in HM_AVR_MEGA_DIR; a missing ELF
+# FAILS the test with a message. About 5-10 s wall time.
+if(TARGET handymap-avrsim)
+  add_test(NAME hm_avrsim_mission
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mission.sh $<TARGET_FILE:handymap-avrsim>
+            ${HM_AVR_MEGA_DIR}/mcu/app/handymap-fw.elf
+            ${CMAKE_SOURCE_DIR}/host_sim/worlds/thesis_room.yaml
+            ${CMAKE_BINARY_DIR}/avrsim-mission 10)
+  # Not under ASan: libsimavr is not instrumented and keeps its allocations until exit.
+  set_tests_properties(hm_avrsim_mission PROPERTIES LABELS "avrsim;simavr;no-asan" TIMEOUT 120)
+endif()
