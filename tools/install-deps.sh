@@ -16,6 +16,9 @@ PKGS=(
   libcli11-dev libpng-dev nlohmann-json3-dev libyaml-cpp-dev
   # fuzzing / sanitizers
   clang libclang-rt-14-dev
+  # live view: HTTP server library; headless browser for its end-to-end test (Node.js/npm come
+  # with the machine: tests/live/run_browser_test.sh installs playwright-core from its lock file)
+  libcpp-httplib-dev chromium fonts-liberation
 )
 
 SUDO=""

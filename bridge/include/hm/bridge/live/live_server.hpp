@@ -1,0 +1,76 @@
+/// @file
+/// LiveServer: the HTTP side of the live view (cpp-httplib), serving one LiveView.
+///   GET /, /index.html, /app.js, /style.css  the page (embedded at build time, or from web_dir)
+///   GET /api/state                           the full snapshot (LiveView::snapshot_json())
+///   GET /api/events                          Server-Sent Events: "snapshot" first, then "delta"
+///                                            messages as LiveView::tick() produces them, and a
+///                                            ": keepalive" comment each second
+///   GET /api/health                          {"ok":true,"seq":S,"clients":N}
+///   GET /favicon.ico                         204 (no icon; keeps the browser console clean)
+/// Unknown paths get 404, other methods on known paths 405 (with Allow: GET, HEAD), a query on
+/// these endpoints 400 (none takes parameters), more event clients than max_event_clients 503.
+/// An exception in a handler becomes a 500; the server thread survives it.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "hm/bridge/live/live_view.hpp"
+
+namespace httplib {
+class Server;
+}
+
+namespace hm::live {
+
+/// Where and how to serve.
+struct LiveServerConfig {
+  std::string host = "127.0.0.1";  ///< bind address (loopback by default; "0.0.0.0" = all)
+  int port = 8080;                 ///< TCP port, 0 = any free port (see LiveServer::port())
+  std::string web_dir;             ///< "" = embedded page; else serve index.html, app.js and
+                                   ///< style.css from this folder (development)
+  int max_event_clients = 8;       ///< concurrent /api/events streams; more get 503
+  double tick_rate_hz = 4.0;       ///< LiveView::tick() calls per second (deltas per second)
+  int worker_threads = 12;         ///< HTTP worker threads (> max_event_clients)
+};
+
+/// HTTP server thread plus the tick thread. Not copyable; stop() (or the destructor) joins both.
+class LiveServer {
+ public:
+  /// view must outlive the server.
+  LiveServer(LiveView& view, const LiveServerConfig& cfg);
+  ~LiveServer();
+  LiveServer(const LiveServer&) = delete;
+  LiveServer& operator=(const LiveServer&) = delete;
+
+  /// Binds host:port and starts serving in background threads. Returns false with *error (may be
+  /// null) set to e.g. "cannot listen on 127.0.0.1:8080" when the address cannot be bound, or when
+  /// already started.
+  bool start(std::string* error = nullptr);
+  /// Shuts the view's subscriptions down, stops the server and joins its threads (idempotent).
+  void stop();
+  /// Bound port (the real one when cfg.port was 0); 0 before start().
+  int port() const { return port_; }
+  /// "http://HOST:PORT/" of the running server ("" before start()).
+  std::string url() const;
+
+ private:
+  void setup_routes();
+
+  LiveView& view_;
+  LiveServerConfig cfg_;
+  std::unique_ptr<httplib::Server> http_;
+  std::thread http_thread_;
+  std::thread tick_thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<int> event_clients_{0};
+  int port_ = 0;
+};
+
+/// The built-in page's files: content of name ("index.html", "app.js", "style.css"), or null for
+/// another name. content_type (may be null) receives the MIME type.
+const std::string* embedded_asset(const std::string& name, std::string* content_type);
+
+}  // namespace hm::live
