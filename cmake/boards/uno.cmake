@@ -5,3 +5,10 @@ set(HM_RAM_BYTES 2048)
 set(HM_STACK_RESERVE_BYTES 512 CACHE STRING "Bytes of SRAM the build must leave free for the stack")
 set(HM_BOARD_DIR ${CMAKE_SOURCE_DIR}/mcu/boards/uno)
 include(HmAvrCommon)
+# With the on-board grid window the image does not fit the 32 KB flash as separately optimised
+# units (~35 KB): link-time optimisation and linker relaxation (rcall/rjmp for near calls) bring it
+# to 30.6 KB. (app_init() and link_poll() are noinline so that LTO does not fold their frames into
+# main()'s, under every task.)
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+add_compile_options(-mrelax)
+add_link_options(-mrelax)

@@ -31,6 +31,7 @@ constexpr BehaviourConfig behaviour_config() {
   return c;
 }
 
+#if HM_CFG_APP_SQUARE
 /// Square demo executor: wheel-count-ratio control at cruise 150, ramp down over 200 counts
 /// (~28 mm), stall after 1 s without counts; other fields at their zero defaults.
 constexpr ExecutorConfig square_executor() {
@@ -43,9 +44,11 @@ constexpr ExecutorConfig square_executor() {
   return c;
 }
 constexpr ExecutorConfig kSquareExecutor = square_executor();
+#endif  // HM_CFG_APP_SQUARE
 
 void feed_watchdog(void* /*ctx*/) { hal::watchdog_feed(); }
 
+#if HM_CFG_APP_SQUARE
 WheelTarget square_segment(uint8_t i) {
   return (i & 1u) == 0 ? straight_counts(kOdoParams, kSquareSideMm) : turn_counts(kOdoParams, kBamQuarterTurn);
 }
@@ -66,18 +69,22 @@ MotorCmd square_step(uint32_t now_ms) {
   }
   return MotorCmd{c.left_duty, c.right_duty};
 }
+#endif  // HM_CFG_APP_SQUARE
 
 // ---- tasks -----------------------------------------------------------------------------------
 
 // Encoders -> odometry; ground sensor -> landmark correction.
-void task_sense(void* /*ctx*/, uint32_t /*now_ms*/) {
+void task_sense(void* /*ctx*/, uint32_t now_ms) {
   App& a = g_app;
+  a.odo_ms = now_ms;
   hal::EncoderCounts raw;
   hal::encoder_read(&raw);
   const WheelCounts d = a.enc.update(raw);
   a.odo.update(d.left, d.right);
+#if HM_CFG_APP_SQUARE
   a.control_delta.left += d.left;
   a.control_delta.right += d.right;
+#endif
 #if HM_CFG_APP_LANDMARK
   const PoseMm p = current_pose();
   LandmarkCorrection corr;
@@ -149,6 +156,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   const DriveMode mode = drive_mode_of(a.robot_mode);
   behaviours_step(kAppBehaviourConfig, in, now_ms, mode, a.bst, a.arb);
   MotorCmd m = a.arb.prioritize();
+#if HM_CFG_APP_SQUARE
   if (a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)) {
     m = square_step(now_ms);
   } else if (a.final_turn) {
@@ -157,6 +165,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
     a.final_turn = mode == DriveMode::Goal && a.motion.state() == MotionState::Running;
   }
   a.control_delta = WheelCounts{0, 0};
+#endif
   hal::motor_set(m.left_duty, m.right_duty);
   a.enc.set_motor_direction(m.left_duty, m.right_duty);
   a.status.motors = m;
@@ -169,6 +178,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
     post_event(proto::EventId::GoalReached, a.wp_index);
     ++a.wp_index;
     a.goal_seq = static_cast<uint8_t>(a.goal_seq + 1u);
+#if HM_CFG_APP_SQUARE
     if (a.wp_index == a.wp_count && a.goal_has_heading) {
       // Last point reached: turn in place to the requested heading (closed loop on the wheels).
       a.goal_has_heading = false;
@@ -176,6 +186,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
       a.motion.push(turn_counts(kOdoParams, bam_diff(a.goal_heading_bam, p.heading_bam)));
       a.final_turn = true;
     }
+#endif
   }
 }
 
@@ -186,7 +197,8 @@ void task_map_tx(void* /*ctx*/, uint32_t /*now_ms*/) { map_tx(); }
 void task_telemetry(void* /*ctx*/, uint32_t now_ms) {
   App& a = g_app;
   send_telemetry();
-  a.history[a.history_next] = PoseSnap{now_ms, a.odo.pose(), true};
+  (void)now_ms;
+  a.history[a.history_next] = PoseSnap{a.odo_ms, a.odo.pose(), true};
   a.history_next = static_cast<uint8_t>((a.history_next + 1u) % kPoseHistory);
 }
 
@@ -199,6 +211,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   App& a = g_app;
   a.last_us = now_us;
   a.now_ms = 0;
+  a.odo_ms = 0;
   a.us_acc = 0;
   a.worst_tick_us = 0;
   a.overrun_event_ms = static_cast<uint32_t>(0) - kStatusMs;
@@ -213,12 +226,14 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.wp_count = 0;
   a.wp_index = 0;
   a.goal_seq = 0;
+#if HM_CFG_APP_SQUARE
   a.motion = MotionExecutor(kSquareExecutor);
   a.square_next = kSquareSegments;
   a.final_turn = false;
   a.goal_has_heading = false;
   a.goal_heading_bam = 0;
   a.control_delta = WheelCounts{0, 0};
+#endif
   behaviour_state_reset(a.bst);
   a.arb = Arbiter<kBehaviourCount>();
   behaviours_init(a.arb);
@@ -254,11 +269,17 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
 const BehaviourConfig kAppBehaviourConfig = behaviour_config();
 App g_app;
 
-#if HM_CFG_APP_LANDMARK
-App::App() : motion(kSquareExecutor), odo(kOdoParams), landmark(kLandmarkConfig, landmarks, 0) {}
+#if HM_CFG_APP_SQUARE
+#define HM_APP_MOTION_INIT motion(kSquareExecutor),
 #else
-App::App() : motion(kSquareExecutor), odo(kOdoParams) {}
+#define HM_APP_MOTION_INIT
 #endif
+#if HM_CFG_APP_LANDMARK
+App::App() : HM_APP_MOTION_INIT odo(kOdoParams), landmark(kLandmarkConfig, landmarks, 0) {}
+#else
+App::App() : HM_APP_MOTION_INIT odo(kOdoParams) {}
+#endif
+#undef HM_APP_MOTION_INIT
 
 PoseMm current_pose() {
   const Pose& p = g_app.odo.pose();
@@ -287,17 +308,24 @@ Status apply_pose_correction(const proto::PoseCorrection& c) {
 Status set_robot_mode(uint8_t mode) {
   App& a = g_app;
   if (mode > static_cast<uint8_t>(proto::RobotMode::Square)) return Status::Invalid;
+#if HM_CFG_APP_SQUARE
   if (mode == static_cast<uint8_t>(proto::RobotMode::Square)) {
     // (Re)start the square from the current pose.
     a.motion.clear();
     a.square_next = 0;
   }
   a.final_turn = false;
+#else
+  // No motion executor in this build: the square demo does not run (the mode is unchanged).
+  if (mode == static_cast<uint8_t>(proto::RobotMode::Square)) return Status::Invalid;
+#endif
   a.robot_mode = mode;
   return Status::Ok;
 }
 
-void app_init(uint32_t now_us, const BootInfo& boot) {
+// noinline: under link-time optimisation (the uno build) app_init() would be inlined into main()
+// and its ~140 B of temporaries would stay on the stack for the whole run.
+__attribute__((noinline)) void app_init(uint32_t now_us, const BootInfo& boot) {
   hal::motor_set(0, 0);
   hal::watchdog_enable(kWatchdogMs);
   reset_state(now_us, boot);

@@ -33,17 +33,21 @@ Status on_goal(const proto::Goal& g) {
   a.wp_count = 1;
   a.wp_index = 0;
   a.goal_seq = static_cast<uint8_t>(a.goal_seq + 1u);
+#if HM_CFG_APP_SQUARE
   a.goal_has_heading = (g.flags & proto::kGoalHasHeading) != 0;
   a.goal_heading_bam = g.heading_bam;
   a.final_turn = false;
+#endif  // without the motion executor the heading is ignored: the robot stops at the point
   return Status::Ok;
 }
 
 Status on_waypoints(const proto::Waypoints& w) {
   App& a = g_app;
   const bool append = (w.flags & proto::kWaypointsAppend) != 0;
+#if HM_CFG_APP_SQUARE
   a.goal_has_heading = false;
   a.final_turn = false;
+#endif
   if (!append) {
     a.wp_count = 0;
     a.wp_index = 0;
@@ -73,7 +77,7 @@ Status on_velocity(const proto::Velocity& v) {
   return Status::Ok;
 }
 
-#if HM_CFG_APP_GRID
+#if HM_CFG_APP_STRIP_RESTORE
 Status on_strip_restore(const proto::StripRestore& r) {
   EvictedStrip s;
   s.x0_cells = r.origin_x_cells;
@@ -121,19 +125,23 @@ void on_frame(const proto::Frame& f) {
     case proto::MsgType::PoseCorrection:
       ok = handle<proto::PoseCorrection>(f, apply_pose_correction, true);
       break;
-#if HM_CFG_APP_GRID
+#if HM_CFG_APP_DELTAS
     case proto::MsgType::MapSnapshotRequest:
       ok = handle<proto::MapSnapshotRequest>(f, [](const proto::MapSnapshotRequest&) {
         g_app.deltas.invalidate_all(grid());
         return Status::Ok;
       }, true);
       break;
+#endif
+#if HM_CFG_APP_GRID
     case proto::MsgType::StripAck:
       ok = handle<proto::StripAck>(f, [](const proto::StripAck& s) {
         g_app.strips.ack(s.strip_seq);
         return Status::Ok;
       }, false);
       break;
+#endif
+#if HM_CFG_APP_STRIP_RESTORE
     case proto::MsgType::StripRestore: ok = handle<proto::StripRestore>(f, on_strip_restore, true); break;
 #endif
     case proto::MsgType::Ping:
@@ -171,7 +179,9 @@ bool link_write(size_t wire_bytes) {
   return true;
 }
 
-void link_poll() {
+// noinline: under link-time optimisation (the uno build) this frame (decoded messages, ~120 B)
+// would be merged into main()'s and stay live under every task.
+__attribute__((noinline)) void link_poll() {
   App& a = g_app;
   uint8_t chunk[16];
   for (;;) {
@@ -213,7 +223,7 @@ void send_telemetry() {
   const PoseMm p = current_pose();
   const Pose& now = a.odo.pose();
   proto::Telemetry t;
-  t.time_ms = a.now_ms;
+  t.time_ms = a.odo_ms;  // the pose's time, not the send time (the bridge aligns the gyro to it)
   t.x_mm = p.x_mm;
   t.y_mm = p.y_mm;
   t.heading_bam = p.heading_bam;

@@ -34,9 +34,11 @@ SonarMount mount_for(int16_t bearing_bam) {
                           static_cast<int16_t>(mul_q15(kSonarRingMm, sin_q15(a))), a);
 }
 
+#endif  // HM_CFG_APP_GRID
+#if HM_CFG_APP_DELTAS
 /// Blocks checked per next_delta() call.
 constexpr uint16_t kDeltaScanBlocks = kDeltaBlocks / 4u > 0 ? kDeltaBlocks / 4u : 1u;
-#endif  // HM_CFG_APP_GRID
+#endif
 
 uint8_t slot_of(const BearingReading& r) {
   if (!kSonarSweep) return r.reading.sensor < kRangeSlots ? r.reading.sensor : 0;
@@ -59,6 +61,8 @@ void map_init(uint32_t now_us) {
   g_view = GridView(g_cells, kGridW, kGridH, static_cast<int16_t>(cell_of_mm(p.x_mm) - kGridW / 2),
                     static_cast<int16_t>(cell_of_mm(p.y_mm) - kGridH / 2));
   a.strips.clear();
+#endif
+#if HM_CFG_APP_DELTAS
   a.deltas.reset();
 #endif
   a.sonar = SonarScheduler();
@@ -143,10 +147,14 @@ void map_follow_and_vfh() {
   if (cy > mid_y + kFollowSlackCells) ny = static_cast<int16_t>(ny + (cy - mid_y - kFollowSlackCells));
   if (cy < mid_y - kFollowSlackCells) ny = static_cast<int16_t>(ny - (mid_y - kFollowSlackCells - cy));
   if (nx != g_view.origin_x() || ny != g_view.origin_y()) {
+#if HM_CFG_APP_DELTAS
     const int16_t ox = g_view.origin_x();
     const int16_t oy = g_view.origin_y();
     g_view.scroll_to(nx, ny, strip_sink, nullptr);
     a.deltas.on_scroll(g_view, ox, oy);
+#else
+    g_view.scroll_to(nx, ny, strip_sink, nullptr);
+#endif
   }
   g_view.tick();
 
@@ -182,7 +190,7 @@ void map_tx() {
   }
 #endif
   flush_events();
-#if HM_CFG_APP_GRID
+#if HM_CFG_APP_DELTAS
   // Then changed blocks while the UART has room (at most two frames per tick).
   for (uint8_t n = 0; n < 2 && link_has_room(); ++n) {
     proto::GridDelta d;

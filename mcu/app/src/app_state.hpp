@@ -75,6 +75,7 @@ struct App {
   // --- time
   uint32_t last_us;
   uint32_t now_ms;
+  uint32_t odo_ms;  // now_ms of the last odometry update: the time telemetry poses are valid at
   uint16_t us_acc;
   uint16_t worst_tick_us;
   uint32_t overrun_event_ms;   // time of the last LoopOverrun event
@@ -95,6 +96,7 @@ struct App {
   uint8_t wp_index;
   uint8_t goal_seq;
 
+#if HM_CFG_APP_SQUARE
   // --- closed-loop wheel motion: the square demo (RobotMode::Square) and a goal's final turn
   MotionExecutor motion;
   uint8_t square_next;         // next segment of the square to queue (kSquareSegments = done)
@@ -102,6 +104,7 @@ struct App {
   bool goal_has_heading;       // the current Goal asks for a final heading ...
   bam16_t goal_heading_bam;    // ... this one
   WheelCounts control_delta;   // wheel counts since the last control tick
+#endif
 
   // --- control
   BehaviourState bst;
@@ -131,6 +134,8 @@ struct App {
 #endif
 #if HM_CFG_APP_GRID
   StripQueue strips;
+#endif
+#if HM_CFG_APP_DELTAS
   DeltaTracker deltas;
 #endif
 

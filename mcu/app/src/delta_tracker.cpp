@@ -35,7 +35,7 @@ void DeltaTracker::on_scroll(const GridView& grid, int16_t old_x, int16_t old_y)
 }
 
 void DeltaTracker::invalidate_all(const GridView& grid) {
-  for (uint16_t b = 0; b < kDeltaBlocks; ++b) sums_[b] = static_cast<uint16_t>(~block_sum(grid, b));
+  for (uint16_t b = 0; b < kDeltaBlocks; ++b) sums_[b] = static_cast<DeltaSum>(~stored_sum(block_sum(grid, b)));
 }
 
 uint16_t DeltaTracker::block_sum(const GridView& grid, uint16_t b) {
@@ -57,7 +57,7 @@ bool DeltaTracker::next_delta(const GridView& grid, uint16_t max_blocks, proto::
   for (uint16_t n = 0; n < max_blocks && n < kDeltaBlocks; ++n) {
     const uint16_t b = cursor_;
     cursor_ = static_cast<uint16_t>(cursor_ + 1u == kDeltaBlocks ? 0u : cursor_ + 1u);
-    const uint16_t sum = block_sum(grid, b);
+    const DeltaSum sum = stored_sum(block_sum(grid, b));
     const uint8_t bit = static_cast<uint8_t>(1u << (b & 7u));
     if (sum == sums_[b] && (forced_[b >> 3] & bit) == 0) continue;
     sums_[b] = sum;
@@ -102,3 +102,11 @@ bool DeltaTracker::next_delta(const GridView& grid, uint16_t max_blocks, proto::
 // coincidences have probability ~2^-16 and are repaired by the block's next change or a
 // MapSnapshotRequest. h * 31 is a shift and a subtraction: no library call on AVR.
 // The all-unknown block (all zero bytes) hashes to 0, which is what reset() stores.
+// 8-bit sums (HM_CFG_APP_DELTA_SUM_BITS 8, the 2 KB boards) keep (low + high byte) of the same hash
+// mod 256. The low byte alone is the hash mod 2^8, where 1 + 31^d is a multiple of 32 for odd d:
+// two equal high-nibble changes an odd number of bytes apart always cancel, and a simulated sonar
+// ray (several cells -1 along a block column) was missed 12% of the time. Adding the high byte
+// mixes the upper bits back in: every single-cell change is still caught for blocks of up to 8
+// bytes (checked exhaustively: the static_assert in the header), and multi-cell changes are
+// missed under 1% of the time (0.3-0.7% for simulated rays, random and equal edits; the 1/256
+// floor of any 8-bit sum is 0.4%).

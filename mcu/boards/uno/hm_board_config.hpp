@@ -20,19 +20,31 @@
 #define HM_CFG_UART_TX_BYTES 64
 
 // --- Mapping core (HIMM grid, sonar rays, VFH; see mcu/core/docs/grid.md) ---
-/// Active window 40 x 40 cells of 50 mm (2 m square): 800 B of cells + 16 B bookkeeping.
-#define HM_CFG_GRID_W 40
-#define HM_CFG_GRID_H 40
+/// Active window 16 x 16 cells of 50 mm (0.8 m square), mapped on board: 128 B of cells + 23 B
+/// GridView, 46 B strip queue (2 strips of 16 cells), 20 B delta tracker (16 blocks of 2 x 8 cells,
+/// 8-bit sums) = 217 B. The whole image: 1502 B static RAM, 546 B left for the stack (reserve
+/// 512 B; the call-graph worst case measured from the ELF is ~310 B incl. one ISR), 30.6 KB of
+/// the 32 KB flash (with LTO, cmake/boards/uno.cmake). 18 x 18 would need ~50 B more RAM and break
+/// the reserve; 32 x 32 is 1.9 KB of static RAM.
+#define HM_CFG_GRID_W 16
+#define HM_CFG_GRID_H 16
 #define HM_CFG_GRID_CELL_MM 50
 /// The HandyBoard lab's counts 0..10 (+3 hit, -1 pass-through); decay off; GRO off.
 #define HM_CFG_GRID_CEILING 10
 #define HM_CFG_GRID_DECAY_TICKS 0
 #define HM_CFG_GRID_GRO 0
-/// VFH: 36 sectors of 10 deg over radius 8 cells (0.4 m), l = 3, m = c^2 (27 - 3 d): 194 B.
+/// VFH parameters (not built here: HM_CFG_APP_VFH 0 below, the behaviours steer on raw ranges):
+/// 36 sectors of 10 deg over radius 7 cells (the region must fit the 16-cell window), l = 3.
 #define HM_CFG_VFH_SECTORS 36
-#define HM_CFG_VFH_RADIUS_CELLS 8
+#define HM_CFG_VFH_RADIUS_CELLS 7
 #define HM_CFG_VFH_SMOOTH_L 3
 #define HM_CFG_VFH_A 27
 #define HM_CFG_VFH_B 3
 #define HM_CFG_VFH_TAU_LOW 800
 #define HM_CFG_VFH_TAU_HIGH 1600
+
+// --- Firmware app (mcu/app/include/hm/app/app_config.hpp; HM_CFG_APP_REDUCED defaults to 1 here)
+/// On-board grid window with strips and 8-bit-sum deltas; no VFH, no square / final-turn motion
+/// executor, no StripRestore.
+#define HM_CFG_APP_GRID 1
+#define HM_CFG_APP_VFH 0

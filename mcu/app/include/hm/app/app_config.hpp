@@ -101,22 +101,43 @@
 #ifndef HM_CFG_APP_LANDMARKS
 #define HM_CFG_APP_LANDMARKS 6
 #endif
-/// Received-frame buffer (decoded bytes). 128 takes every message; the reduced 72 takes all but
-/// StripRestore (dropped as oversize: the uno does not restore strips).
+/// Received-frame buffer (decoded bytes). 128 takes every message; the reduced 72 takes every
+/// message the reduced app handles (Waypoints with 8 points is the largest, 70 bytes).
 #ifndef HM_CFG_APP_RX_FRAME_BYTES
 #define HM_CFG_APP_RX_FRAME_BYTES (HM_CFG_APP_REDUCED ? 72 : 128)
 #endif
 
-/// 1: keep the HIMM grid window on board (sonar rays, GridStrip / GridDelta traffic, restore).
-/// 0 (reduced): no on-board map; the bridge maps from the SonarScan stream (Hello reports a 0 x 0
-/// window). Saves the window RAM and ~8 KB of flash.
+/// 1: keep the HIMM grid window on board (sonar rays, strip eviction, GridStrip traffic). Every
+/// board maps on board; 0 leaves mapping to the bridge's SonarScan integration (Hello reports a
+/// 0 x 0 window).
 #ifndef HM_CFG_APP_GRID
-#define HM_CFG_APP_GRID (HM_CFG_APP_REDUCED ? 0 : 1)
+#define HM_CFG_APP_GRID 1
+#endif
+/// 1: report changed blocks of the window as GridDelta (DeltaTracker, MapSnapshotRequest).
+#ifndef HM_CFG_APP_DELTAS
+#define HM_CFG_APP_DELTAS HM_CFG_APP_GRID
+#endif
+/// Bits of the DeltaTracker's per-block checksum: 16, or 8 (half the RAM; every single-cell change
+/// is still seen, but a multi-cell change restoring the old 8-bit sum, under 1% of them, is missed
+/// until the block changes again or is evicted as a strip).
+#ifndef HM_CFG_APP_DELTA_SUM_BITS
+#define HM_CFG_APP_DELTA_SUM_BITS (HM_CFG_APP_REDUCED ? 8 : 16)
+#endif
+/// 1: write StripRestore cells back into the window (0: StripRestore is rejected as unexpected,
+/// the window refills from new readings; ~0.6 KB flash and ~270 B of stack on that path).
+#ifndef HM_CFG_APP_STRIP_RESTORE
+#define HM_CFG_APP_STRIP_RESTORE (HM_CFG_APP_GRID && !HM_CFG_APP_REDUCED)
 #endif
 /// 1: steer with VFH on the grid window (needs HM_CFG_APP_GRID, the VFH region inside the window,
 /// ~300 B RAM and ~5 KB flash).
 #ifndef HM_CFG_APP_VFH
 #define HM_CFG_APP_VFH (HM_CFG_APP_GRID && !HM_CFG_APP_REDUCED)
+#endif
+/// 1: closed-loop wheel motion (MotionExecutor): the square demo (RobotMode::Square) and the
+/// final turn to a Goal's heading. 0: Mode Square is rejected (Invalid) and a Goal's heading is
+/// ignored (~90 B RAM, ~3.5 KB flash).
+#ifndef HM_CFG_APP_SQUARE
+#define HM_CFG_APP_SQUARE (HM_CFG_APP_REDUCED ? 0 : 1)
 #endif
 /// 1: correct the pose on tape landmarks seen by the ground sensor.
 #ifndef HM_CFG_APP_LANDMARK
@@ -184,9 +205,8 @@ constexpr uint16_t max_u16(uint16_t a, uint16_t b) { return a > b ? a : b; }
 constexpr uint16_t kMaxTxPayloadBytes =
     max_u16(max_u16(34u /*Hello*/, 33u /*Telemetry*/),
             max_u16(max_u16(26u /*StatusLog*/, 15u + 4u * kScanReadings /*SonarScan*/),
-                    HM_CFG_APP_GRID ? max_u16(5u + 3u * kDeltaCells /*GridDelta*/,
-                                              8u + kStripPackedBytes /*GridStrip*/)
-                                    : 0u));
+                    max_u16(HM_CFG_APP_DELTAS ? 5u + 3u * kDeltaCells /*GridDelta*/ : 0u,
+                            HM_CFG_APP_GRID ? 8u + kStripPackedBytes /*GridStrip*/ : 0u)));
 /// Transmit frame buffer: largest payload + framing overhead (2 header, 2 CRC, COBS, delimiter).
 constexpr uint16_t kTxFrameBytes = kMaxTxPayloadBytes + 6u;
 
@@ -199,6 +219,9 @@ static_assert(kRxFrameBytes >= 2u + 66u + 2u, "rx buffer must hold a Waypoints f
 static_assert(kTxFrameBytes <= HM_CFG_UART_TX_BYTES, "every frame must fit the UART tx buffer");
 static_assert(kSonarCount >= 1 && kSonarCount <= 16, "1..16 sonars");
 static_assert(HM_CFG_APP_GRID || !HM_CFG_APP_VFH, "VFH needs the grid");
+static_assert(HM_CFG_APP_GRID || !HM_CFG_APP_DELTAS, "deltas need the grid");
+static_assert(HM_CFG_APP_DELTA_SUM_BITS == 8 || HM_CFG_APP_DELTA_SUM_BITS == 16, "8 or 16 bit sums");
+static_assert(HM_CFG_APP_GRID || !HM_CFG_APP_STRIP_RESTORE, "StripRestore needs the grid");
 
 }  // namespace app
 }  // namespace hm

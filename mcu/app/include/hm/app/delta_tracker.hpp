@@ -1,7 +1,8 @@
 /// @file
 /// Finds changed parts of the grid window for GridDelta messages without a shadow copy: the
 /// window is cut into physical blocks of kDeltaBlockW x kDeltaBlockH cells (at most kDeltaCells, so
-/// one block always fits one GridDelta) and a 16-bit polynomial checksum of every block is kept.
+/// one block always fits one GridDelta) and a 16-bit polynomial checksum of every block is kept
+/// (with HM_CFG_APP_DELTA_SUM_BITS 8, an 8-bit fold of it: DeltaSum).
 /// next_delta() scans blocks round-robin; the first whose checksum changed is sent with all its
 /// observed cells. Blocks are physical (torus) blocks, so scrolling the window moves no checksum:
 /// only the blocks of an evicted row/column change (they are cleared). Because those cells now
@@ -44,6 +45,15 @@ constexpr uint8_t kDeltaBlocksY = kGridH / kDeltaBlockH;
 constexpr uint16_t kDeltaBlocks = static_cast<uint16_t>(kDeltaBlocksX * kDeltaBlocksY);
 static_assert(kDeltaBlockH >= 1 && kDeltaBlockW * kDeltaBlockH <= kDeltaCells, "delta block");
 
+/// Stored per-block checksum, HM_CFG_APP_DELTA_SUM_BITS wide: block_sum() itself (16), or its two
+/// bytes added mod 256 (8; see the rationale in delta_tracker.cpp).
+#if HM_CFG_APP_DELTA_SUM_BITS == 8
+typedef uint8_t DeltaSum;
+static_assert(kDeltaBlockW * kDeltaBlockH <= 16, "8-bit sums catch every single-cell change only up to 8 bytes");
+#else
+typedef uint16_t DeltaSum;
+#endif
+
 /// Block checksums of the board's window and the scan cursor.
 class DeltaTracker {
  public:
@@ -66,10 +76,19 @@ class DeltaTracker {
 
   /// Polynomial checksum (h * 31 + byte) of block @p b of @p grid (exposed for tests).
   static uint16_t block_sum(const GridView& grid, uint16_t b);
+  /// The value kept for a block whose block_sum() is @p sum: @p sum (16-bit sums) or
+  /// (low byte + high byte) mod 256 (8-bit sums).
+  static DeltaSum stored_sum(uint16_t sum) {
+#if HM_CFG_APP_DELTA_SUM_BITS == 8
+    return static_cast<DeltaSum>(sum + (sum >> 8));
+#else
+    return sum;
+#endif
+  }
 
  private:
   void mark(uint16_t b) { forced_[b >> 3] = static_cast<uint8_t>(forced_[b >> 3] | (1u << (b & 7u))); }
-  uint16_t sums_[kDeltaBlocks];
+  DeltaSum sums_[kDeltaBlocks];
   uint8_t forced_[(kDeltaBlocks + 7u) / 8u];  ///< bit per block: send at the next check
   uint16_t cursor_;
 };
