@@ -123,7 +123,9 @@ double reference_delta(double r, double alpha, double beta, bool region1) {
 }
 
 TEST(SonarModel, DeltaMatchesReferenceFormula) {
-  const SonarModelParams p;  // R = 4, occ_max 0.75, free_min 0.30
+  SonarModelParams p;  // R = 4, occ_max 0.75, free_min 0.30
+  p.free_cone_fraction = 1.0;  // the reference formula: Region II over the whole cone
+  p.free_limit_m = 2.0;
   SonarReading rd;
   rd.range_m = 2.0;
   rd.half_angle_rad = 0.25;
@@ -144,6 +146,23 @@ TEST(SonarModel, DeltaMatchesReferenceFormula) {
   rd.echo = false;
   EXPECT_LT(*sonar_logodds_delta(p, rd, 1.9, 0.0, 0.05), 0.0);
   EXPECT_FALSE(sonar_logodds_delta(p, rd, 2.1, 0.0, 0.05));   // beyond free limit (2 m)
+}
+
+TEST(SonarModel, FreeEvidenceOnlyInTheInnerCone) {
+  // Defaults: Region II over the inner half of the cone, Region I over all of it; a no-echo
+  // reading clears the inner cone up to 1.5 m.
+  const SonarModelParams p;
+  ASSERT_DOUBLE_EQ(p.free_cone_fraction, 0.5);
+  SonarReading rd;
+  rd.range_m = 2.0;
+  rd.half_angle_rad = 0.25;
+  EXPECT_LT(*sonar_logodds_delta(p, rd, 1.0, 0.12, 0.05), 0.0);  // inner cone: free
+  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.0, 0.13, 0.05));     // outer cone: nothing
+  EXPECT_GT(*sonar_logodds_delta(p, rd, 2.0, 0.24, 0.05), 0.0);  // Region I spans the cone
+  rd.echo = false;
+  EXPECT_LT(*sonar_logodds_delta(p, rd, 1.4, 0.0, 0.05), 0.0);
+  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.4, 0.2, 0.05));
+  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.6, 0.0, 0.05));      // beyond 1.5 m
 }
 
 TEST(SonarModel, MountToWorld) {

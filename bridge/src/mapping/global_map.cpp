@@ -32,7 +32,8 @@ double wrap_angle(double a) {
 }  // namespace
 
 GlobalMap::GlobalMap(const MapConfig& cfg)
-    : cfg_(cfg), occ_logodds_(logit(cfg.occupied_prob)), free_logodds_(logit(cfg.free_prob)) {}
+    : cfg_(cfg), occ_logodds_(logit(cfg.occupied_prob)), free_logodds_(logit(cfg.free_prob)) {
+}
 
 Cell GlobalMap::cell_of(double x_m, double y_m) const {
   return Cell{static_cast<int32_t>(std::floor(x_m / cfg_.resolution_m)),

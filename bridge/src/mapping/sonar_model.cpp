@@ -41,7 +41,11 @@ std::optional<double> sonar_logodds_delta(const SonarModelParams& p, const Sonar
   const double angle_term = (beta - off_axis_rad) / beta;
   const double weight = 0.5 * (range_term + angle_term);
   const double free_delta = logit(0.5 - (0.5 - p.free_prob_min) * weight);
+  const bool in_free_cone = off_axis_rad <= p.free_cone_fraction * beta;
   if (!echo) {
+    if (!in_free_cone) {
+      return std::nullopt;
+    }
     const double limit_m = std::min(p.free_limit_m, p.max_range_m);
     if (cell_range_m < limit_m) {
       return free_delta;
@@ -49,6 +53,9 @@ std::optional<double> sonar_logodds_delta(const SonarModelParams& p, const Sonar
     return std::nullopt;
   }
   if (cell_range_m < reading.range_m - tolerance_m) {
+    if (!in_free_cone) {
+      return std::nullopt;
+    }
     return free_delta;
   }
   if (cell_range_m <= reading.range_m + tolerance_m) {

@@ -14,11 +14,15 @@ namespace hm::mapping {
 struct SonarModelParams {
   double max_range_m = 4.0;      ///< R in the weight formula; echoes beyond it count as no-echo
   double min_range_m = 0.02;     ///< readings shorter than this are ignored (HC-SR04 minimum)
-  double free_limit_m = 2.0;     ///< a no-echo reading clears Region II only up to this range
+  double free_limit_m = 1.5;     ///< a no-echo reading clears Region II only up to this range
   double tolerance_m = 0.03;     ///< half-width of Region I around the measured range (HC-SR04:
                                  ///< about 3 % of range; integrate_sonar widens it to 0.75 cell)
   double occupied_prob_max = 0.75;  ///< P(occupied) on the axis at r = 0 in Region I (> 0.5)
   double free_prob_min = 0.30;      ///< P(occupied) on the axis at r = 0 in Region II (< 0.5)
+  /// Region II covers only |angle from axis| <= free_cone_fraction * half-angle (0, 1]: a wall
+  /// met at grazing incidence near the cone's edge returns no echo, so the cone's edges must not
+  /// clear it (occupied evidence, Region I, still spans the whole cone).
+  double free_cone_fraction = 0.5;
 };
 
 /// One sonar measurement in world coordinates.
