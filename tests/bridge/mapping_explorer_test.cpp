@@ -129,7 +129,7 @@ class DfsRoom : public ::testing::Test {
 
 TEST_F(DfsRoom, VisitsEveryReachableCoarseCell) {
   DfsExplorer dfs;
-  Pose2 pose{0.2, 0.1, 0.0};  // inside coarse cell (0, 0)
+  Pose2 pose{0.27, 0.03, 0.0};  // inside coarse cell (0, 0), farther than the reach tolerance from its centre
   std::vector<std::pair<int32_t, int32_t>> moves;
   bool done = false;
   for (int steps = 0; steps < 1000 && !done; ++steps) {
@@ -177,6 +177,25 @@ TEST_F(DfsRoom, VisitsEveryReachableCoarseCell) {
   EXPECT_EQ(moves[2], (std::pair<int32_t, int32_t>{0, 2}));
   // Every move forward went to a new cell; backtracking returned to the start at the end.
   EXPECT_EQ(dfs.name(), "dfs");
+}
+
+TEST_F(DfsRoom, GivesUpTargetsTheRobotNeverReaches) {
+  // The robot never leaves the start cell (say the firmware's avoidance keeps turning it back):
+  // each target is given up after max_steps_per_target steps and the search still ends.
+  DfsExplorerConfig cfg;
+  cfg.max_steps_per_target = 5;
+  DfsExplorer dfs(cfg);
+  const Pose2 pose{0.15, 0.15, 0.0};  // centre of coarse cell (0, 0)
+  ExploreStep s;
+  int steps = 0;
+  for (; steps < 1000; ++steps) {
+    s = dfs.step(map_, pose);
+    if (s.done) break;
+  }
+  ASSERT_TRUE(s.done);
+  EXPECT_NE(s.reason.find("given up"), std::string::npos) << s.reason;
+  EXPECT_LE(steps, 8 * (cfg.max_steps_per_target + 2));  // at most 8 neighbours of the start
+  EXPECT_GE(steps, cfg.max_steps_per_target);            // nothing was given up early
 }
 
 TEST_F(DfsRoom, DropsTargetFoundBlockedOnTheWay) {

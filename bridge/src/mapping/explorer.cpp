@@ -174,14 +174,29 @@ ExploreStep DfsExplorer::step(GlobalMap& map, const Pose2& pose) {
   ExploreStep out;
   if (stack_.empty()) {
     out.done = true;
-    out.reason = "exploration done: every reachable coarse cell visited";
+    out.reason = "exploration done: every reachable coarse cell visited (" +
+                 std::to_string(given_up_) + " given up as unreachable)";
     return out;
   }
   // A target found blocked on the way (new obstacle evidence) is dropped.
   while (stack_.size() > 1 && !traversable(map, stack_.back().first, stack_.back().second)) {
     stack_.pop_back();
   }
-  const Coarse cur = stack_.back();
+  Coarse cur = stack_.back();
+  if (cur != target_) {
+    target_ = cur;
+    target_steps_ = 0;
+  }
+  if (dist_m(pose, centre(cur)) > cfg_.reach_tolerance_m && stack_.size() > 1 &&
+      ++target_steps_ > cfg_.max_steps_per_target) {
+    // Not reached in time: unreachable in practice. Count it visited and backtrack from where the
+    // robot stands (its neighbours are tried from the previous cell of the stack).
+    stack_.pop_back();
+    ++given_up_;
+    cur = stack_.back();
+    target_ = cur;
+    target_steps_ = 0;
+  }
   if (dist_m(pose, centre(cur)) > cfg_.reach_tolerance_m) {
     out.waypoint = centre(cur);
     out.waypoints.push_back(out.waypoint);
@@ -211,7 +226,8 @@ ExploreStep DfsExplorer::step(GlobalMap& map, const Pose2& pose) {
   stack_.pop_back();
   if (stack_.empty()) {
     out.done = true;
-    out.reason = "exploration done: every reachable coarse cell visited";
+    out.reason = "exploration done: every reachable coarse cell visited (" +
+                 std::to_string(given_up_) + " given up as unreachable)";
     return out;
   }
   out.waypoint = centre(stack_.back());

@@ -86,9 +86,12 @@ class FrontierExplorer : public Explorer {
 /// DFS explorer parameters.
 struct DfsExplorerConfig {
   double coarse_cell_m = 0.30;     ///< coarse cell edge (about the robot's size)
-  double reach_tolerance_m = 0.05; ///< waypoint reached when closer than this
+  double reach_tolerance_m = 0.12; ///< waypoint reached when closer than this (above the
+                                   ///< firmware's 60 mm goal_reach_mm, or the robot stops short)
   double min_free_fraction = 0.5;  ///< coarse cell traversable when no fine cell is Occupied and
                                    ///< at least this fraction of its fine cells is Free
+  int max_steps_per_target = 30;   ///< steps (plans) spent on one target before it is given up
+                                   ///< as unreachable (the firmware's avoidance keeps it away)
 };
 
 /// The thesis's DFS baseline on coarse cells (coarse cell (i, j) covers world
@@ -120,6 +123,9 @@ class DfsExplorer : public Explorer {
   std::vector<std::pair<int32_t, int32_t>> stack_;
   std::set<std::pair<int32_t, int32_t>> visited_;
   bool started_ = false;
+  std::pair<int32_t, int32_t> target_{0, 0};  // the cell the steps below were spent on
+  int target_steps_ = 0;
+  std::size_t given_up_ = 0;
 };
 
 /// Creates an explorer by name: "frontier" or "dfs" (default configs); nullptr for other names.
