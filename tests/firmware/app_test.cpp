@@ -482,6 +482,41 @@ TEST(App, DrivingScrollsWindowStripsAreResentUntilAcked) {
   SimBoard::instance().on_trigger_fall = nullptr;
 }
 
+TEST(App, ScrollWaitsForRoomInTheStripQueueUntilNearTheEdge) {
+  // The bridge acknowledges nothing (say the link is down). Evicted strips are the only copy of
+  // their cells, so the window stops scrolling once the queue is full instead of dropping them;
+  // only when the robot gets near the window's edge does it scroll anyway and drop the oldest.
+  AppRig r;
+  echo_wall(600);
+  r.run_ms(500);
+  const double mm_per_count = M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
+                              (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
+  const int32_t cell_mm = HM_CFG_GRID_CELL_MM;
+  // Evicted columns carry cells once the trailing edge (half a window behind) reaches the mapped
+  // start; past that, one column per queue slot fills the queue and further scrolls must wait.
+  const int32_t wait_mm =
+      (static_cast<int32_t>(HM_CFG_GRID_W) / 2 + 2 + static_cast<int32_t>(hm::app::kStripQueueLen) + 4) *
+      cell_mm;
+  double acc = 0;
+  auto drive_mm = [&](int32_t mm) {
+    const int steps = static_cast<int>(mm / 0.5);
+    for (int i = 0; i < steps; ++i) {
+      acc += 0.5 / mm_per_count;
+      const int32_t c = static_cast<int32_t>(acc);
+      acc -= c;
+      AppRig::board().add_encoder_counts(c, c);
+      r.run_ms(1);
+    }
+  };
+  drive_mm(wait_mm);
+  EXPECT_EQ(hm::app::app_status().strips_dropped, 0u);
+  EXPECT_GT(hm::app::app_status().scrolls_deferred, 0u);
+  // Far enough to reach the forced-scroll margin: the window follows and drops the oldest.
+  drive_mm(static_cast<int32_t>(HM_CFG_GRID_W) * cell_mm / 2);
+  EXPECT_GT(hm::app::app_status().strips_dropped, 0u);
+  SimBoard::instance().on_trigger_fall = nullptr;
+}
+
 TEST(App, PoseCorrectionAppliesToTheSnapshotTime) {
   AppRig r;
   r.run_ms(250);

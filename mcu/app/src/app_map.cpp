@@ -146,6 +146,28 @@ void map_follow_and_vfh() {
   if (cx < mid_x - kFollowSlackCells) nx = static_cast<int16_t>(nx - (mid_x - kFollowSlackCells - cx));
   if (cy > mid_y + kFollowSlackCells) ny = static_cast<int16_t>(ny + (cy - mid_y - kFollowSlackCells));
   if (cy < mid_y - kFollowSlackCells) ny = static_cast<int16_t>(ny - (mid_y - kFollowSlackCells - cy));
+  // Backpressure: every evicted column or row needs a free slot in the strip queue (it is the only
+  // copy of those cells until the bridge acknowledges it), so a scroll waits while the link is
+  // behind. Only when the robot comes within kForceScrollMarginCells of the window's edge does it
+  // scroll anyway, dropping the oldest strips (reported), so that the map around the robot stays
+  // live even when the link is dead.
+  const int16_t evict_x = static_cast<int16_t>(nx > g_view.origin_x() ? nx - g_view.origin_x()
+                                                                       : g_view.origin_x() - nx);
+  const int16_t evict_y = static_cast<int16_t>(ny > g_view.origin_y() ? ny - g_view.origin_y()
+                                                                       : g_view.origin_y() - ny);
+  const int16_t free_slots = static_cast<int16_t>(kStripQueueLen - a.strips.size());
+  if ((evict_x != 0 || evict_y != 0) && evict_x + evict_y > free_slots) {
+    const int16_t ex = static_cast<int16_t>(cx - g_view.origin_x());
+    const int16_t ey = static_cast<int16_t>(cy - g_view.origin_y());
+    const bool near_edge = ex < kForceScrollMarginCells || ey < kForceScrollMarginCells ||
+                           ex >= static_cast<int16_t>(kGridW) - kForceScrollMarginCells ||
+                           ey >= static_cast<int16_t>(kGridH) - kForceScrollMarginCells;
+    if (!near_edge) {
+      bump(a.status.scrolls_deferred);
+      nx = g_view.origin_x();
+      ny = g_view.origin_y();
+    }
+  }
   if (nx != g_view.origin_x() || ny != g_view.origin_y()) {
 #if HM_CFG_APP_DELTAS
     const int16_t ox = g_view.origin_x();

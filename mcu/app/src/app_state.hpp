@@ -47,6 +47,8 @@ constexpr uint8_t kEventQueue = HM_CFG_APP_REDUCED ? 2 : 4;
 constexpr uint16_t kScanMaxAgeMs = 60;
 /// The window scrolls when the robot's cell is more than this many cells from its centre.
 constexpr uint8_t kFollowSlackCells = 2;
+/// A scroll the strip queue has no room for waits, until the robot is this close to the edge.
+constexpr int16_t kForceScrollMarginCells = kGridW / 8 > 2 ? kGridW / 8 : 2;
 
 struct PoseSnap {
   uint32_t time_ms;

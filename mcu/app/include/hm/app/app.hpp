@@ -51,6 +51,7 @@ struct AppStatus {
   uint16_t sonar_rejected;      ///< readings rejected (range limits, outside window)
   uint16_t strips_sent;         ///< GridStrip frames (with retransmissions)
   uint16_t strips_dropped;      ///< strips dropped unacknowledged from a full queue
+  uint16_t scrolls_deferred;    ///< grid ticks a scroll waited for room in the strip queue
   uint16_t deltas_sent;         ///< GridDelta frames
   uint16_t landmark_fixes;      ///< accepted landmark corrections
   uint16_t landmark_rejects;    ///< crossings rejected (gate, ambiguous, along the line)

@@ -83,7 +83,7 @@
 // ---- capacities ------------------------------------------------------------------------------
 /// Evicted strips kept until acknowledged (the oldest is dropped when full).
 #ifndef HM_CFG_APP_STRIP_QUEUE
-#define HM_CFG_APP_STRIP_QUEUE (HM_CFG_APP_REDUCED ? 2 : 3)
+#define HM_CFG_APP_STRIP_QUEUE (HM_CFG_APP_REDUCED ? 2 : 6)
 #endif
 /// Cells per GridDelta frame (<= proto::GridDelta::kMaxCells); also the delta block size.
 #ifndef HM_CFG_APP_DELTA_CELLS

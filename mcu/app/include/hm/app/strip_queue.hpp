@@ -1,9 +1,10 @@
 /// @file
 /// Evicted grid strips waiting for the bridge's StripAck. Each strip gets a sequence number when
 /// queued; the oldest strip that was never sent, or was sent more than the resend period ago, is
-/// offered for (re)transmission; StripAck removes it. When the queue is full the oldest strip is
-/// dropped (and reported) so that the grid window can always scroll: mapping goes on while the
-/// link is down, at the cost of the bridge losing the oldest evicted cells.
+/// offered for (re)transmission; StripAck removes it. The app defers a scroll while the queue has
+/// no room (see map_follow_and_vfh); only a forced scroll near the window's edge fills the queue,
+/// and then the oldest strip is dropped (and reported) so that mapping goes on while the link is
+/// down, at the cost of the bridge losing the oldest evicted cells.
 #pragma once
 #include <stdint.h>
 
