@@ -179,6 +179,29 @@ TEST(LinkCore, BoardResetKeepsMapAndReregistersPose) {
   h.feed(h.fw.frame(s), 1.3);
   EXPECT_EQ(h.core.stats().strips_duplicate, 0u);
   EXPECT_EQ(h.core.map().count_code(mapping::Cell{40, -1}), 5);
+  EXPECT_EQ(h.core.stats().strips_missing, 0u);
+}
+
+TEST(LinkCore, StripsLostRightAfterAResetAreCountedMissing) {
+  // After a reset the firmware numbers its strips from 0 again: when the first strip the bridge
+  // sees is 3, strips 0..2 of the new boot were lost and must be reported.
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
+  h.fw.reset();
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.2);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.21);
+  ASSERT_EQ(h.core.stats().board_resets, 1u);
+  proto::GridStrip s{};
+  s.strip_seq = 3;
+  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
+  s.length_cells = 1;
+  s.cells_packed[0] = 0x02;
+  h.feed(h.fw.frame(s), 0.3);
+  EXPECT_EQ(h.core.stats().strips_missing, 3u);
+  s.strip_seq = 1;  // a late resend fills one gap
+  h.feed(h.fw.frame(s), 0.4);
+  EXPECT_EQ(h.core.stats().strips_missing, 2u);
 }
 
 TEST(LinkCore, AcksEveryStripAndAppliesEachOnce) {

@@ -270,7 +270,9 @@ void BridgeCore::board_reset(double now_s) {
   strips_missing_pruned_ += strips_missing_.size();
   strips_missing_.clear();
   strips_seen_.clear();
-  have_strip_seq_ = false;
+  // The new boot numbers its strips from 0: a first strip k > 0 means 0..k-1 were lost.
+  have_strip_seq_ = true;
+  strip_high_ = -1;
   mode_sent_ = false;
   reregister_ = true;
   next_correction_s_ = 0.0;
