@@ -121,6 +121,17 @@ void SimBoard::set_trigger(uint8_t sensor, bool high) {
   int& open = open_trigger_[sensor];
   if (high) {
     if (open < 0) {
+      if (trigger_log_limit_ > 0 && triggers_.size() >= 2 * trigger_log_limit_) {
+        // Drop the oldest pulses, never one still open (its fall must still reach the world).
+        size_t drop = triggers_.size() - trigger_log_limit_;
+        for (int o : open_trigger_) {
+          if (o >= 0) drop = std::min(drop, static_cast<size_t>(o));
+        }
+        triggers_.erase(triggers_.begin(), triggers_.begin() + static_cast<std::ptrdiff_t>(drop));
+        for (int& o : open_trigger_) {
+          if (o >= 0) o -= static_cast<int>(drop);
+        }
+      }
       triggers_.push_back(TriggerPulse{sensor, time_us_, time_us_, false});
       open = static_cast<int>(triggers_.size() - 1);
     }

@@ -33,6 +33,36 @@ TEST(SimHal, EdgesAppearOnlyWhenDueAndInTimeOrder) {
   EXPECT_EQ(b.pending_edges(), 0u);
 }
 
+TEST(SimHal, TriggerLogLimitKeepsRecentPulsesAndOpenOnes) {
+  SimBoard& b = SimBoard::instance();
+  b.reset();
+  b.set_trigger_log_limit(4);
+  uint32_t falls = 0;
+  b.on_trigger_fall = [&](uint8_t, uint32_t) { ++falls; };
+  hm::hal::sonar_trigger(1, true);  // stays open across the trimming below
+  for (uint32_t i = 0; i < 100; ++i) {
+    b.advance_us(100);
+    hm::hal::sonar_trigger(0, true);
+    b.advance_us(10);
+    hm::hal::sonar_trigger(0, false);
+  }
+  // The open pulse pins the log's start, so the log keeps growing while it stays open ...
+  EXPECT_EQ(b.triggers().size(), 101u);
+  hm::hal::sonar_trigger(1, false);  // ... and its fall still reaches the world
+  EXPECT_EQ(falls, 101u);
+  for (uint32_t i = 0; i < 100; ++i) {
+    b.advance_us(100);
+    hm::hal::sonar_trigger(0, true);
+    b.advance_us(10);
+    hm::hal::sonar_trigger(0, false);
+  }
+  EXPECT_LE(b.triggers().size(), 8u);  // with none open it is trimmed to the limit
+  EXPECT_EQ(b.triggers().back().sensor, 0u);
+  EXPECT_TRUE(b.triggers().back().complete);
+  b.set_trigger_log_limit(0);
+  b.reset();
+}
+
 TEST(SimHal, TriggerPulsesAreRecordedAndReportedToTheWorld) {
   SimBoard& b = SimBoard::instance();
   b.reset();

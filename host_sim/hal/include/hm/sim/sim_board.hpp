@@ -53,8 +53,12 @@ class SimBoard {
   void inject_echo(uint8_t sensor, uint32_t rise_us, uint32_t width_us);
   /// Edges injected but not yet taken by the firmware (pending or visible).
   size_t pending_edges() const { return edges_.size(); }
-  /// Every trigger pulse since reset(), in order.
+  /// Every trigger pulse since reset(), in order (or the most recent ones, see below).
   const std::vector<TriggerPulse>& triggers() const { return triggers_; }
+  /// Keeps only about the last @p pulses trigger pulses (0 = all, the default; reset() keeps the
+  /// setting). Long runs set a limit: the log is for tests, and would otherwise grow by ~80
+  /// pulses per simulated second.
+  void set_trigger_log_limit(size_t pulses) { trigger_log_limit_ = pulses; }
   /// True while the trigger pin of @p sensor is high.
   bool trigger_high(uint8_t sensor) const;
   /// Called when a trigger pin falls (the moment an HC-SR04 starts its burst): the world answers
@@ -139,6 +143,7 @@ class SimBoard {
   uint64_t seq_ = 0;
   std::vector<PendingEdge> edges_;
   std::vector<TriggerPulse> triggers_;
+  size_t trigger_log_limit_ = 0;
   std::vector<int> open_trigger_;  // index into triggers_ per sensor, -1 when low
 };
 
