@@ -5,12 +5,18 @@
 #                                 of this folder's CMakeLists.txt with its toolchain file. Not in
 #                                 ALL: the CTest fixture target_images builds them, so a core file
 #                                 that does not cross-compile fails the tests, not the host build.
-#   CTest target_determinism      the three runs must print identical HM-TRACE lines
+#   CTest target_determinism      the three runs must print identical HM-TRACE lines, and the
+#                                 golden grid trace's hash must equal tests/golden/grid_trace.hash
 #   CTest target_avr_fixed_cycles cycle counts of the fixed-point functions in simavr
 include(ExternalProject)
 set(_hm_tt ${CMAKE_CURRENT_LIST_DIR})
+include(${_hm_tt}/embed_golden.cmake)
 
-add_library(hm_trace_replay_fw OBJECT ${_hm_tt}/trace_replay.cpp)
+# The grid stages replay tests/golden/grid_trace.bin, compiled in (hm_embed_golden_trace).
+set(_hm_golden_cpp ${CMAKE_CURRENT_BINARY_DIR}/target/golden_trace_data.cpp)
+hm_embed_golden_trace(${_hm_golden_cpp})
+add_library(hm_trace_replay_fw OBJECT ${_hm_tt}/trace_replay.cpp ${_hm_golden_cpp})
+target_include_directories(hm_trace_replay_fw PRIVATE ${_hm_tt}/pgmspace)
 target_link_libraries(hm_trace_replay_fw PRIVATE hm_core)
 hm_firmware_target(hm_trace_replay_fw)
 add_executable(hm_trace_replay_host ${_hm_tt}/host_main.cpp $<TARGET_OBJECTS:hm_trace_replay_fw>)
@@ -46,7 +52,8 @@ set_tests_properties(target_images PROPERTIES FIXTURES_SETUP hm_target_images LA
 add_test(NAME target_determinism
          COMMAND bash ${_hm_tt}/determinism.sh $<TARGET_FILE:hm_trace_replay_host>
                  ${CMAKE_BINARY_DIR}/target-arm/hm_trace_replay.elf
-                 ${CMAKE_BINARY_DIR}/target-avr/hm_trace_replay.elf)
+                 ${CMAKE_BINARY_DIR}/target-avr/hm_trace_replay.elf
+                 ${CMAKE_SOURCE_DIR}/tests/golden/grid_trace.hash)
 set_tests_properties(target_determinism PROPERTIES FIXTURES_REQUIRED hm_target_images
                      LABELS target TIMEOUT 90)
 
