@@ -5,7 +5,7 @@
 #     on heap symbols or on soft-float);
 #  3. builds and runs the host suite (GoogleTest via CTest; includes the no-std header/core build,
 #     the simavr and qemu cross-target tests, which use the AVR builds from step 2);
-#  4. builds and runs the suite again under ASan + UBSan.
+#  4. builds and runs the unit suites again under ASan + UBSan (see ASAN_TARGETS below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CTEST_OUTPUT_ON_FAILURE=1
@@ -26,7 +26,15 @@ cmake --preset host >/dev/null
 cmake --build --preset host
 ctest --preset host
 
-step "host build + tests under ASan/UBSan"
+# The sanitizer pass covers the code that parses or indexes untrusted bytes and fixed buffers:
+# firmware core and app, protocol, link, bridge, fusion, bad inputs. (The libFuzzer targets are
+# built with sanitizers in the host pass already; the whole-system simulations, the browser and
+# the emulators add minutes under ASan and no new code.)
+ASAN_TARGETS=(hm_core_tests hm_shared_tests hm_grid_tests hm_motion_tests hm_firmware_tests
+              hm_firmware_reduced_tests hm_link_firmware_tests hm_bridge_tests hm_fusion_tests
+              hm_badinput_tests hm_sim_tests handymap-sim handymap-bridge handymap-avrsim)
+step "host build + tests under ASan/UBSan (${ASAN_TARGETS[*]})"
 cmake --preset host-asan >/dev/null
-cmake --build --preset host-asan
-ctest --preset host-asan -LE 'no-asan'
+cmake --build --preset host-asan --target "${ASAN_TARGETS[@]}"
+ctest --preset host-asan -L '^(core|shared|grid|motion|firmware|bridge|fusion|badinput|sim)$' \
+  -LE 'no-asan|fuzz|simavr|browser|avrsim|target|soak|live'
