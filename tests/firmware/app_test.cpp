@@ -542,6 +542,36 @@ TEST(App, PoseCorrectionAppliesToTheSnapshotTime) {
   EXPECT_EQ(r.decode<proto::Ack>(acks[1]).result, static_cast<uint8_t>(hm::Status::Timeout));
 }
 
+TEST(App, ReRegisteringPoseJumpRestartsTheWindowWithoutEvictions) {
+  AppRig r;
+  echo_wall(600);
+  r.run_ms(500);  // cells mapped around the boot origin
+  ASSERT_GT(r.take(proto::MsgType::Telemetry).size(), 0u);
+  const auto tel = r.take(proto::MsgType::Telemetry);
+  const auto last = r.decode<proto::Telemetry>(tel.back());
+  proto::PoseCorrection c{};
+  c.time_ms = last.time_ms;
+  c.x_mm = 3000;  // 60 cells away: more than a quarter window
+  c.y_mm = -2000;
+  c.heading_bam = 0;
+  r.send(c);
+  r.run_ms(200);
+  EXPECT_EQ(hm::app::app_status().window_restarts, 1u);
+  EXPECT_EQ(hm::app::app_status().strips_dropped, 0u);
+  EXPECT_TRUE(r.take(proto::MsgType::GridStrip).empty());  // nothing evicted at wrong places
+  EXPECT_NEAR(hm::app::app_status().x_mm, 3000, 5);
+  // A small correction scrolls as usual and does not restart the window.
+  const auto tel2 = r.take(proto::MsgType::Telemetry);
+  proto::PoseCorrection c2{};
+  c2.time_ms = r.decode<proto::Telemetry>(tel2.back()).time_ms;
+  c2.x_mm = 3100;
+  c2.y_mm = -2000;
+  r.send(c2);
+  r.run_ms(200);
+  EXPECT_EQ(hm::app::app_status().window_restarts, 1u);
+  SimBoard::instance().on_trigger_fall = nullptr;
+}
+
 TEST(App, LandmarkCrossingCorrectsPose) {
   AppRig r;
   const hm::Landmark lines[] = {{hm::LandmarkAxis::X, 300, -1000, 1000}};

@@ -298,6 +298,7 @@ Status apply_pose_correction(const proto::PoseCorrection& c) {
     now.y_mm_q8 += c.y_mm * 256 - s.pose.y_mm_q8;
     now.heading_bam32 += (static_cast<uint32_t>(c.heading_bam) << 16) - s.pose.heading_bam32;
     a.odo.set_pose(now);
+    map_after_pose_jump();
     // Later snapshots are now inconsistent with the corrected pose.
     for (uint8_t k = 0; k < kPoseHistory; ++k) a.history[k].used = false;
     return Status::Ok;

@@ -130,6 +130,33 @@ void map_flush_scan() {
   a.scan.count = 0;
 }
 
+void map_after_pose_jump() {
+#if HM_CFG_APP_GRID
+  App& a = g_app;
+  const PoseMm p = current_pose();
+  const int16_t cx = cell_of_mm(p.x_mm);
+  const int16_t cy = cell_of_mm(p.y_mm);
+  const int16_t off_x = static_cast<int16_t>(cx - (g_view.origin_x() + kGridW / 2));
+  const int16_t off_y = static_cast<int16_t>(cy - (g_view.origin_y() + kGridH / 2));
+  const int16_t limit = static_cast<int16_t>(kGridW < kGridH ? kGridW / 4 : kGridH / 4);
+  if (off_x <= limit && off_x >= -limit && off_y <= limit && off_y >= -limit) return;
+  // A jump this large is a re-registration (after a reset the bridge moves the new boot's origin
+  // to where the robot really is): what the window holds was mapped in the frame the correction
+  // replaced, so it is discarded rather than evicted as strips at wrong places, and the window
+  // restarts around the robot ("never observed", refilled by new readings).
+  memset(g_cells, 0, sizeof(g_cells));
+  g_view = GridView(g_cells, kGridW, kGridH, static_cast<int16_t>(cx - kGridW / 2),
+                    static_cast<int16_t>(cy - kGridH / 2));
+#if HM_CFG_APP_DELTAS
+  a.deltas.reset();
+#endif
+#if HM_CFG_APP_VFH
+  a.vfh.reset();
+#endif
+  bump(a.status.window_restarts);
+#endif
+}
+
 void map_follow_and_vfh() {
   App& a = g_app;
 #if HM_CFG_APP_GRID

@@ -191,6 +191,9 @@ void map_init(uint32_t now_us);
 void map_poll_sonar(uint32_t now_us);
 /// Keeps the window around the robot and evaluates VFH (grid task).
 void map_follow_and_vfh();
+/// After a pose correction: restarts the window around the robot when the pose jumped more than
+/// a quarter window from its centre (a re-registration); smaller jumps scroll as usual.
+void map_after_pose_jump();
 /// Sends due strips and changed blocks (map tx task).
 void map_tx();
 /// Sends the pending SonarScan batch now (when it holds readings).

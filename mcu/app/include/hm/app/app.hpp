@@ -52,6 +52,7 @@ struct AppStatus {
   uint16_t strips_sent;         ///< GridStrip frames (with retransmissions)
   uint16_t strips_dropped;      ///< strips dropped unacknowledged from a full queue
   uint16_t scrolls_deferred;    ///< grid ticks a scroll waited for room in the strip queue
+  uint16_t window_restarts;     ///< windows discarded after a re-registering pose jump
   uint16_t deltas_sent;         ///< GridDelta frames
   uint16_t landmark_fixes;      ///< accepted landmark corrections
   uint16_t landmark_rejects;    ///< crossings rejected (gate, ambiguous, along the line)
