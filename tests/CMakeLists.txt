@@ -42,6 +42,7 @@ hm_test_suite(sim hm_sim_world hm_sim hm_host_hal)    # world loader, robot phys
 hm_test_suite(fusion hm_fusion)                       # EKF and IMU sources
 hm_test_suite(bridge hm_mapping hm_link hm_fusion)    # global map, exploration, export, serial link
 hm_test_suite(badinput hm_sim_world hm_core hm_host_hal hm_link)  # bad inputs, exact errors (issue 8)
+hm_test_suite(faults hm_sim hm_sim_world hm_host_hal)  # link fault injection, board resets, bridge restarts
 
 # Extra (non-GoogleTest) tests an area registers live in tests/<area>/tests.cmake.
 file(GLOB _extra CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/tests.cmake)

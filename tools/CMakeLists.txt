@@ -2,3 +2,4 @@
 add_subdirectory(avr-cycles)
 add_subdirectory(bench-frontier)
 add_subdirectory(bench-host)
+add_subdirectory(fault-table)

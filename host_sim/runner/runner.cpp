@@ -192,12 +192,16 @@ Runner::Runner(const SensorLog& log, const World* world, const RunnerOptions& op
   }
 }
 
-Runner::~Runner() { board().on_trigger_fall = nullptr; }
+Runner::~Runner() {
+  board().on_trigger_fall = nullptr;
+  board().set_trigger_log_limit(0);
+}
 
 void Runner::boot() {
   if (opt_.step_us < 100 || opt_.step_us > 1000) throw SimError("step_us", "must be 100..1000 us");
   SimBoard& b = board();
   b.reset();
+  b.set_trigger_log_limit(256);  // the runner answers triggers as they fall; no need for a log
   b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) { on_trigger_fall(sensor, fall_us); };
   hal::board_init();
   app::BootInfo boot{proto::kResetPowerOn, 0};
@@ -206,6 +210,25 @@ void Runner::boot() {
   next_traj_us_ = 0;
   next_progress_us_ = opt_.progress_period_s > 0.0 ? static_cast<uint64_t>(opt_.progress_period_s * 1e6) : 0;
   sample_trajectory();
+}
+
+void Runner::reset_firmware(bool watchdog) {
+  if (replay_) throw SimError("reset_firmware", "a replayed run cannot reset the firmware");
+  SimBoard& b = board();
+  const hal::EncoderCounts enc = b.encoders;  // hardware counter registers survive the reset
+  b.reset();
+  b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) { on_trigger_fall(sensor, fall_us); };
+  b.encoders = enc;
+  hal::board_init();
+  app::BootInfo info{static_cast<uint8_t>(watchdog ? proto::kResetWatchdog : proto::kResetPowerOn), 0};
+  app::app_init(b.time_us(), info);
+  encoder_reads_ = b.encoder_reads;
+  const auto it = log_.meta.find("landmarks");  // the table is part of the firmware image's setup
+  if (it != log_.meta.end()) {
+    const std::vector<Landmark> l = landmarks_from_text(it->second);
+    app::app_set_landmarks(l.data(), static_cast<uint8_t>(l.size()));
+  }
+  ++firmware_resets_;
 }
 
 int Runner::set_landmarks_from_world() {
@@ -465,7 +488,8 @@ bool Runner::step() {
   const double w1 = wall_now_s();
   wall_accum_s_ += w1 - w0;
   if (opt_.realtime) {
-    const double ahead_s = pace_origin_wall_s_ + now_s() - w1;
+    const double factor = opt_.realtime_factor > 0.0 ? opt_.realtime_factor : 1.0;
+    const double ahead_s = pace_origin_wall_s_ + now_s() / factor - w1;
     if (ahead_s > 0.002) std::this_thread::sleep_for(std::chrono::duration<double>(ahead_s));
   }
   return !over_;

@@ -6,15 +6,23 @@
 #include <csignal>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "hm/app/app.hpp"
+#include "hm/bridge/live/bridge_hooks.hpp"
+#include "hm/bridge/live/live_session.hpp"
+#include "hm/bridge/live/report_html.hpp"
 #include "hm/bridge/mapping/export.hpp"
 #include "hm/sim/peers.hpp"
 #include "hm/sim/sensor_log.hpp"
 #include "hm/sim/sim_error.hpp"
+
+// Last: httplib.h brings <resolv.h>, whose _res macro breaks Eigen headers included after it.
+#include <httplib.h>
 
 namespace hm::sim {
 namespace {
@@ -64,6 +72,7 @@ nlohmann::ordered_json firmware_json() {
           {"tx_frames", st.tx_frames},         {"tx_dropped", st.tx_dropped},
           {"sonar_readings", st.sonar_readings}, {"sonar_rejected", st.sonar_rejected},
           {"strips_sent", st.strips_sent},     {"strips_dropped", st.strips_dropped},
+          {"scrolls_deferred", st.scrolls_deferred}, {"window_restarts", st.window_restarts},
           {"deltas_sent", st.deltas_sent},     {"landmark_fixes", st.landmark_fixes},
           {"landmark_rejects", st.landmark_rejects}, {"loop_overruns", st.loop_overruns}};
 }
@@ -172,6 +181,65 @@ std::string progress_line(const Runner& r, const link::BridgeCore* core, const m
   return buf;
 }
 
+/// Waits (at most about 2 s) until the live view on 127.0.0.1:port has answered one request.
+/// cpp-httplib 0.11 loses a Server::stop() that comes before its listening thread has entered the
+/// accept loop, and LiveServer::stop() would then wait for that thread forever: a run that ends
+/// within milliseconds of starting the server must not hang at exit.
+void wait_until_serving(int port) {
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_connection_timeout(0, 200000);
+  cli.set_read_timeout(0, 500000);
+  for (int i = 0; i < 40; ++i) {
+    if (auto res = cli.Get("/api/health")) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+/// Starts the live view on 127.0.0.1:port (0 = any free port) and prints
+/// "handymap-sim: live view at URL" to out. Returns null after printing why to err when the port
+/// cannot be opened.
+std::unique_ptr<live::LiveSession> open_live_view(int port, std::FILE* out, std::FILE* err) {
+  live::LiveServerConfig cfg;
+  cfg.host = "127.0.0.1";
+  cfg.port = port;
+  auto session = std::make_unique<live::LiveSession>(cfg);
+  std::string error;
+  if (!session->server.start(&error)) {
+    std::fprintf(err, "handymap-sim: --http %d: live view: %s (port in use? --http 0 picks a free port)\n", port,
+                 error.c_str());
+    return nullptr;
+  }
+  wait_until_serving(session->server.port());
+  std::fprintf(out, "handymap-sim: live view at %s\n", session->server.url().c_str());
+  std::fflush(out);
+  return session;
+}
+
+/// Keeps the live view serving for linger_s wall-clock seconds (negative: until SIGINT/SIGTERM).
+void linger_live_view(const live::LiveSession* live, double linger_s, std::FILE* err) {
+  if (live == nullptr || linger_s == 0.0 || g_stop != 0) return;
+  if (linger_s > 0.0) {
+    std::fprintf(err, "handymap-sim: run over; the live view at %s stays up for %.0f s (Ctrl-C ends it)\n",
+                 live->server.url().c_str(), linger_s);
+  } else {
+    std::fprintf(err, "handymap-sim: run over; the live view at %s stays up until Ctrl-C\n",
+                 live->server.url().c_str());
+  }
+  std::fflush(err);
+  const double end_s = wall_now_s() + linger_s;
+  while (g_stop == 0 && (linger_s < 0.0 || wall_now_s() < end_s)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+/// "file:///absolute/dir/report.html" for the summary line.
+std::string report_url(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::absolute(std::filesystem::path(dir) / "report.html", ec);
+  if (ec) p = std::filesystem::path(dir) / "report.html";
+  return "file://" + p.lexically_normal().string();
+}
+
 void print_summary(const nlohmann::ordered_json& report, std::FILE* out) {
   nlohmann::ordered_json brief = report;
   brief.erase("link");
@@ -237,13 +305,27 @@ int run_pty(const SimSettings& s, const World& world, const RobotConfig& robot, 
     if (const int rc = write_common_outputs(s.out_dir, runner, true, err); rc != kExitOk) return rc;
     mapping::JsonReport jr;
     for (auto it = rep.begin(); it != rep.end(); ++it) jr.set(it.key(), it.value());
-    const mapping::IoResult w = jr.write(s.out_dir + "/report.json");
+    mapping::IoResult w = jr.write(s.out_dir + "/report.json");
+    if (w.ok) {
+      // The map lives in handymap-bridge (its export has its own report.html): no image here, and
+      // never a stale map.png left in the folder by an earlier run.
+      const std::string path = s.out_dir + "/report.html";
+      std::ofstream html(path, std::ios::binary | std::ios::trunc);
+      html << live::report_html(rep, "", "HandyMap pty run report (the map is in handymap-bridge's export)");
+      html.close();
+      if (!html) w = mapping::IoResult{false, "cannot write " + path};
+    }
     if (!w.ok) {
       std::fprintf(err, "handymap-sim: %s\n", w.error.c_str());
       return kExitRuntime;
     }
   }
-  if (s.print_report) print_summary(rep, out);
+  if (s.print_report) {
+    print_summary(rep, out);
+    if (!s.out_dir.empty()) {
+      std::fprintf(out, "outputs in %s/; report %s\n", s.out_dir.c_str(), report_url(s.out_dir).c_str());
+    }
+  }
   return kExitOk;
 }
 
@@ -456,6 +538,24 @@ LandmarkResult run_landmark_demo(RobotConfig robot, uint64_t seed, bool use_land
 
 int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   g_stop = 0;
+  if (s.http_port >= 0 && (s.pty || !s.demo.empty())) {
+    std::fprintf(err, "handymap-sim: --http shows the in-process bridge's map (sim and replay modes); %s\n",
+                 s.pty ? "with --pty give handymap-bridge --http instead" : "the demos have no map to show");
+    return kExitUsage;
+  }
+  if (s.http_port < -1 || s.http_port > 65535) {
+    std::fprintf(err, "handymap-sim: --http %d: the port must be 0..65535 (0 = any free port)\n", s.http_port);
+    return kExitUsage;
+  }
+  if (s.realtime_factor < 0.0 || !std::isfinite(s.realtime_factor)) {
+    std::fprintf(err, "handymap-sim: --realtime-factor %g: must be a number >= 0 (0 = as fast as possible)\n", s.realtime_factor);
+    return kExitUsage;
+  }
+  if (s.realtime_factor > 0.0 && (s.pty || !s.demo.empty())) {
+    std::fprintf(err, "handymap-sim: --realtime-factor applies to sim and replay runs (%s)\n",
+                 s.pty ? "--pty always runs in real time" : "the demos run unpaced");
+    return kExitUsage;
+  }
   if (!s.demo.empty()) {
     try {
       return run_demo(s, out, err);
@@ -535,6 +635,8 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   ro.max_sim_s = s.max_sim_s;
   ro.record = !s.out_dir.empty() && !replay;
   ro.progress_period_s = s.progress_s;
+  ro.realtime = s.realtime_factor > 0.0;
+  ro.realtime_factor = s.realtime_factor > 0.0 ? s.realtime_factor : 1.0;
   std::unique_ptr<Runner> runner;
   try {
     runner = replay ? std::make_unique<Runner>(*log, world ? &*world : nullptr, ro)
@@ -569,9 +671,30 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   r.set_progress([&](double) {
     std::fprintf(err, "%s\n", progress_line(r, &core, truth ? &*truth : nullptr).c_str());
   });
+  // The live view: published from this loop, which owns the BridgeCore (publish_due() limits it
+  // to a few copies per wall-clock second; the server threads never touch core).
+  std::unique_ptr<live::LiveSession> live;
+  if (s.http_port >= 0) {
+    live = open_live_view(s.http_port, out, err);
+    if (!live) return kExitRuntime;
+  }
+  auto publish_live = [&](bool force) {
+    if (!live || (!force && !live->view.publish_due())) return;
+    if (r.simulated()) {
+      const Pose2 t = r.true_pose_map();
+      const mapping::Pose2 truth_pose{t.x_m, t.y_m, t.theta_rad};
+      live::publish_bridge(*live, core, &truth_pose, true);
+    } else {
+      live::publish_bridge(*live, core, nullptr, true);
+    }
+  };
   const double wall0 = wall_now_s();
   const std::clock_t cpu0 = std::clock();
-  const StopReason why = r.run();
+  while (r.step()) {
+    if (g_stop != 0) r.interrupt();  // replay runs have no stop check
+    publish_live(false);
+  }
+  const StopReason why = r.stop_reason();
   const double wall_s = wall_now_s() - wall0;
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   if (why == StopReason::Watchdog) {
@@ -627,6 +750,13 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   rep["firmware_counters"] = firmware_json();
   if (!note.empty()) rep["notes"] = {note};
 
+  nlohmann::ordered_json full = core.report_json();
+  for (auto it = rep.begin(); it != rep.end(); ++it) full[it.key()] = it.value();
+  if (live) {
+    publish_live(true);
+    live->view.publish_stats(full);  // the final table carries the accuracy figures
+  }
+
   int rc = kExitOk;
   if (!s.out_dir.empty()) {
     std::vector<mapping::Trajectory> extra;
@@ -636,15 +766,14 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
       extra.push_back(mapping::true_trajectory(std::move(pts)));
     }
     if ((rc = write_common_outputs(s.out_dir, r, !replay, err)) != kExitOk) return rc;
-    const mapping::IoResult w = core.export_to(s.out_dir, extra, rep);
+    mapping::IoResult w = core.export_to(s.out_dir, extra, rep);
+    if (w.ok) w = live::write_report_html(s.out_dir);
     if (!w.ok) {
       std::fprintf(err, "handymap-sim: %s\n", w.error.c_str());
       return kExitRuntime;
     }
   }
   if (s.print_report) {
-    nlohmann::ordered_json full = core.report_json();
-    for (auto it = rep.begin(); it != rep.end(); ++it) full[it.key()] = it.value();
     print_summary(full, out);
     const mapping::Pose2 f = core.fused_pose();
     std::fprintf(out, "\nmap (%d mm cells; '#' occupied, '.' free, ' ' unknown, 'R' robot):\n%s", cell_mm,
@@ -652,8 +781,10 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
     std::fprintf(out, "\nspeed-up: %.0fx real time (%.1f s simulated in %.2f s wall, %.2f s CPU: %.0fx per CPU second)%s\n",
                  wall_s > 0.0 ? r.now_s() / wall_s : 0.0, r.now_s(), wall_s, cpu_s,
                  cpu_s > 0.0 ? r.now_s() / cpu_s : 0.0,
-                 s.out_dir.empty() ? "" : ("; outputs in " + s.out_dir + "/").c_str());
+                 s.out_dir.empty() ? "" : ("; outputs in " + s.out_dir + "/, report " + report_url(s.out_dir)).c_str());
+    std::fflush(out);
   }
+  linger_live_view(live.get(), s.http_linger_s, err);
   return rc;
 }
 

@@ -63,7 +63,8 @@ struct RunnerOptions {
   bool record = true;           ///< keep the sensor log (sensors.csv)
   double trajectory_period_s = 0.1;  ///< trajectory sample period
   double progress_period_s = 10.0;   ///< progress callback period (simulated s); 0 = never
-  bool realtime = false;        ///< pace the loop to the wall clock (pty mode)
+  bool realtime = false;        ///< pace the loop to the wall clock (pty mode, --realtime-factor)
+  double realtime_factor = 1.0;  ///< with realtime: simulated s per wall-clock s (> 0; 1 = real time)
 };
 
 /// One trajectory sample: true pose (map frame = the firmware's start frame; world frame too),
@@ -114,6 +115,14 @@ class Runner {
   StopReason run();
   /// Asks run() to stop at the next step (signal handlers may call it).
   void interrupt() { interrupted_ = true; }
+  /// Resets the firmware now, as the board would after a watchdog reset (@p watchdog) or a power
+  /// cycle: the board's RAM, clock (back to 0), UART buffers and pending echoes are lost, the
+  /// encoder registers keep their counts, and the app boots again (Hello and a Boot StatusLog with
+  /// that reset cause). Bytes already on the wire to the firmware still arrive. Sim mode only
+  /// (SimError in replay, whose log cannot hold a reset).
+  void reset_firmware(bool watchdog);
+  /// Firmware resets done by reset_firmware().
+  uint32_t firmware_resets() const { return firmware_resets_; }
 
   StopReason stop_reason() const { return reason_; }
   /// Simulated time, s / us.
@@ -189,6 +198,7 @@ class Runner {
   uint32_t encoder_reads_ = 0;
   uint64_t echoes_ = 0;
   uint64_t timeouts_ = 0;
+  uint32_t firmware_resets_ = 0;
   std::vector<TrajectorySample> trajectory_;
   StopReason reason_ = StopReason::MaxTime;
   bool over_ = false;

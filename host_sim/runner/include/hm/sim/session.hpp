@@ -37,6 +37,11 @@ struct SimSettings {
   double pose_hz = 2.0;            ///< bridge PoseCorrection rate (as handymap-bridge --pose-hz)
   bool imu = true;                 ///< feed the simulated IMU to the bridge's EKF
   bool print_report = true;        ///< print the report summary and the map preview on stdout
+  int http_port = -1;              ///< live view on 127.0.0.1:PORT during the run (0 = any free
+                                   ///< port, -1 = none); sim and replay modes only
+  double http_linger_s = 0.0;      ///< wall-clock s to keep serving the final map after the run
+  double realtime_factor = 0.0;    ///< pace the run at this many simulated s per wall-clock s
+                                   ///< (0 = as fast as possible); sim and replay modes only
 };
 
 /// Exit codes: 0 ok, 1 runtime error, 2 usage error (bad argument value, incompatible robot).
@@ -44,8 +49,10 @@ constexpr int kExitOk = 0;
 constexpr int kExitRuntime = 1;
 constexpr int kExitUsage = 2;
 
-/// Runs what @p s asks for, writing outputs to s.out_dir, the report and preview to @p out and
-/// progress and errors to @p err. Returns the exit code.
+/// Runs what @p s asks for, writing outputs to s.out_dir (report.html beside report.json), the
+/// report, the preview and, with s.http_port >= 0, the live view's URL to @p out, and progress and
+/// errors to @p err. Returns the exit code (kExitRuntime when the live view's port cannot be
+/// opened, kExitUsage for --http with --pty or --demo).
 int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err);
 
 /// Requests the running session to stop at its next step (async-signal-safe).
