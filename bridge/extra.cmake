@@ -1,5 +1,6 @@
 # bridge/extra.cmake: the serial link library and the handymap-bridge program.
-#   src/link/ -> hm_link (libserialport)     app/ -> handymap-bridge (CLI11)
+#   src/link/ -> hm_link (libserialport)     app/ -> handymap-bridge (CLI11, hm_live for --http
+#                                                               and report.html)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 find_package(CLI11 CONFIG REQUIRED)
 
@@ -8,7 +9,7 @@ hm_bridge_lib(hm_link link hm_proto hm_fusion hm_mapping PkgConfig::SERIALPORT)
 file(GLOB _bridge_app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(_bridge_app_srcs AND TARGET hm_link)
   add_executable(handymap-bridge ${_bridge_app_srcs})
-  target_link_libraries(handymap-bridge PRIVATE hm_link CLI11::CLI11)
+  target_link_libraries(handymap-bridge PRIVATE hm_link hm_live CLI11::CLI11)
   hm_host_target(handymap-bridge)
 endif()
 

@@ -1,9 +1,12 @@
 // handymap-bridge: the Raspberry Pi program next to the board. Opens the serial port, runs
 // BridgeCore (handshake, fusion, mapping, exploration) and exports the map on exit, on
-// SIGINT/SIGTERM (then exits 130/143) and on demand (SIGUSR1).
+// SIGINT/SIGTERM (then exits 130/143) and on demand (SIGUSR1); each export also writes
+// report.html (the map, trajectories and report as one offline page). With --http PORT the live
+// view is served on 127.0.0.1 while it runs (and --http-linger S seconds after).
 //
 // Exit codes: 0 done / --max-s reached; 2 bad arguments (CLI11 parse errors use CLI11's codes);
-// 3 serial port error; 4 IMU error; 5 export failure; 130 SIGINT; 143 SIGTERM.
+// 3 serial port error; 4 IMU error; 5 export failure; 6 the --http port cannot be opened;
+// 130 SIGINT; 143 SIGTERM (a signal during --http-linger only ends the linger).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,12 +15,19 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hm/bridge/fusion/imu.hpp"
 #include "hm/bridge/fusion/replay.hpp"
 #include "hm/bridge/link/bridge_core.hpp"
 #include "hm/bridge/link/transport.hpp"
+#include "hm/bridge/live/bridge_hooks.hpp"
+#include "hm/bridge/live/live_session.hpp"
+#include "hm/bridge/live/report_html.hpp"
+
+// Last: httplib.h brings <resolv.h>, whose _res macro breaks Eigen headers included after it.
+#include <httplib.h>
 
 namespace {
 
@@ -67,6 +77,20 @@ struct ImuFeed {
   }
 };
 
+/// Waits (at most about 2 s) until the live view on 127.0.0.1:port has answered one request.
+/// cpp-httplib 0.11 loses a Server::stop() that comes before its listening thread has entered the
+/// accept loop, and LiveServer::stop() would then wait for that thread forever: a run that ends
+/// within milliseconds of starting the server must not hang at exit.
+void wait_until_serving(int port) {
+  httplib::Client cli("127.0.0.1", port);
+  cli.set_connection_timeout(0, 200000);
+  cli.set_read_timeout(0, 500000);
+  for (int i = 0; i < 40; ++i) {
+    if (auto res = cli.Get("/api/health")) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,6 +105,8 @@ int main(int argc, char** argv) {
   double pose_hz = 2.0;
   double cell_mm = 50.0;
   bool keep_running = false;
+  int http_port = -1;
+  double http_linger_s = 0.0;
   app.add_flag("--list-ports", list_ports, "list serial ports with descriptions and exit");
   app.add_option("--port", port, "serial port, e.g. /dev/ttyACM0 (or the simulator's pty link)");
   app.add_option("--baud", baud, "baud rate (8N1)")->capture_default_str();
@@ -98,6 +124,13 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("--keep-running", keep_running, "keep running after exploration is done");
+  auto* http = app.add_option("--http", http_port,
+                              "serve the live view on http://127.0.0.1:PORT/ while running (0 = any free port)")
+                   ->check(CLI::Range(0, 65535));
+  app.add_option("--http-linger", http_linger_s,
+                 "keep serving the final map this many s after the run (negative = until Ctrl-C)")
+      ->needs(http)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (list_ports) {
@@ -145,6 +178,24 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // The live view before the serial port: a busy --http port fails fast, whatever the board does.
+  std::unique_ptr<hm::live::LiveSession> live;
+  if (http_port >= 0) {
+    hm::live::LiveServerConfig lc;
+    lc.host = "127.0.0.1";
+    lc.port = http_port;
+    live = std::make_unique<hm::live::LiveSession>(lc);
+    std::string error;
+    if (!live->server.start(&error)) {
+      log_line("--http " + std::to_string(http_port) + ": live view: " + error +
+               " (port in use? --http 0 picks a free port)");
+      return 6;
+    }
+    wait_until_serving(live->server.port());
+    std::printf("handymap-bridge: live view at %s\n", live->server.url().c_str());
+    std::fflush(stdout);
+  }
+
   hm::link::ReconnectingSerial serial(port, baud);
   if (serial.open() != hm::Status::Ok) {
     log_line(serial.last_error());
@@ -179,9 +230,10 @@ int main(int argc, char** argv) {
     hm::link::BridgeCore& c = core;
     nlohmann::ordered_json extra;
     extra["wall_time_s"] = monotonic_s() - start_s;
-    const hm::mapping::IoResult r = c.export_to(out_dir, {}, extra);
+    hm::mapping::IoResult r = c.export_to(out_dir, {}, extra);
+    if (r.ok) r = hm::live::write_report_html(out_dir);
     if (r.ok) {
-      log_line(std::string("exported map to ") + out_dir + " (" + why + ")");
+      log_line(std::string("exported map to ") + out_dir + "/ (" + why + "), report " + out_dir + "/report.html");
     } else {
       log_line("export failed: " + r.error);
     }
@@ -238,10 +290,23 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(core.stats().strips_applied));
       log_line(buf);
     }
+    if (live) hm::live::publish_bridge(*live, core);  // rate-limited; a clock read when not due
     if (got == 0) ::usleep(2000);
   }
   log_line(core.stats_line());
   if (core.exploration_done()) log_line("exploration done: " + core.exploration_reason());
   if (!do_export(exit_code == 0 ? "exit" : "signal") && exit_code == 0) exit_code = 5;
+  if (live) {
+    hm::live::publish_bridge(*live, core, nullptr, true);
+    if (http_linger_s != 0.0 && exit_code == 0) {
+      log_line("run over; the live view at " + live->server.url() + " stays up " +
+               (http_linger_s > 0.0 ? "for " + std::to_string(static_cast<int>(http_linger_s)) + " s" : "until Ctrl-C") +
+               " (Ctrl-C ends it)");
+      const double end_s = monotonic_s() + http_linger_s;
+      while (g_stop_signal == 0 && (http_linger_s < 0.0 || monotonic_s() < end_s)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+  }
   return exit_code;
 }

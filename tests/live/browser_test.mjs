@@ -1,18 +1,30 @@
 // End-to-end test of the live view in Debian's headless Chromium (playwright-core).
-// usage: node browser_test.mjs ARTIFACT_DIR SERVER_COMMAND...
+// usage: node browser_test.mjs [--shot NAME] [--final-stat KEY] ARTIFACT_DIR SERVER_COMMAND...
 // Starts the server command (it must print its URL, http://127.0.0.1:PORT/, on stdout), opens the
 // page, waits until the map shows known cells and the robot marker moved, checks that deltas
-// arrived over /api/events after the snapshot, and saves ARTIFACT_DIR/live.png (and live-counts.png
-// with the HIMM counts layer). Fails (exit 1) on a timeout, a page error or a bad API answer.
+// arrived over /api/events after the snapshot, and saves ARTIFACT_DIR/NAME.png (default NAME
+// "live"; and NAME-counts.png with the HIMM counts layer). With --final-stat KEY it then waits for
+// the run to end (the statistics table gains KEY, e.g. "coverage", which handymap-sim publishes
+// only with its final report) and saves NAME-final.png. Fails (exit 1) on a timeout, a page error
+// or a bad API answer. The server gets SIGTERM at the end and is waited for (at most 10 s).
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 
-const [artifactDir, ...serverCmd] = process.argv.slice(2);
+const argv = process.argv.slice(2);
+let shotName = 'live';
+let finalStat = '';
+while (argv.length && argv[0].startsWith('--')) {
+  const flag = argv.shift();
+  if (flag === '--shot' && argv.length) shotName = argv.shift();
+  else if (flag === '--final-stat' && argv.length) finalStat = argv.shift();
+  else { console.error('browser test: unknown option ' + flag); process.exit(2); }
+}
+const [artifactDir, ...serverCmd] = argv;
 if (!artifactDir || serverCmd.length === 0) {
-  console.error('usage: node browser_test.mjs ARTIFACT_DIR SERVER_COMMAND...');
+  console.error('usage: node browser_test.mjs [--shot NAME] [--final-stat KEY] ARTIFACT_DIR SERVER_COMMAND...');
   process.exit(2);
 }
 fs.mkdirSync(artifactDir, { recursive: true });
@@ -95,15 +107,40 @@ async function main() {
   const tableRows = await page.locator('#stats tbody tr').count();
   if (tableRows < 3) fail.push('statistics table has ' + tableRows + ' rows');
 
-  const shot = path.join(artifactDir, 'live.png');
+  const shot = path.join(artifactDir, shotName + '.png');
   await page.screenshot({ path: shot, fullPage: true });
   await page.check('input[name=layer][value=counts]');
   await page.waitForTimeout(400);
-  await page.screenshot({ path: path.join(artifactDir, 'live-counts.png'), fullPage: true });
+  await page.screenshot({ path: path.join(artifactDir, shotName + '-counts.png'), fullPage: true });
+  let final = '';
+  if (finalStat) {
+    await page.check('input[name=layer][value=occupancy]');
+    await page.waitForFunction(k => window.hmState.stats && k in window.hmState.stats, finalStat,
+                               { timeout: 40000, polling: 200 });
+    await page.waitForTimeout(500);
+    const fin = await page.evaluate(k => ({ v: window.hmState.stats[k], known: window.hmState.knownCells,
+                                            connected: window.hmState.connected, gaps: window.hmState.gaps }),
+                                    finalStat);
+    if (!(fin.known >= st.known)) fail.push(`final map has ${fin.known} known cells, fewer than ${st.known}`);
+    if (!fin.connected) fail.push('event stream not connected after the run');
+    const finalShot = path.join(artifactDir, shotName + '-final.png');
+    await page.screenshot({ path: finalShot, fullPage: true });
+    final = `; final report on the page: ${finalStat} = ${fin.v}, ${fin.known} known cells, ${finalShot}`;
+  }
   fail.push(...errors);
   if (fail.length) throw new Error(fail.join('; '));
   log(`passed: ${st.known} known cells, robot moved ${moved.toFixed(2)} m, ${st.deltas} deltas ` +
-      `after the snapshot, screenshot ${shot}`);
+      `after the snapshot, screenshot ${shot}${final}`);
+}
+
+/// SIGTERM to the server, then wait for it (SIGKILL after 10 s) so that it never outlives the test.
+async function stopServer() {
+  if (!server || server.exitCode !== null || server.signalCode !== null) return;
+  const exited = new Promise(resolve => server.once('exit', resolve));
+  server.kill('SIGTERM');
+  const timer = setTimeout(() => server.kill('SIGKILL'), 10000);
+  await exited;
+  clearTimeout(timer);
 }
 
 let code = 0;
@@ -119,7 +156,7 @@ try {
   } catch (_) { /* no screenshot */ }
 } finally {
   if (context) await context.close().catch(() => {});
-  if (server && server.exitCode === null) server.kill('SIGTERM');
+  await stopServer().catch(() => {});
   fs.rmSync(userDataDir, { recursive: true, force: true });
 }
 process.exit(code);

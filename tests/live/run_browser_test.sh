@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end browser test of the live view (registered in tests/live/tests.cmake).
-# usage: run_browser_test.sh ARTIFACT_DIR SERVER_COMMAND...
+# usage: run_browser_test.sh [--shot NAME] [--final-stat KEY] ARTIFACT_DIR SERVER_COMMAND...
+# (options as browser_test.mjs)
 # Needs Debian's chromium (tools/install-deps.sh installs it; exits 77 = skipped when it is absent)
 # and Node.js; installs playwright-core from the committed package-lock.json into
 # tests/live/node_modules on first use.

@@ -222,6 +222,11 @@ bool LiveServer::start(std::string* error) {
   }
   running_ = true;
   http_thread_ = std::thread([this] { http_->listen_after_bind(); });
+  // cpp-httplib 0.11 loses a stop() issued before its accept loop runs, and join() would then
+  // wait forever: return only once the loop is up (bounded; it takes microseconds).
+  for (int i = 0; i < 2000 && !http_->is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   tick_thread_ = std::thread([this] {
     const double rate_hz = cfg_.tick_rate_hz > 0.0 ? cfg_.tick_rate_hz : 4.0;
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -172,6 +172,8 @@ class BridgeCore {
   const mapping::GlobalMap& map() const { return map_; }
   /// The explorer (null for explore "none").
   const mapping::Explorer* explorer() const { return explorer_.get(); }
+  /// The waypoints last sent to the firmware (map frame, m; empty = none).
+  const std::vector<mapping::Point2>& planned_path() const { return waypoints_; }
   /// One-line summary of stats() for the log.
   std::string stats_line() const;
   /// Link statistics, handshake, exploration and EKF figures as JSON (the report's "bridge" part).

@@ -15,7 +15,7 @@ namespace hm::live {
 /// LiveViewConfig::publish_rate_hz times per wall-clock second) or when force is set (use it once
 /// after the run): the map (both layers), the fused trajectory points recorded since the last call,
 /// the fused pose and, in simulation, truth (map frame; null = none), the frontier explorer's
-/// frontiers, and BridgeCore::report_json() as the statistics table. Must be called from the
+/// frontiers, the planned path (the waypoints sent to the firmware), and BridgeCore::report_json() as the statistics table. Must be called from the
 /// thread that owns core (BridgeCore is not thread-safe); costs one clock read when not due.
 inline void publish_bridge(LiveSession& live, const link::BridgeCore& core,
                            const mapping::Pose2* truth = nullptr, bool force = false) {
@@ -38,6 +38,7 @@ inline void publish_bridge(LiveSession& live, const link::BridgeCore& core,
   if (const auto* fe = dynamic_cast<const mapping::FrontierExplorer*>(core.explorer())) {
     live.view.publish_frontiers(fe->frontiers());
   }
+  live.view.publish_path(core.planned_path());
   live.view.publish_stats(core.report_json());
 }
 
