@@ -28,9 +28,12 @@ port=${url##*:}; port=${port%/}
 # During the run: the map, the estimate and the true pose (the first publication comes with the
 # first simulated steps).
 state=""
-for _ in $(seq 50); do
+# (Wait until the map has cells too: the first publications can come before the first sonar
+# readings reach the map.)
+for _ in $(seq 100); do
   state=$(curl -sf "${url}api/state")
-  echo "$state" | grep -q '"truth":{' && break
+  echo "$state" | grep -q '"truth":{' &&
+    echo "$state" | grep -qE '"map":\{"res_m":[0-9.]+,"ox":-?[0-9]+,"oy":-?[0-9]+,"w":[1-9]' && break
   sleep 0.1
 done
 echo "$state" | grep -q '"truth":{"x"' || { echo "FAIL: no true pose on /api/state during the run"; fail=1; }
