@@ -10,7 +10,7 @@ add_custom_command(OUTPUT ${_gen}
   COMMAND ${CMAKE_COMMAND} -DIN=${_trace} -DOUT=${_gen} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   DEPENDS ${_trace} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake VERBATIM)
 add_executable(hm-grid-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench_main.cpp ${_gen})
-target_link_libraries(hm-grid-bench PRIVATE hm_core hm_port_avr)
+target_link_libraries(hm-grid-bench PRIVATE hm_core hm_proto hm_port_avr)
 set_target_properties(hm-grid-bench PROPERTIES SUFFIX ".elf")
 hm_firmware_target(hm-grid-bench)
 hm_avr_firmware(hm-grid-bench)

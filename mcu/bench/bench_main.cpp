@@ -12,8 +12,14 @@
 #include <avr/sleep.h>
 #include <string.h>
 
+#include "hm/core/arbiter.hpp"
+#include "hm/core/behaviour.hpp"
+#include "hm/core/config.hpp"
 #include "hm/core/grid.hpp"
 #include "hm/core/grid_trace.hpp"
+#include "hm/core/kinematics.hpp"
+#include "hm/proto/frame.hpp"
+#include "hm/proto/messages.hpp"
 #include "hm/core/sonar_ray.hpp"
 #include "hm/core/vfh.hpp"
 
@@ -141,6 +147,80 @@ void bench_window() {
   }
 }
 
+// One control tick of the firmware's control task, from the core's parts: odometry from an
+// encoder delta, every behaviour of the table, and the arbitration (the app adds only copying).
+void bench_control_tick() {
+  static constexpr hm::DriveGeometry kGeom = {HM_CFG_APP_WHEEL_DIAMETER_UM, HM_CFG_APP_WHEEL_BASE_UM,
+                                              HM_CFG_APP_COUNTS_PER_MOTOR_REV, HM_CFG_APP_GEAR_NUM,
+                                              HM_CFG_APP_GEAR_DEN};
+  static constexpr hm::OdometryParams kOdo = hm::make_odometry_params(kGeom);
+  hm::Odometry odo(kOdo);
+  hm::Arbiter<hm::kBehaviourCount> arb;
+  hm::behaviours_init(arb);
+  hm::BehaviourState st;
+  hm::behaviour_state_reset(st);
+  uint16_t range_mm[8];
+  int16_t bearing_bam[8];
+  for (uint8_t i = 0; i < 8; ++i) {
+    range_mm[i] = static_cast<uint16_t>(600u + 137u * i);
+    bearing_bam[i] = static_cast<int16_t>(static_cast<uint16_t>(i * 8192u));  // int is 16 bits here
+  }
+  hm::BehaviourInputs in{};
+  in.range_mm = range_mm;
+  in.bearing_bam = bearing_bam;
+  in.sonar_count = 8;
+  in.goal_valid = true;
+  in.goal_seq = 1;
+  in.goal_x_mm = 2000;
+  in.goal_y_mm = 1500;
+  in.vfh_valid = true;
+  in.vfh_heading_bam = 3000;
+  label("control tick");
+  for (uint16_t k = 0; k < 50; ++k) {
+    begin();
+    odo.update(3, 4);
+    const hm::PoseMm p{hm::pose_x_mm(odo.pose()), hm::pose_y_mm(odo.pose()), hm::heading_bam(odo.pose())};
+    in.x_mm = p.x_mm;
+    in.y_mm = p.y_mm;
+    in.heading_bam = p.heading_bam;
+    hm::behaviours_step(hm::kDefaultBehaviourConfig, in, static_cast<uint32_t>(k) * 20u, hm::DriveMode::Goal, st, arb);
+    volatile hm::MotorCmd out = arb.prioritize();
+    (void)out;
+    end();
+  }
+  value(50);
+}
+
+// Encoding one Telemetry frame (COBS, CRC-16, header) and one full GridStrip frame.
+void bench_frame_encode() {
+  static uint8_t buf[hm::proto::kMaxWireFrameBytes];
+  hm::proto::FrameEncoder enc;
+  hm::proto::Telemetry t{};
+  t.time_ms = 123456;
+  t.x_mm = 1234;
+  t.y_mm = -567;
+  t.heading_bam = 40000;
+  hm::proto::GridStrip g{};
+  g.length_cells = 80;
+  for (uint8_t i = 0; i < 40; ++i) g.cells_packed[i] = static_cast<uint8_t>(0x21 + i);
+  size_t n = 0;
+  label("frame encode");
+  for (uint8_t k = 0; k < 16; ++k) {
+    t.time_ms += 100;
+    begin();
+    enc.encode(t, buf, sizeof buf, &n);
+    end();
+  }
+  value(16);
+  label("frame encode strip");
+  for (uint8_t k = 0; k < 4; ++k) {
+    begin();
+    enc.encode(g, buf, sizeof buf, &n);
+    end();
+  }
+  value(4);
+}
+
 void bench_golden() {
   uint8_t chunk[32];
   hm::TraceReplay replay(g_grid.view());
@@ -211,6 +291,8 @@ int main() {
   bench_sonar_reading();
   bench_sweep_vfh();
   bench_window();
+  bench_control_tick();
+  bench_frame_encode();
   bench_golden();
   GPIOR0 = 0xFF;
   cli();

@@ -106,9 +106,11 @@ int main(int argc, char** argv) {
   if (enough) {
     const MemorySample& a = r.samples[stable];
     const MemorySample& b = r.samples.back();
-    // The simulated board keeps every sonar trigger pulse (SimBoard::triggers(), host_sim's HAL,
-    // not the bridge): allow that vector's growth, capacity doubling included.
-    const long board_kb = static_cast<long>(2 * (b.board_triggers - a.board_triggers) * sizeof(TriggerPulse) / 1024);
+    // The simulated board's trigger log (SimBoard::triggers(), host_sim's HAL, not the bridge) is
+    // bounded in runs; should it grow, allow that vector's growth, capacity doubling included.
+    const long grown = static_cast<long>(b.board_triggers) - static_cast<long>(a.board_triggers);
+    const long board_kb =
+        grown > 0 ? static_cast<long>(2 * static_cast<size_t>(grown) * sizeof(TriggerPulse) / 1024) : 0;
     check(b.rss_kb - a.rss_kb <= rss_slack_kb + board_kb,
           "RSS after the map stopped growing: " + std::to_string(a.rss_kb) + " -> " + std::to_string(b.rss_kb) +
               " kB (allowed: " + std::to_string(rss_slack_kb) + " kB + " + std::to_string(board_kb) +
