@@ -26,9 +26,6 @@
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/live/report_html.hpp"
 
-// Last: httplib.h brings <resolv.h>, whose _res macro breaks Eigen headers included after it.
-#include <httplib.h>
-
 namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
@@ -76,20 +73,6 @@ struct ImuFeed {
     }
   }
 };
-
-/// Waits (at most about 2 s) until the live view on 127.0.0.1:port has answered one request.
-/// cpp-httplib 0.11 loses a Server::stop() that comes before its listening thread has entered the
-/// accept loop, and LiveServer::stop() would then wait for that thread forever: a run that ends
-/// within milliseconds of starting the server must not hang at exit.
-void wait_until_serving(int port) {
-  httplib::Client cli("127.0.0.1", port);
-  cli.set_connection_timeout(0, 200000);
-  cli.set_read_timeout(0, 500000);
-  for (int i = 0; i < 40; ++i) {
-    if (auto res = cli.Get("/api/health")) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-}
 
 }  // namespace
 
@@ -191,7 +174,6 @@ int main(int argc, char** argv) {
                " (port in use? --http 0 picks a free port)");
       return 6;
     }
-    wait_until_serving(live->server.port());
     std::printf("handymap-bridge: live view at %s\n", live->server.url().c_str());
     std::fflush(stdout);
   }

@@ -21,9 +21,6 @@
 #include "hm/sim/sensor_log.hpp"
 #include "hm/sim/sim_error.hpp"
 
-// Last: httplib.h brings <resolv.h>, whose _res macro breaks Eigen headers included after it.
-#include <httplib.h>
-
 namespace hm::sim {
 namespace {
 
@@ -181,20 +178,6 @@ std::string progress_line(const Runner& r, const link::BridgeCore* core, const m
   return buf;
 }
 
-/// Waits (at most about 2 s) until the live view on 127.0.0.1:port has answered one request.
-/// cpp-httplib 0.11 loses a Server::stop() that comes before its listening thread has entered the
-/// accept loop, and LiveServer::stop() would then wait for that thread forever: a run that ends
-/// within milliseconds of starting the server must not hang at exit.
-void wait_until_serving(int port) {
-  httplib::Client cli("127.0.0.1", port);
-  cli.set_connection_timeout(0, 200000);
-  cli.set_read_timeout(0, 500000);
-  for (int i = 0; i < 40; ++i) {
-    if (auto res = cli.Get("/api/health")) return;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-}
-
 /// Starts the live view on 127.0.0.1:port (0 = any free port) and prints
 /// "handymap-sim: live view at URL" to out. Returns null after printing why to err when the port
 /// cannot be opened.
@@ -209,7 +192,6 @@ std::unique_ptr<live::LiveSession> open_live_view(int port, std::FILE* out, std:
                  error.c_str());
     return nullptr;
   }
-  wait_until_serving(session->server.port());
   std::fprintf(out, "handymap-sim: live view at %s\n", session->server.url().c_str());
   std::fflush(out);
   return session;
