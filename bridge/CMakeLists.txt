@@ -20,7 +20,7 @@ function(hm_bridge_lib name folder)
   hm_host_target(${name})
 endfunction()
 
-hm_bridge_lib(hm_fusion fusion Eigen3::Eigen hm_core)
+hm_bridge_lib(hm_fusion fusion Eigen3::Eigen hm_proto)
 hm_bridge_lib(hm_mapping mapping PNG::PNG nlohmann_json::nlohmann_json)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

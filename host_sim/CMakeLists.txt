@@ -20,5 +20,6 @@ if(HM_SIM_WORLD_SOURCES)
   hm_host_target(hm_sim_world)
 endif()
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/uno.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/runner/runner.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/avr/avr.cmake OPTIONAL)

@@ -16,4 +16,15 @@ if(TARGET hm_sim_world AND TARGET hm_app)
   add_executable(handymap-sim ${CMAKE_CURRENT_SOURCE_DIR}/runner/main.cpp)
   target_link_libraries(handymap-sim PRIVATE hm_sim CLI11::CLI11)
   hm_host_target(handymap-sim)
+
+  # The same runner on the reduced (uno) firmware: the handyboard preset's servo sonar,
+  # single-channel encoders and light/ground sensors.
+  add_library(hm_sim_uno STATIC ${HM_SIM_RUNNER_SOURCES})
+  target_include_directories(hm_sim_uno PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
+  target_link_libraries(hm_sim_uno PUBLIC hm_sim_world hm_app_uno hm_host_hal_uno hm_link hm_mapping
+                                          hm_fusion hm_live)
+  hm_host_target(hm_sim_uno)
+  add_executable(handymap-sim-uno ${CMAKE_CURRENT_SOURCE_DIR}/runner/main.cpp)
+  target_link_libraries(handymap-sim-uno PRIVATE hm_sim_uno CLI11::CLI11)
+  hm_host_target(handymap-sim-uno)
 endif()

@@ -127,6 +127,7 @@ struct Board {
   const char* name;
   const char* mcu;
   const char* pins[6];  // trigger, echo, left A, left B, right A, right B as "<port><bit>"
+  bool quadrature;      // HM_CFG_ENCODER_QUADRATURE of the board
 };
 
 class AvrPort : public ::testing::TestWithParam<Board> {};
@@ -172,8 +173,15 @@ TEST_P(AvrPort, EchoTimingAndEncodersOnEmulatedMcu) {
     EXPECT_NEAR(static_cast<double>(r[i]), static_cast<double>(widths[i]) * 343.42e-3 / 2, 2.5)
         << i;
   }
-  EXPECT_EQ(left, 400);
-  EXPECT_EQ(right, -400);
+  if (b.quadrature) {
+    EXPECT_EQ(left, 400);  // every Gray step counts, with its direction
+    EXPECT_EQ(right, -400);
+  } else {
+    // Single channel: one count per edge of A (200 in 400 Gray steps); the direction comes from
+    // the last motor command, and the probe never drove the motors (forward).
+    EXPECT_EQ(left, 200);
+    EXPECT_EQ(right, 200);
+  }
   EXPECT_EQ(invalid, 0);
   EXPECT_EQ(stack_ok, 1);
   EXPECT_EQ(ms, 200);
@@ -181,8 +189,8 @@ TEST_P(AvrPort, EchoTimingAndEncodersOnEmulatedMcu) {
 
 INSTANTIATE_TEST_SUITE_P(
     Boards, AvrPort,
-    ::testing::Values(Board{"mega2560", "atmega2560", {"A0", "B0", "D0", "D1", "D2", "D3"}},
-                      Board{"uno", "atmega328p", {"B0", "C3", "D2", "D4", "D3", "D7"}}),
+    ::testing::Values(Board{"mega2560", "atmega2560", {"A0", "B0", "D0", "D1", "D2", "D3"}, true},
+                      Board{"uno", "atmega328p", {"B0", "C3", "D2", "D4", "D3", "D7"}, false}),
     [](const ::testing::TestParamInfo<Board>& i) { return std::string(i.param.name); });
 
 }  // namespace

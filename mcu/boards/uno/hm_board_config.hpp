@@ -13,7 +13,7 @@
 /// Capacity of the port's echo-edge queue (all sensors), entries of 6 bytes.
 #define HM_CFG_SONAR_EDGE_QUEUE 8
 /// 1: quadrature (A/B) encoders; 0: single-channel, direction from the last motor command.
-#define HM_CFG_ENCODER_QUADRATURE 1
+#define HM_CFG_ENCODER_QUADRATURE 0
 /// UART to the bridge: default baud and ring buffer sizes (bytes, powers of two <= 256).
 #define HM_CFG_UART_BAUD 115200UL
 #define HM_CFG_UART_RX_BYTES 64

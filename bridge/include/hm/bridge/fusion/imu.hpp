@@ -4,7 +4,7 @@
 /// (x forward, y left, z up): each source applies its mounting rotation.
 #pragma once
 
-#include "hm/core/status.hpp"
+#include "hm/status.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

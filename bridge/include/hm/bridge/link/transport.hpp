@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "hm/core/status.hpp"
+#include "hm/status.hpp"
 
 struct sp_port;
 
