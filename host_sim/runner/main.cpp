@@ -34,6 +34,10 @@ int main(int argc, char** argv) {
                                      "sensors.csv, report.json, report.html)");
   auto* pty = app.add_flag("--pty", s.pty, "firmware UART on a pseudo-terminal for handymap-bridge; real time");
   app.add_option("--pty-link", s.pty_link, "make PATH a symbolic link to the pseudo-terminal")->needs(pty);
+  auto* faults = app.add_option("--link-faults", s.link_fault_rate,
+                                "inject UART byte faults (drop/flip/duplicate/insert) at this rate per byte, "
+                                "both directions, in-process or on the pty")
+                     ->check(CLI::Range(0.0, 0.1));
   auto* replay = app.add_option("--replay", s.replay_path, "re-run firmware and bridge on a recorded sensors.csv")
                      ->check(CLI::ExistingFile);
   auto* demo = app.add_option("--demo", s.demo, "square: the lab's odometry square; landmark: tape-line correction")
@@ -59,6 +63,8 @@ int main(int argc, char** argv) {
   pty->excludes(replay);
   demo->excludes(replay);
   demo->excludes(pty);
+  faults->excludes(replay);
+  faults->excludes(demo);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -17,6 +17,7 @@
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/live/report_html.hpp"
 #include "hm/bridge/mapping/export.hpp"
+#include "hm/sim/fault_peer.hpp"
 #include "hm/sim/peers.hpp"
 #include "hm/sim/sensor_log.hpp"
 #include "hm/sim/sim_error.hpp"
@@ -72,6 +73,15 @@ nlohmann::ordered_json firmware_json() {
           {"scrolls_deferred", st.scrolls_deferred}, {"window_restarts", st.window_restarts},
           {"deltas_sent", st.deltas_sent},     {"landmark_fixes", st.landmark_fixes},
           {"landmark_rejects", st.landmark_rejects}, {"loop_overruns", st.loop_overruns}};
+}
+
+nlohmann::ordered_json fault_json(const FaultPeer& f, double rate) {
+  auto dir = [](const FaultCounters& c) {
+    return nlohmann::ordered_json{{"bytes_in", c.bytes_in},     {"dropped", c.dropped},
+                                  {"flipped", c.flipped},       {"duplicated", c.duplicated},
+                                  {"inserted", c.inserted},     {"faults", c.faults()}};
+  };
+  return {{"rate_per_byte", rate}, {"to_bridge", dir(f.up())}, {"to_firmware", dir(f.down())}};
 }
 
 size_t frontier_count(const link::BridgeCore& core) {
@@ -263,7 +273,14 @@ int run_pty(const SimSettings& s, const World& world, const RobotConfig& robot, 
   ro.realtime = true;
   Runner runner(world, robot, ro);
   if (!robot.ground_sensors.empty()) runner.set_landmarks_from_world();
-  runner.set_peer(pty.get());
+  std::optional<FaultPeer> faults;
+  if (s.link_fault_rate > 0.0) {
+    faults.emplace(pty.get(), FaultConfig::uniform(s.link_fault_rate), FaultConfig::uniform(s.link_fault_rate),
+                   s.seed ^ 0x5EEDFA17u);
+    runner.set_peer(&*faults);
+  } else {
+    runner.set_peer(pty.get());
+  }
   runner.set_progress([&](double) { std::fprintf(err, "%s\n", progress_line(runner, nullptr, nullptr).c_str()); });
   runner.set_stop_check([](double) { return g_stop != 0; });
   const StopReason why = runner.run();
@@ -282,6 +299,7 @@ int run_pty(const SimSettings& s, const World& world, const RobotConfig& robot, 
   rep["bytes_to_firmware"] = runner.bytes_to_firmware();
   rep["bytes_dropped_unread"] = pty->bytes_dropped();
   rep["firmware_counters"] = firmware_json();
+  if (faults) rep["link_faults"] = fault_json(*faults, s.link_fault_rate);
   if (!note.empty()) rep["notes"] = {note};
   if (!s.out_dir.empty()) {
     if (const int rc = write_common_outputs(s.out_dir, runner, true, err); rc != kExitOk) return rc;
@@ -636,7 +654,14 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   std::optional<mapping::TruthGrid> truth;
   if (world) truth = truth_in_map_frame(*world, replay ? r.start_world() : *world->start());
   link::BridgeCore& core = bridge->core();
-  r.set_peer(bridge.get());
+  std::optional<FaultPeer> faults;
+  if (s.link_fault_rate > 0.0) {
+    faults.emplace(bridge.get(), FaultConfig::uniform(s.link_fault_rate),
+                   FaultConfig::uniform(s.link_fault_rate), s.seed ^ 0x5EEDFA17u);
+    r.set_peer(&*faults);
+  } else {
+    r.set_peer(bridge.get());
+  }
   if (s.imu) r.set_imu_sink([&](const ImuRecord& rec) { bridge->push_imu(rec); });
   r.set_estimate_source([&](Pose2& p) {
     if (core.trajectory().empty()) return false;
@@ -730,6 +755,7 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
                    {"bytes_to_bridge", r.bytes_to_peer()},
                    {"bytes_to_firmware", r.bytes_to_firmware()}};
   rep["firmware_counters"] = firmware_json();
+  if (faults) rep["link_faults"] = fault_json(*faults, s.link_fault_rate);
   if (!note.empty()) rep["notes"] = {note};
 
   nlohmann::ordered_json full = core.report_json();

@@ -22,4 +22,35 @@ grep -q '"linked": true' "$tmp/bridge/report.json" 2>/dev/null || { echo "FAIL: 
 grep -q '"telemetry": [1-9]' "$tmp/bridge/report.json" 2>/dev/null || { echo "FAIL: no telemetry reached the bridge"; fail=1; }
 [ -L "$link" ] && { echo "FAIL: pty link left behind"; fail=1; }
 if [ "$fail" != 0 ]; then echo "--- sim"; cat "$tmp/sim.err"; echo "--- bridge"; cat "$tmp/bridge.err"; fi
+
+# The same over a faulty line (1e-2 of the bytes dropped, flipped, duplicated or inserted, both
+# ways): the real bridge must link, keep decoding (CRC errors and resyncs counted, valid frames
+# still arriving) and exit cleanly.
+"$sim" --world "$src/host_sim/worlds/lab_arena.yaml" --pty --pty-link "$link" --max-sim-s 8 \
+  --link-faults 1e-2 --progress-s 0 --out "$tmp/simf" >"$tmp/simf.out" 2>"$tmp/simf.err" &
+sim_pid=$!
+for _ in $(seq 50); do [ -L "$link" ] && break; sleep 0.1; done
+"$bridge" --port "$link" --max-s 4 --out "$tmp/bridgef" --explore none >"$tmp/bridgef.out" 2>"$tmp/bridgef.err"
+brc=$?
+wait "$sim_pid"; src_rc=$?
+[ "$brc" = 0 ] || { echo "FAIL: faulty line: bridge exit $brc"; fail=1; }
+[ "$src_rc" = 0 ] || { echo "FAIL: faulty line: sim exit $src_rc"; fail=1; }
+python3 - "$tmp/bridgef/report.json" "$tmp/simf/report.json" <<'PY' || fail=1
+import json, sys
+b = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
+l = b["link"]; f = s["link_faults"]
+ok = True
+def check(cond, what):
+    global ok
+    if not cond:
+        print("FAIL: faulty line: " + what); ok = False
+check(b["linked"], "bridge not linked")
+check(f["to_bridge"]["faults"] > 0, "no faults injected")
+check(l["crc_errors"] + l["framing_errors"] > 0, "the bridge saw no damaged frame")
+check(l["telemetry"] > 10, "telemetry stopped arriving (%d)" % l["telemetry"])
+print("faulty pty line: %d faults injected, bridge %d frames ok, %d crc errors, %d resyncs" %
+      (f["to_bridge"]["faults"], l["frames_ok"], l["crc_errors"], l["resyncs"]))
+sys.exit(0 if ok else 1)
+PY
+if [ "$fail" != 0 ]; then echo "--- sim"; cat "$tmp/simf.err"; echo "--- bridge"; cat "$tmp/bridgef.err"; fi
 exit $fail

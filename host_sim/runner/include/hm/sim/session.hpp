@@ -30,6 +30,8 @@ struct SimSettings {
   std::string out_dir;             ///< "" = write nothing
   bool pty = false;
   std::string pty_link;
+  double link_fault_rate = 0.0;    ///< per-byte fault probability on the UART, both directions
+                                   ///< (drop, bit flip, duplicate, insert; FaultPeer); 0 = none
   std::string replay_path;
   std::string demo;                ///< "", "square" or "landmark"
   double progress_s = 10.0;        ///< progress line period (simulated s); 0 = none
