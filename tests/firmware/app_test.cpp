@@ -16,75 +16,15 @@
 #include "hm/core/grid.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/sim/sim_board.hpp"
+#include "app_rig.hpp"
 
 namespace {
 
 using hm::sim::SimBoard;
 namespace proto = hm::proto;
 
-struct RxFrame {
-  proto::MsgType type;
-  std::vector<uint8_t> payload;
-};
-
-class AppRig {
- public:
-  AppRig() {
-    SimBoard::instance().reset();
-    hm::app::app_init(board().time_us(), hm::app::BootInfo{0x01, 0});
-  }
-  static SimBoard& board() { return SimBoard::instance(); }
-
-  /// Runs the app in 1 ms steps for @p ms milliseconds.
-  void run_ms(uint32_t ms) {
-    for (uint32_t i = 0; i < ms; ++i) {
-      board().advance_us(1000);
-      hm::app::app_step(board().time_us());
-      collect();
-    }
-  }
-  template <typename M>
-  void send(const M& m) {
-    uint8_t buf[proto::kMaxWireFrameBytes];
-    size_t n = 0;
-    ASSERT_EQ(proto::encode_frame(m, seq_++, buf, sizeof(buf), &n), hm::Status::Ok);
-    board().push_rx(buf, n);
-  }
-  void send_raw(const std::vector<uint8_t>& bytes) { board().push_rx(bytes.data(), bytes.size()); }
-
-  /// Decodes everything the firmware wrote so far into frames_.
-  void collect() {
-    for (uint8_t b : board().take_tx()) {
-      proto::Frame f;
-      const hm::Status s = dec_.push(b, &f);
-      if (s == hm::Status::Ok) {
-        frames_.push_back({f.type, std::vector<uint8_t>(f.payload, f.payload + f.payload_bytes)});
-      } else if (s != hm::Status::Empty) {
-        ++bad_frames_;
-      }
-    }
-  }
-  std::vector<RxFrame> take(proto::MsgType t) {
-    std::vector<RxFrame> out;
-    for (const auto& f : frames_) {
-      if (f.type == t) out.push_back(f);
-    }
-    return out;
-  }
-  template <typename M>
-  M decode(const RxFrame& f) {
-    M m{};
-    EXPECT_EQ(proto::decode_payload(f.payload.data(), f.payload.size(), &m), hm::Status::Ok);
-    return m;
-  }
-  void clear_frames() { frames_.clear(); }
-  int bad_frames_ = 0;
-  std::vector<RxFrame> frames_;
-
- private:
-  uint8_t seq_ = 0;
-  proto::FrameDecoder<256> dec_;
-};
+using hm_test::AppRig;
+using hm_test::RxFrame;
 
 proto::Mode mode_msg(proto::RobotMode m) {
   proto::Mode msg{};

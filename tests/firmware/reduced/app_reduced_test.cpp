@@ -18,6 +18,7 @@
 #include "hm/core/himm.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/sim/sim_board.hpp"
+#include "../app_rig.hpp"
 
 namespace {
 
@@ -31,72 +32,8 @@ static_assert(HM_CFG_APP_SQUARE == 0 && HM_CFG_APP_STRIP_RESTORE == 0 && HM_CFG_
               "the reduced build leaves these out");
 static_assert(sizeof(hm::app::DeltaSum) == 1, "8-bit delta sums");
 
-struct RxFrame {
-  proto::MsgType type;
-  std::vector<uint8_t> payload;
-};
-
-class Rig {
- public:
-  Rig() {
-    SimBoard::instance().reset();
-    hm::app::app_init(board().time_us(), hm::app::BootInfo{0x01, 0});
-  }
-  ~Rig() { board().on_trigger_fall = nullptr; }
-  static SimBoard& board() { return SimBoard::instance(); }
-  void run_ms(uint32_t ms) {
-    for (uint32_t i = 0; i < ms; ++i) {
-      board().advance_us(1000);
-      hm::app::app_step(board().time_us());
-      collect();
-    }
-  }
-  template <typename M>
-  void send(const M& m) {
-    uint8_t buf[proto::kMaxWireFrameBytes];
-    size_t n = 0;
-    ASSERT_EQ(proto::encode_frame(m, seq_++, buf, sizeof(buf), &n), hm::Status::Ok);
-    board().push_rx(buf, n);
-  }
-  void collect() {
-    for (uint8_t b : board().take_tx()) {
-      proto::Frame f;
-      const hm::Status s = dec_.push(b, &f);
-      if (s == hm::Status::Ok) {
-        frames_.push_back({f.type, std::vector<uint8_t>(f.payload, f.payload + f.payload_bytes)});
-      } else if (s != hm::Status::Empty) {
-        ++bad_frames_;
-      }
-    }
-  }
-  std::vector<RxFrame> take(proto::MsgType t) const {
-    std::vector<RxFrame> out;
-    for (const auto& f : frames_) {
-      if (f.type == t) out.push_back(f);
-    }
-    return out;
-  }
-  template <typename M>
-  static M decode(const RxFrame& f) {
-    M m{};
-    EXPECT_EQ(proto::decode_payload(f.payload.data(), f.payload.size(), &m), hm::Status::Ok);
-    return m;
-  }
-  std::vector<proto::Ack> acks_of(proto::MsgType t) const {
-    std::vector<proto::Ack> out;
-    for (const auto& f : take(proto::MsgType::Ack)) {
-      const auto a = decode<proto::Ack>(f);
-      if (a.acked_type == static_cast<uint8_t>(t)) out.push_back(a);
-    }
-    return out;
-  }
-  int bad_frames_ = 0;
-  std::vector<RxFrame> frames_;
-
- private:
-  uint8_t seq_ = 0;
-  proto::FrameDecoder<256> dec_;
-};
+using Rig = hm_test::AppRig;
+using hm_test::RxFrame;
 
 proto::Mode mode_msg(proto::RobotMode m) {
   proto::Mode msg{};
