@@ -646,18 +646,29 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
     return kExitRuntime;
   }
   Runner& r = *runner;
+  // A fault run records its fault rate and seed, so that a replay injects the same faults.
+  double fault_rate = s.link_fault_rate;
+  uint64_t fault_seed = s.seed;
   if (!replay) {
     if (!robot.ground_sensors.empty()) r.set_landmarks_from_world();
     r.log().meta["explore"] = explore;
     r.log().meta["cell_mm"] = std::to_string(cell_mm);
+    if (fault_rate > 0.0) {
+      char rate[32];
+      std::snprintf(rate, sizeof(rate), "%.17g", fault_rate);
+      r.log().meta["link_faults"] = rate;
+    }
+  } else if (log->meta.count("link_faults") != 0) {
+    fault_rate = std::stod(log->meta.at("link_faults"));
+    fault_seed = log->meta.count("seed") != 0 ? std::stoull(log->meta.at("seed")) : 0;
   }
   std::optional<mapping::TruthGrid> truth;
   if (world) truth = truth_in_map_frame(*world, replay ? r.start_world() : *world->start());
   link::BridgeCore& core = bridge->core();
   std::optional<FaultPeer> faults;
-  if (s.link_fault_rate > 0.0) {
-    faults.emplace(bridge.get(), FaultConfig::uniform(s.link_fault_rate),
-                   FaultConfig::uniform(s.link_fault_rate), s.seed ^ 0x5EEDFA17u);
+  if (fault_rate > 0.0) {
+    faults.emplace(bridge.get(), FaultConfig::uniform(fault_rate), FaultConfig::uniform(fault_rate),
+                   fault_seed ^ 0x5EEDFA17u);
     r.set_peer(&*faults);
   } else {
     r.set_peer(bridge.get());
@@ -755,7 +766,7 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
                    {"bytes_to_bridge", r.bytes_to_peer()},
                    {"bytes_to_firmware", r.bytes_to_firmware()}};
   rep["firmware_counters"] = firmware_json();
-  if (faults) rep["link_faults"] = fault_json(*faults, s.link_fault_rate);
+  if (faults) rep["link_faults"] = fault_json(*faults, fault_rate);
   if (!note.empty()) rep["notes"] = {note};
 
   nlohmann::ordered_json full = core.report_json();
