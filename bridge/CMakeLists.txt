@@ -1,4 +1,5 @@
 # bridge/: the Raspberry Pi side (C++17): serial link, EKF fusion, global map, exploration, export.
+#   src/geometry/ angles, bam, poses (also host_sim) -> hm_geometry
 #   src/fusion/  EKF and IMU sources             -> hm_fusion
 #   src/mapping/ global map, frontiers, A*, export -> hm_mapping
 #   src/link/    libserialport link, handshake   -> hm_link
@@ -20,7 +21,8 @@ function(hm_bridge_lib name folder)
   hm_host_target(${name})
 endfunction()
 
-hm_bridge_lib(hm_fusion fusion Eigen3::Eigen hm_proto)
-hm_bridge_lib(hm_mapping mapping PNG::PNG nlohmann_json::nlohmann_json)
+hm_bridge_lib(hm_geometry geometry)
+hm_bridge_lib(hm_fusion fusion Eigen3::Eigen hm_proto hm_geometry)
+hm_bridge_lib(hm_mapping mapping hm_geometry hm_proto PNG::PNG nlohmann_json::nlohmann_json)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

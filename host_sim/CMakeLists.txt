@@ -14,7 +14,7 @@ if(HM_SIM_WORLD_SOURCES)
   find_package(yaml-cpp REQUIRED)
   add_library(hm_sim_world STATIC ${HM_SIM_WORLD_SOURCES})
   target_include_directories(hm_sim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/world/include)
-  target_link_libraries(hm_sim_world PUBLIC PNG::PNG yaml-cpp)
+  target_link_libraries(hm_sim_world PUBLIC hm_geometry PNG::PNG yaml-cpp)
   target_compile_definitions(hm_sim_world PRIVATE
     HM_SIM_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
   hm_host_target(hm_sim_world)

@@ -20,7 +20,8 @@
 namespace hm::avrsim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geo::kPi;
+using geo::wrap_rad;
 
 // ATmega2560 data-space addresses and the pin map of mcu/boards/mega2560/pins.hpp (the firmware
 // headers include <avr/io.h>, so the values are repeated here; Hello's board name is checked).
@@ -54,12 +55,6 @@ uint16_t to_10bit(uint16_t v, uint16_t adc_max) {
   if (adc_max == 0) return 0;
   const uint32_t s = (static_cast<uint32_t>(v) * 1023u + adc_max / 2u) / adc_max;
   return static_cast<uint16_t>(std::min<uint32_t>(s, 1023u));
-}
-
-double wrap_rad(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0.0) a += 2.0 * kPi;
-  return a - kPi;
 }
 
 }  // namespace

@@ -28,7 +28,6 @@ using hm::avrsim::AvrMission;
 using hm::avrsim::FirmwareTraffic;
 namespace sim = hm::sim;
 
-constexpr double kPi = 3.14159265358979323846;
 volatile std::sig_atomic_t g_stop = 0;
 
 void on_signal(int) { g_stop = 1; }
@@ -50,9 +49,7 @@ struct Settings {
 sim::Pose2 firmware_pose(const FirmwareTraffic& t) {
   if (!t.has_telemetry) return sim::Pose2{};
   const auto& m = t.last_telemetry;
-  double th = m.heading_bam * (2.0 * kPi / 65536.0);
-  if (th > kPi) th -= 2.0 * kPi;
-  return sim::Pose2{m.x_mm / 1000.0, m.y_mm / 1000.0, th};
+  return hm::geo::pose_of_mm_bam(m.x_mm, m.y_mm, m.heading_bam);
 }
 
 nlohmann::ordered_json traffic_json(const AvrMission& m) {

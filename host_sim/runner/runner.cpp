@@ -19,18 +19,13 @@
 namespace hm::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geo::kPi;
+using geo::wrap_rad;
 constexpr uint64_t kAdcPeriodUs = 10000;  // the firmware's sense task rate
 
 double wall_now_s() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
-double wrap_rad(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0.0) a += 2.0 * kPi;
-  return a - kPi;
 }
 
 uint16_t to_10bit(uint16_t v, uint16_t adc_max) {
@@ -314,7 +309,7 @@ void Runner::apply_world_inputs(uint32_t dt_us) {
   SimRobot& rb = *robot_;
   rb.body.set_duty(static_cast<double>(b.motor_left_duty) / hal::kMotorDutyMax,
                    static_cast<double>(b.motor_right_duty) / hal::kMotorDutyMax);
-  if (rb.config.has_servo) rb.servo.set_target_rad(b.servo_angle_bam * (2.0 * kPi / 65536.0));
+  if (rb.config.has_servo) rb.servo.set_target_rad(b.servo_angle_bam * geo::kRadPerBam);
   rb.step(dt_us);
   rb.body.take_edges();  // the counters below carry the same information; the edge list would grow forever
   // Counters as the port's 16-bit registers hold them (two's complement for quadrature).
@@ -423,7 +418,7 @@ void Runner::sample_trajectory() {
   }
   if (estimate_) s.has_estimate = estimate_(s.estimate);
   const app::AppStatus& st = app::app_status();
-  s.firmware = Pose2{st.x_mm / 1000.0, st.y_mm / 1000.0, wrap_rad(st.heading_bam * (2.0 * kPi / 65536.0))};
+  s.firmware = geo::pose_of_mm_bam(st.x_mm, st.y_mm, st.heading_bam);
   trajectory_.push_back(s);
 }
 

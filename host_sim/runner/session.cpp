@@ -25,14 +25,9 @@
 namespace hm::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geo::kPi;
+using geo::wrap_rad;
 volatile std::sig_atomic_t g_stop = 0;
-
-double wrap_rad(double a) {
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a < 0.0) a += 2.0 * kPi;
-  return a - kPi;
-}
 
 double wall_now_s() {
   using namespace std::chrono;
@@ -41,10 +36,10 @@ double wall_now_s() {
 
 Pose2 firmware_pose() {
   const app::AppStatus& st = app::app_status();
-  return Pose2{st.x_mm / 1000.0, st.y_mm / 1000.0, wrap_rad(st.heading_bam * (2.0 * kPi / 65536.0))};
+  return geo::pose_of_mm_bam(st.x_mm, st.y_mm, st.heading_bam);
 }
 
-double dist(const Pose2& a, const Pose2& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
+using geo::distance_m;
 
 /// Loads the robot; unknown preset names are usage errors, bad files runtime errors.
 int load_robot_checked(const std::string& name, RobotConfig& out, std::FILE* err) {
@@ -445,7 +440,7 @@ SquareResult run_square_demo(RobotConfig robot, uint64_t seed, bool zero_errs) {
     res.error_m = std::hypot(truth.x_m, truth.y_m);
     res.heading_error_deg = wrap_rad(truth.theta_rad - final_heading_rad) * 180.0 / kPi;
     res.firmware_error_m = std::hypot(fw.x_m, fw.y_m);
-    res.odometry_error_m = dist(fw, truth);
+    res.odometry_error_m = distance_m(fw, truth);
     res.distance_m = r.robot()->body.distance_m();
     res.collisions = r.robot()->body.collisions();
   };
@@ -520,7 +515,7 @@ LandmarkResult run_landmark_demo(RobotConfig robot, uint64_t seed, bool use_land
   uint16_t fixes = 0;
   double last_err = 0.0;
   res.completed = drive_waypoints(r, peer, pts.size(), 200.0, [&] {
-    const double e = dist(firmware_pose(), r.true_pose_map());
+    const double e = distance_m(firmware_pose(), r.true_pose_map());
     res.max_error_m = std::max(res.max_error_m, e);
     const uint16_t f = app::app_status().landmark_fixes;
     if (f != fixes) {
@@ -532,7 +527,7 @@ LandmarkResult run_landmark_demo(RobotConfig robot, uint64_t seed, bool use_land
   res.sim_s = r.now_s();
   res.fixes = app::app_status().landmark_fixes;
   res.rejects = app::app_status().landmark_rejects;
-  res.final_error_m = dist(firmware_pose(), r.true_pose_map());
+  res.final_error_m = distance_m(firmware_pose(), r.true_pose_map());
   return res;
 }
 
@@ -758,7 +753,7 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
     const mapping::Pose2 f = core.fused_pose();
     rep["true_pose"] = pose_json(t);
     rep["estimate_error_m"] = std::hypot(f.x_m - t.x_m, f.y_m - t.y_m);
-    rep["odometry_error_m"] = dist(firmware_pose(), t);
+    rep["odometry_error_m"] = distance_m(firmware_pose(), t);
   }
   rep["runner"] = {{"step_us", r.trajectory().empty() ? 0 : static_cast<int>(ro.step_us)},
                    {"echoes", r.echoes()},

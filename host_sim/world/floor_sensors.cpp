@@ -8,7 +8,7 @@ namespace hm {
 namespace sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using geo::kPi;
 
 Pose2 mounted(const Pose2& robot, const SensorMount& m) {
   const double c = std::cos(robot.theta_rad), s = std::sin(robot.theta_rad);

@@ -8,7 +8,7 @@ namespace sim {
 
 namespace {
 constexpr double kGravity_m_s2 = 9.80665;
-constexpr double kPi = 3.14159265358979323846;
+using geo::kPi;
 }
 
 Imu::Imu(const ImuConfig& config, const World& world, Rng rng) : config_(config), rng_(rng) {

@@ -11,13 +11,7 @@ namespace hm {
 namespace sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-double wrap_pi(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a < -kPi) a += 2.0 * kPi;
-  return a;
-}
+using geo::kPi;
 
 int64_t floor_i64(double v) { return static_cast<int64_t>(std::floor(v)); }
 
@@ -151,7 +145,7 @@ void RobotSim::step(uint64_t dt_us) {
     done_m += lo * step_ds;
     pose_.theta_rad += dth - k * step_th;  // the rest of the turn still happens (disc is round)
   }
-  pose_.theta_rad = wrap_pi(pose_.theta_rad);
+  pose_.theta_rad = geo::wrap_rad(pose_.theta_rad);
 
   // Encoders see wheel rotation; when blocked the translational part stalls.
   const double frac = (blocked && ds != 0.0) ? done_m / ds : 1.0;

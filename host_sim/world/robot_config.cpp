@@ -18,7 +18,7 @@ namespace hm {
 namespace sim {
 namespace {
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+using geo::kDegToRad;
 
 /// Reads keys of one YAML mapping, remembering which were used so unknown keys are reported.
 class Section {

@@ -8,14 +8,8 @@ namespace hm {
 namespace sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
-
-double wrap_pi(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a < -kPi) a += 2.0 * kPi;
-  return a;
-}
+using geo::kPi;
+using geo::kDegToRad;
 
 }  // namespace
 
@@ -83,7 +77,7 @@ Pose2 SonarBank::sensor_pose(size_t i, const Pose2& robot, double servo_rad) con
   Pose2 p;
   p.x_m = robot.x_m + c * m.x_m - s * m.y_m;
   p.y_m = robot.y_m + s * m.x_m + c * m.y_m;
-  p.theta_rad = wrap_pi(robot.theta_rad + m.yaw_rad + (m.on_servo ? servo_rad : 0.0));
+  p.theta_rad = geo::wrap_rad(robot.theta_rad + m.yaw_rad + (m.on_servo ? servo_rad : 0.0));
   return p;
 }
 
@@ -97,7 +91,7 @@ SonarReading SonarBank::fire(size_t i, uint64_t now_us, const World& world, cons
       const Shot& s = last_[j];
       if (j == i || !s.fired || !s.echo || now_us < s.t_us) continue;
       if (now_us - s.t_us >= config_.crosstalk_window_us) continue;
-      if (std::fabs(wrap_pi(mounts_[j].yaw_rad - mounts_[i].yaw_rad)) > max_sep) continue;
+      if (std::fabs(geo::wrap_rad(mounts_[j].yaw_rad - mounts_[i].yaw_rad)) > max_sep) continue;
       const uint64_t arrival_us = s.t_us + s.echo_us;
       if (arrival_us <= now_us + min_echo_us) continue;
       const uint64_t heard_us = arrival_us - now_us;

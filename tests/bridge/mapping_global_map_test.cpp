@@ -71,7 +71,7 @@ TEST(GlobalMap, NoReallocationInsideAllocation) {
 
 TEST(GlobalMap, StripAssemblyAlongBothAxes) {
   GlobalMap map;
-  map.apply_strip(CountStrip{-3, 7, StripAxis::X, {1, 2, 0, 15, 9}});
+  map.apply_strip(CountStrip{-3, 7, proto::StripAxis::Row, {1, 2, 0, 15, 9}});
   EXPECT_EQ(map.count_code(Cell{-3, 7}), 1);
   EXPECT_EQ(map.count_code(Cell{-2, 7}), 2);
   EXPECT_EQ(map.count_code(Cell{-1, 7}), 0);
@@ -79,7 +79,7 @@ TEST(GlobalMap, StripAssemblyAlongBothAxes) {
   EXPECT_EQ(map.count_code(Cell{1, 7}), 9);
   EXPECT_EQ(map.count_code(Cell{2, 7}), 0);
   // A Y strip crossing the X strip: code 0 keeps what the X strip delivered.
-  map.apply_strip(CountStrip{-2, 5, StripAxis::Y, {4, 0, 0, 6}});
+  map.apply_strip(CountStrip{-2, 5, proto::StripAxis::Column, {4, 0, 0, 6}});
   EXPECT_EQ(map.count_code(Cell{-2, 5}), 4);
   EXPECT_EQ(map.count_code(Cell{-2, 6}), 0);
   EXPECT_EQ(map.count_code(Cell{-2, 7}), 2);

@@ -35,7 +35,7 @@ namespace {
 constexpr uint8_t kU = uint8_t(CellClass::Unknown);
 constexpr uint8_t kF = uint8_t(CellClass::Free);
 constexpr uint8_t kO = uint8_t(CellClass::Occupied);
-constexpr double kPi = 3.14159265358979323846;
+using hm::geo::kPi;
 
 double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();

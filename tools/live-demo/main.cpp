@@ -124,7 +124,7 @@ hm::mapping::TruthGrid make_truth(const std::vector<Box>& world) {
   return t;
 }
 
-double wrap_rad(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+using hm::geo::wrap_rad;
 
 }  // namespace
 

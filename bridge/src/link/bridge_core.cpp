@@ -12,42 +12,19 @@
 namespace hm::link {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr size_t kMaxRecords = 64;       // pose records kept for scan registration (6 s at 10 Hz)
 constexpr size_t kMaxCorrections = 8;    // PoseCorrections awaiting their Ack
 constexpr int64_t kStripWindow = 4096;   // strip numbers remembered behind the newest
 
-double rad_of_bam(uint16_t bam) {
-  return fusion::wrap_angle_rad(static_cast<double>(bam) * (2.0 * kPi / 65536.0));
-}
-
-uint16_t bam_of_rad(double rad) {
-  double turns = rad / (2.0 * kPi);
-  turns -= std::floor(turns);
-  const long v = std::lround(turns * 65536.0);
-  return static_cast<uint16_t>(static_cast<unsigned long>(v) & 0xFFFFu);
-}
-
-int32_t mm_of_m(double m) { return static_cast<int32_t>(std::lround(m * 1000.0)); }
+using geo::bam_of_rad;
+using geo::compose;
+using geo::kPi;
+using geo::mm_of_m;
+using geo::rad_of_bam;
+using geo::relative;
 
 mapping::Pose2 fw_pose(int32_t x_mm, int32_t y_mm, uint16_t heading_bam) {
-  return mapping::Pose2{x_mm / 1000.0, y_mm / 1000.0, rad_of_bam(heading_bam)};
-}
-
-// a^-1 * b and a * b for planar poses.
-mapping::Pose2 relative(const mapping::Pose2& a, const mapping::Pose2& b) {
-  const double c = std::cos(a.theta_rad);
-  const double s = std::sin(a.theta_rad);
-  const double dx = b.x_m - a.x_m;
-  const double dy = b.y_m - a.y_m;
-  return mapping::Pose2{c * dx + s * dy, -s * dx + c * dy,
-                        fusion::wrap_angle_rad(b.theta_rad - a.theta_rad)};
-}
-mapping::Pose2 compose(const mapping::Pose2& a, const mapping::Pose2& r) {
-  const double c = std::cos(a.theta_rad);
-  const double s = std::sin(a.theta_rad);
-  return mapping::Pose2{a.x_m + c * r.x_m - s * r.y_m, a.y_m + s * r.x_m + c * r.y_m,
-                        fusion::wrap_angle_rad(a.theta_rad + r.theta_rad)};
+  return geo::pose_of_mm_bam(x_mm, y_mm, heading_bam);
 }
 
 std::string hex32(uint32_t v) {
@@ -513,8 +490,8 @@ void BridgeCore::on_strip(const proto::GridStrip& s) {
   mapping::CountStrip cs;
   cs.x0 = s.origin_x_cells;
   cs.y0 = s.origin_y_cells;
-  cs.axis = s.axis == static_cast<uint8_t>(proto::StripAxis::Column) ? mapping::StripAxis::Y
-                                                                     : mapping::StripAxis::X;
+  cs.axis = s.axis == static_cast<uint8_t>(proto::StripAxis::Column) ? proto::StripAxis::Column
+                                                                     : proto::StripAxis::Row;
   cs.codes.resize(s.length_cells);
   for (size_t i = 0; i < s.length_cells; ++i) {
     const uint8_t b = s.cells_packed[i / 2];

@@ -9,24 +9,12 @@ namespace hm::mapping {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 int32_t floor_div(int32_t a, int32_t b) {
   int32_t q = a / b;
   if ((a % b != 0) && ((a < 0) != (b < 0))) {
     --q;
   }
   return q;
-}
-
-double wrap_angle(double a) {
-  while (a > kPi) {
-    a -= 2.0 * kPi;
-  }
-  while (a < -kPi) {
-    a += 2.0 * kPi;
-  }
-  return a;
 }
 
 }  // namespace
@@ -137,7 +125,7 @@ void GlobalMap::apply_strip(const CountStrip& strip) {
   }
   const int32_t n = static_cast<int32_t>(strip.codes.size());
   const Cell first{strip.x0, strip.y0};
-  const Cell last = strip.axis == StripAxis::X ? Cell{strip.x0 + n - 1, strip.y0}
+  const Cell last = strip.axis == proto::StripAxis::Row ? Cell{strip.x0 + n - 1, strip.y0}
                                                : Cell{strip.x0, strip.y0 + n - 1};
   ensure_contains(first, last);
   for (int32_t i = 0; i < n; ++i) {
@@ -145,7 +133,7 @@ void GlobalMap::apply_strip(const CountStrip& strip) {
     if (code == 0) {
       continue;
     }
-    const Cell c = strip.axis == StripAxis::X ? Cell{strip.x0 + i, strip.y0}
+    const Cell c = strip.axis == proto::StripAxis::Row ? Cell{strip.x0 + i, strip.y0}
                                               : Cell{strip.x0, strip.y0 + i};
     counts_[size_t(local_index(c))] = std::min<uint8_t>(code, 15);
   }
@@ -239,8 +227,8 @@ void GlobalMap::integrate_sonar(const SonarReading& reading) {
   include_dir(reading.theta_rad - beta);
   include_dir(reading.theta_rad + beta);
   for (int q = 0; q < 4; ++q) {
-    const double a = q * 0.5 * kPi;
-    if (std::fabs(wrap_angle(a - reading.theta_rad)) <= beta) {
+    const double a = q * 0.5 * geo::kPi;
+    if (std::fabs(geo::wrap_rad(a - reading.theta_rad)) <= beta) {
       include_dir(a);
     }
   }
@@ -254,9 +242,9 @@ void GlobalMap::integrate_sonar(const SonarReading& reading) {
       const double dx = (x + 0.5) * res - reading.x_m;
       const double dy = (y + 0.5) * res - reading.y_m;
       const double r = std::hypot(dx, dy);
-      double alpha = r > 1e-9 ? std::fabs(wrap_angle(std::atan2(dy, dx) - reading.theta_rad)) : 0.0;
+      double alpha = r > 1e-9 ? std::fabs(geo::wrap_rad(std::atan2(dy, dx) - reading.theta_rad)) : 0.0;
       if (alpha > beta) {
-        if (alpha >= 0.5 * kPi || r * std::sin(alpha) > 0.5 * res) {
+        if (alpha >= 0.5 * geo::kPi || r * std::sin(alpha) > 0.5 * res) {
           continue;
         }
         alpha = beta;

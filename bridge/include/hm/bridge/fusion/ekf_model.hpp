@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "hm/bridge/geometry/geometry.hpp"
+
 namespace hm::fusion {
 
 /// Position of each component in the state vector [x_m, y_m, theta_rad, v_m_s, omega_rad_s,
@@ -35,13 +37,8 @@ using PoseVec = Eigen::Matrix<double, meas_dim<N>(3), 1>;
 template <int N>
 using PoseJac = Eigen::Matrix<double, meas_dim<N>(3), N>;
 
-/// Wraps an angle (rad, any finite value) into [-pi, pi). Returns NaN for a non-finite input.
-inline double wrap_angle_rad(double a_rad) {
-  constexpr double kPi = 3.14159265358979323846;
-  double r = std::fmod(a_rad + kPi, 2.0 * kPi);
-  if (r < 0.0) r += 2.0 * kPi;
-  return r - kPi;
-}
+/// The filter's name for geo::wrap_rad: wraps an angle (rad) into [-pi, pi).
+inline double wrap_angle_rad(double a_rad) { return geo::wrap_rad(a_rad); }
 
 /// Odometry increment over one encoder interval: the control input of the predict step.
 struct OdomIncrement {

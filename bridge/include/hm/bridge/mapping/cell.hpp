@@ -1,8 +1,11 @@
 /// @file
 /// Basic types shared by the bridge's mapping, exploration and export code: global cell
-/// coordinates, the three-way cell class, a size-free view of a class grid, and planar poses.
+/// coordinates, the three-way cell class and a size-free view of a class grid (points and poses are
+/// hm::geo's).
 #pragma once
 #include <cstdint>
+
+#include "hm/bridge/geometry/geometry.hpp"
 
 namespace hm::mapping {
 
@@ -54,17 +57,7 @@ struct ClassGridView {
   }
 };
 
-/// Planar pose in world metres and radians (theta counter-clockwise from +x).
-struct Pose2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;
-};
-
-/// Planar point in world metres.
-struct Point2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-};
+using geo::Point2;  ///< planar point in world metres (geometry.hpp)
+using geo::Pose2;   ///< planar pose in world metres and radians (geometry.hpp)
 
 }  // namespace hm::mapping

@@ -13,6 +13,7 @@
 
 #include "hm/bridge/mapping/cell.hpp"
 #include "hm/bridge/mapping/sonar_model.hpp"
+#include "hm/proto/messages.hpp"
 
 namespace hm::mapping {
 
@@ -27,14 +28,11 @@ struct MapConfig {
   SonarModelParams sonar;
 };
 
-/// Axis along which a strip's codes run from its first cell.
-enum class StripAxis : uint8_t { X = 0, Y = 1 };
-
 /// A run of HIMM codes from the firmware (first cell in global map cells, then +1 along axis).
 struct CountStrip {
   int32_t x0 = 0;
   int32_t y0 = 0;
-  StripAxis axis = StripAxis::X;
+  proto::StripAxis axis = proto::StripAxis::Row;  ///< Row: codes run along +x; Column: along +y
   std::vector<uint8_t> codes;  ///< 4-bit codes 0..15 (0 = never observed)
 };
 

@@ -9,15 +9,14 @@
 #include <utility>
 #include <vector>
 
+#include "hm/bridge/geometry/geometry.hpp"
+
 namespace hm {
 namespace sim {
 
-/// A planar pose in the world frame (the frame map_server's `origin` is given in).
-struct Pose2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double theta_rad = 0.0;  ///< CCW from +x
-};
+/// A planar pose (hm::geo): in the world frame (the frame map_server's `origin` is given in) unless
+/// a name says otherwise.
+using geo::Pose2;
 
 /// map_server's three ways of turning pixels into cell values.
 enum class MapMode { Trinary, Scale, Raw };
