@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   CLI::App app{"handymap-sim: the HandyMap firmware running natively in a simulated world, in lockstep "
                "with the bridge"};
   app.add_option("--world", s.world_path, "world map (ROS map_server YAML with a 'start' pose)");
-  app.add_option("--robot", s.robot, "robot preset (thesis, handyboard) or a robot YAML file")->capture_default_str();
+  app.add_option("--robot", s.robot, "robot preset (thesis, thesis_ideal, handyboard) or a robot YAML file")->capture_default_str();
   app.add_option("--seed", s.seed, "seed of every random stream (same seed, same bytes)")->capture_default_str();
   app.add_option("--max-sim-s", s.max_sim_s, "stop after this much simulated time, s")
       ->check(CLI::PositiveNumber)

@@ -119,7 +119,9 @@ class Section {
 
 }  // namespace
 
-std::vector<std::string> robot_preset_names() { return {"thesis", "handyboard"}; }
+std::vector<std::string> robot_preset_names() {
+  return {"thesis", "thesis_ideal", "handyboard"};
+}
 
 std::string default_robots_dir() { return HM_SIM_ROBOTS_DIR; }
 

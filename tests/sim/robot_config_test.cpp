@@ -1,4 +1,4 @@
-// Robot presets and config files: the two presets' contents, errors for bad configs, and the
+// Robot presets and config files: the three presets' contents, errors for bad configs, and the
 // assembled SimRobot's determinism by seed.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -34,6 +34,48 @@ TEST(RobotConfig, ThesisPreset) {
   EXPECT_DOUBLE_EQ(c.sonar.min_range_m, 0.02);
   EXPECT_DOUBLE_EQ(c.sonar.max_range_m, 4.0);
   EXPECT_DOUBLE_EQ(c.sonar.noise_frac, 0.03);
+}
+
+TEST(RobotConfig, ThesisIdealPresetIsThesisWithoutErrors) {
+  const RobotConfig t = load_robot("thesis");
+  const RobotConfig c = load_robot("thesis_ideal");
+  EXPECT_EQ(c.name, "thesis_ideal");
+  // Every error term is zero.
+  EXPECT_EQ(c.drive.left_diameter_error, 0.0);
+  EXPECT_EQ(c.drive.right_diameter_error, 0.0);
+  EXPECT_EQ(c.drive.base_width_error, 0.0);
+  EXPECT_EQ(c.drive.slip_sigma_sqrt_m, 0.0);
+  EXPECT_EQ(c.sonar.noise_frac, 0.0);
+  ASSERT_TRUE(c.has_imu);
+  EXPECT_EQ(c.imu.gyro_bias_sigma_rad_s, 0.0);
+  EXPECT_EQ(c.imu.gyro_bias_rw_rad_s_sqrt_s, 0.0);
+  EXPECT_EQ(c.imu.gyro_noise_rad_s, 0.0);
+  EXPECT_EQ(c.imu.accel_bias_sigma_m_s2, 0.0);
+  EXPECT_EQ(c.imu.accel_noise_m_s2, 0.0);
+  EXPECT_EQ(c.imu.mag_noise_ut, 0.0);
+  // The physics is the thesis robot's.
+  EXPECT_EQ(c.drive.wheel_diameter_m, t.drive.wheel_diameter_m);
+  EXPECT_EQ(c.drive.base_width_m, t.drive.base_width_m);
+  EXPECT_EQ(c.drive.robot_radius_m, t.drive.robot_radius_m);
+  EXPECT_EQ(c.drive.counts_per_rev, t.drive.counts_per_rev);
+  EXPECT_EQ(c.drive.gear_ratio, t.drive.gear_ratio);
+  EXPECT_EQ(c.drive.max_motor_rpm, t.drive.max_motor_rpm);
+  EXPECT_EQ(c.drive.motor_tau_s, t.drive.motor_tau_s);
+  EXPECT_EQ(c.drive.encoder, t.drive.encoder);
+  EXPECT_EQ(c.sonar.cone_full_deg, t.sonar.cone_full_deg);
+  EXPECT_EQ(c.sonar.rays, t.sonar.rays);
+  EXPECT_EQ(c.sonar.critical_angle_deg, t.sonar.critical_angle_deg);
+  EXPECT_EQ(c.sonar.max_range_m, t.sonar.max_range_m);
+  EXPECT_EQ(c.sonar.crosstalk, t.sonar.crosstalk);
+  EXPECT_EQ(c.sonar.crosstalk_window_us, t.sonar.crosstalk_window_us);
+  EXPECT_EQ(c.sonar.crosstalk_max_sep_deg, t.sonar.crosstalk_max_sep_deg);
+  ASSERT_EQ(c.sonars.size(), t.sonars.size());
+  for (size_t i = 0; i < c.sonars.size(); ++i) {
+    EXPECT_EQ(c.sonars[i].x_m, t.sonars[i].x_m) << i;
+    EXPECT_EQ(c.sonars[i].y_m, t.sonars[i].y_m) << i;
+    EXPECT_EQ(c.sonars[i].yaw_rad, t.sonars[i].yaw_rad) << i;
+  }
+  EXPECT_EQ(c.imu.disturbance_sources, t.imu.disturbance_sources);
 }
 
 TEST(RobotConfig, HandyboardPreset) {
@@ -106,7 +148,8 @@ TEST(RobotConfig, BadConfigsGiveExactErrors) {
     load_robot("roomba");
     ADD_FAILURE() << "unknown preset loaded";
   } catch (const SimError& e) {
-    EXPECT_EQ(std::string(e.what()), "roomba: unknown robot preset (known: thesis, handyboard)");
+    EXPECT_EQ(std::string(e.what()),
+              "roomba: unknown robot preset (known: thesis, thesis_ideal, handyboard)");
   }
   try {
     load_robot(d + "absent.yaml");
@@ -152,4 +195,32 @@ TEST(SimRobot, WholeRobotIsDeterministicBySeed) {
     EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << p;
     EXPECT_NE(a, c) << p;
   }
+}
+
+TEST(SimRobot, IdealRobotMovesAndRangesTheSameForEverySeed) {
+  std::vector<int16_t> cells(300 * 300, 0);
+  for (int i = 0; i < 300; ++i) {
+    cells[static_cast<size_t>(i)] = cells[static_cast<size_t>(299 * 300 + i)] = 100;
+    cells[static_cast<size_t>(i * 300)] = cells[static_cast<size_t>(i * 300 + 299)] = 100;
+  }
+  const World w(300, 300, 0.01, Pose2{}, cells);
+  auto trace = [&](uint64_t seed) {
+    SimRobot r(load_robot("thesis_ideal"), w, Pose2{1.5, 1.5, 0.3}, seed);
+    std::vector<double> out;
+    for (int i = 0; i < 2000; ++i) {
+      r.body.set_duty(0.6, 0.4);
+      r.step(1000);
+      if (i % 50 == 0) {
+        for (size_t s = 0; s < r.sonars.size(); ++s)
+          out.push_back(r.sonars.fire(s, r.body.now_us(), w, r.body.pose(), 0.0).range_m);
+        out.push_back(r.imu->gyro_z_rad_s(r.body.now_us(), r.truth()));
+      }
+      out.push_back(r.body.pose().x_m);
+      out.push_back(r.body.pose().theta_rad);
+    }
+    return out;
+  };
+  const auto a = trace(1), b = trace(2);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
 }

@@ -31,7 +31,8 @@ struct RobotConfig {
   std::vector<SensorMount> ground_sensors;
 };
 
-/// The preset names load_robot accepts: "thesis", "handyboard".
+/// The preset names load_robot accepts: "thesis", "thesis_ideal" (thesis without errors),
+/// "handyboard".
 std::vector<std::string> robot_preset_names();
 /// Folder holding <preset>.yaml (host_sim/robots in the source tree).
 std::string default_robots_dir();
