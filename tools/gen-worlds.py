@@ -7,7 +7,10 @@ Standard library only. Output is byte-for-byte deterministic; tests/sim/gen_worl
 regenerates into a temporary folder and compares with the committed files.
 
 Conventions: P5 PGM, maxval 255, 0 = wall, 254 = free; image row 0 is the top of the map and the
-origin (0, 0) is the lower-left pixel. Walls are 8 cm thick and enclose each world.
+origin (0, 0) is the lower-left pixel. Walls are 8 cm thick and enclose each world; the script
+refuses to write a world whose start is within 0.3 m of a wall or whose walls have a gap.
+Shapes and checks are in tools/worldgen/ (raster.py), the suite's worlds in indoor.py and
+shapes.py; the seeded ones (maze, cave) use worldgen.raster.Rng, the same on every Python.
 Extra YAML keys the simulator reads (map_server ignores them):
   start: [x_m, y_m, theta_rad]         robot start pose
   lights: [[x_m, y_m, z_m, candela]]  point lights for the light sensors
@@ -15,40 +18,14 @@ Extra YAML keys the simulator reads (map_server ignores them):
 """
 import argparse
 import os
+import sys
 
-FREE = 254
-WALL = 0
-WALL_M = 0.08
-
-
-class Raster:
-    """A map raster in metres; (x, y) with y up, like the map frame."""
-
-    def __init__(self, width_m, height_m, res_m):
-        self.res = res_m
-        self.w = int(round(width_m / res_m))
-        self.h = int(round(height_m / res_m))
-        self.px = bytearray([FREE]) * (self.w * self.h)
-
-    def box(self, x0, y0, x1, y1, value=WALL):
-        """Fill the axis-aligned box [x0, x1) x [y0, y1) (metres, map frame)."""
-        c0 = max(0, int(round(x0 / self.res)))
-        c1 = min(self.w, int(round(x1 / self.res)))
-        r0 = max(0, int(round(y0 / self.res)))
-        r1 = min(self.h, int(round(y1 / self.res)))
-        for r in range(r0, r1):
-            row = self.h - 1 - r  # image row 0 is the top
-            self.px[row * self.w + c0:row * self.w + c1] = bytes([value]) * (c1 - c0)
-
-    def frame(self, x0, y0, x1, y1, t=WALL_M):
-        """Walls of thickness t just inside the rectangle."""
-        self.box(x0, y0, x1, y0 + t)
-        self.box(x0, y1 - t, x1, y1)
-        self.box(x0, y0, x0 + t, y1)
-        self.box(x1 - t, y0, x1, y1)
-
-    def pgm(self):
-        return b"P5\n%d %d\n255\n" % (self.w, self.h) + bytes(self.px)
+sys.dont_write_bytecode = True  # the regeneration test runs this in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from worldgen.indoor import (apartment, corridor_loop_large, long_lab,  # noqa: E402
+                             narrow_passages, rooms_doors)
+from worldgen.raster import FREE, WALL_M, Raster, check_world  # noqa: E402
+from worldgen.shapes import angled_walls, cave, clutter_legs, maze, round_room  # noqa: E402
 
 
 def yaml_text(name, res, start, comment, lights=(), tape=()):
@@ -118,7 +95,12 @@ def corridor_loop():
     return r, start, "HandyMap corridor_loop: 10 x 7 m corridor loop around a central block (2 cm)", (), ()
 
 
-WORLDS = {"thesis_room": thesis_room, "lab_arena": lab_arena, "corridor_loop": corridor_loop}
+WORLDS = {"thesis_room": thesis_room, "lab_arena": lab_arena, "corridor_loop": corridor_loop,
+          # The suite of issue 14: one world per kind of place the mapping must handle.
+          "rooms_doors": rooms_doors, "apartment": apartment,
+          "corridor_loop_large": corridor_loop_large, "clutter_legs": clutter_legs,
+          "round_room": round_room, "maze": maze, "narrow_passages": narrow_passages,
+          "angled_walls": angled_walls, "cave": cave, "long_lab": long_lab}
 
 
 def main():
@@ -129,6 +111,7 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     for name, make in WORLDS.items():
         raster, start, comment, lights, tape = make()
+        check_world(name, raster, start)
         with open(os.path.join(args.out, name + ".pgm"), "wb") as f:
             f.write(raster.pgm())
         with open(os.path.join(args.out, name + ".yaml"), "wb") as f:
