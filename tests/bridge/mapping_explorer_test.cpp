@@ -87,15 +87,22 @@ TEST(FrontierExplorer, TerminatesInClosedRoomAndSkipsUnreachableFrontier) {
   }
   EXPECT_GT(double(free_cells) / double(interior), 0.95);
   // Frontiers left are against the walls (where the inflated grid keeps the robot away) or in
-  // the alcove; none is in the open interior.
-  for (const Frontier& f : ex.frontiers()) {
-    const double x = (f.centroid_x_cells + 0.5) * 0.05;
-    const double y = (f.centroid_y_cells + 0.5) * 0.05;
-    const double to_wall = std::min(std::min(x, 3.0 - x), std::min(y, 3.0 - y));
-    if (f.cells.size() >= 3 && x < 3.0 && to_wall > 0.2) {
-      ADD_FAILURE() << "frontier left in the room at " << x << "," << y;
+  // the alcove; one in the open interior must have been looked at (a speckle hole the test's thin
+  // beams keep missing). The old rule drove onto every frontier; the viewpoint rule looks at it.
+  ASSERT_NE(ex.summary(), nullptr);
+  for (const FrontierReport& f : ex.summary()->frontiers) {
+    const double to_wall = std::min(std::min(f.centroid.x_m, 3.0 - f.centroid.x_m),
+                                    std::min(f.centroid.y_m, 3.0 - f.centroid.y_m));
+    if (f.centroid.x_m < 3.0 && to_wall > 0.2 && f.state != FrontierState::LookedAt &&
+        f.state != FrontierState::Shallow) {
+      ADD_FAILURE() << "frontier left in the room at " << f.centroid.x_m << "," << f.centroid.y_m
+                    << ": " << state_name(f.state);
+    }
+    if (f.state == FrontierState::LookedAt || f.state == FrontierState::Shallow) {
+      EXPECT_GE(f.looked_from_m, 0.0) << "left as looked at without a look";
     }
   }
+  EXPECT_TRUE(ex.summary()->done);
 }
 
 TEST(FrontierExplorer, FootprintCountsAsFreeSpace) {
@@ -194,7 +201,9 @@ TEST_F(DfsRoom, GivesUpTargetsTheRobotNeverReaches) {
   }
   ASSERT_TRUE(s.done);
   EXPECT_NE(s.reason.find("given up"), std::string::npos) << s.reason;
-  EXPECT_LE(steps, 8 * (cfg.max_steps_per_target + 2));  // at most 8 neighbours of the start
+  // At most 8 neighbours of the start, then the viewpoint rule's sweeps in place before "done"
+  // (the DFS now stops on the frontier explorer's condition; it used to stop on an empty stack).
+  EXPECT_LE(steps, 8 * (cfg.max_steps_per_target + 2) + 4 * cfg.finish.final_sweeps);
   EXPECT_GE(steps, cfg.max_steps_per_target);            // nothing was given up early
 }
 

@@ -138,6 +138,10 @@ RunResult explore(const World& w, Explorer& ex, const std::string& world_name) {
   for (; run.steps < 1500; ++run.steps) {
     sense(w, map, pose);
     const ExploreStep s = ex.step(map, pose);
+    if (std::getenv("HM_EXPLORER_TRACE") != nullptr) {
+      std::printf("%s step %d pose %.2f %.2f -> %s\n", ex.name().c_str(), run.steps, pose.x_m,
+                  pose.y_m, s.reason.c_str());
+    }
     if (s.done) {
       run.done = true;
       break;
