@@ -68,6 +68,35 @@ TEST(LinkCore, ExplorerPutsFirmwareInGoalMode) {
   EXPECT_EQ(modes[0].as<proto::Mode>().mode, static_cast<uint8_t>(proto::RobotMode::Goal));
 }
 
+TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
+  // Nothing sensed: the frontier explorer's first plans are sweeps in place, one waypoint (where
+  // the robot stands) with a final heading, which the firmware only takes as a Goal.
+  Harness h(quiet_config("frontier"));
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.poll(0.0);
+  std::vector<RxFrame> goals;
+  std::vector<RxFrame> waypoints;
+  for (int i = 1; i <= 60; ++i) {
+    const double t = 0.1 * i;
+    h.feed(h.fw.frame(FakeFirmware::telemetry(uint32_t(100 * i), 1000, 500, 0)), t);
+    for (const RxFrame& f : h.poll(t)) {
+      if (f.type == proto::MsgType::Goal) goals.push_back(f);
+      if (f.type == proto::MsgType::Waypoints) waypoints.push_back(f);
+    }
+  }
+  ASSERT_GE(h.core.stats().plans, 3u);
+  ASSERT_FALSE(goals.empty());
+  EXPECT_TRUE(waypoints.empty());
+  const proto::Goal g = goals[0].as<proto::Goal>();
+  EXPECT_EQ(g.flags & proto::kGoalHasHeading, proto::kGoalHasHeading);
+  EXPECT_NEAR(g.x_mm, 1000, 1);
+  EXPECT_NEAR(g.y_mm, 500, 1);
+  EXPECT_NE(g.heading_bam, 0);  // a turn, not the current heading
+  // The same sweep is not re-sent every plan (that would restart the turn).
+  EXPECT_LT(goals.size(), size_t(h.core.stats().plans));
+  EXPECT_TRUE(h.core.report_json().contains("exploration"));
+}
+
 TEST(LinkCore, RefusesOtherProtocolVersionByName) {
   Harness h;
   const auto req = of_type(h.poll(0.0), proto::MsgType::HelloRequest);

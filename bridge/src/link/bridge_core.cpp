@@ -564,6 +564,18 @@ void BridgeCore::send_mode(uint8_t mode) {
 }
 
 void BridgeCore::send_waypoints() {
+  // [explore] one waypoint with a final heading: a Goal, so the firmware turns to it on arrival
+  // (a turn in place when the point is where the robot stands).
+  if (goal_has_heading_ && waypoints_.size() == 1) {
+    proto::Goal g{};
+    g.x_mm = mm_of_m(waypoints_[0].x_m);
+    g.y_mm = mm_of_m(waypoints_[0].y_m);
+    g.heading_bam = bam_of_rad(goal_heading_rad_);
+    g.flags = proto::kGoalHasHeading;
+    send(g);
+    ++stats_.waypoint_messages;
+    return;
+  }
   proto::Waypoints w{};
   w.flags = 0;  // replace
   const size_t n = std::min(waypoints_.size(), std::min(cfg_.max_waypoints, proto::Waypoints::kMaxPoints));
@@ -584,6 +596,7 @@ void BridgeCore::plan(double now_s) {
     done_reason_ = step.reason.empty() ? "nothing left to explore" : step.reason;
     log("exploration done (" + explorer_->name() + "): " + done_reason_);
     waypoints_.clear();
+    goal_has_heading_ = false;  // [explore]
     send_waypoints();
     send_mode(static_cast<uint8_t>(proto::RobotMode::Idle));
     return;
@@ -591,13 +604,18 @@ void BridgeCore::plan(double now_s) {
   std::vector<mapping::Point2> next = step.waypoints;
   if (next.empty()) next.push_back(step.waypoint);
   if (next.size() > cfg_.max_waypoints) next.resize(cfg_.max_waypoints);
-  bool changed = next.size() != waypoints_.size();
+  // [explore] a changed final heading (beyond 0.1 rad) is a changed command too.
+  const bool heading = step.has_final_heading && next.size() == 1;
+  bool changed = next.size() != waypoints_.size() || heading != goal_has_heading_ ||
+                 (heading && std::abs(fusion::wrap_angle_rad(step.final_heading_rad - goal_heading_rad_)) > 0.1);
   const double tol_m = 0.5 * cfg_.map.resolution_m;
   for (size_t i = 0; !changed && i < next.size(); ++i) {
     changed = std::hypot(next[i].x_m - waypoints_[i].x_m, next[i].y_m - waypoints_[i].y_m) > tol_m;
   }
   if (changed) {
     waypoints_ = next;
+    goal_has_heading_ = heading;                  // [explore]
+    goal_heading_rad_ = step.final_heading_rad;   // [explore]
     send_waypoints();
   }
 }
@@ -686,6 +704,8 @@ nlohmann::ordered_json BridgeCore::report_json() const {
   j["explore"] = cfg_.explore;
   j["exploration_done"] = done_;
   j["exploration_reason"] = done_reason_;
+  // [explore] the explorer's account: frontiers left and why, recoveries.
+  if (explorer_ && explorer_->summary() != nullptr) j["exploration"] = mapping::summary_json(*explorer_->summary());
   j["distance_m"] = distance_m_;
   const mapping::Pose2 p = fused_pose();
   j["fused_pose"] = {p.x_m, p.y_m, p.theta_rad};

@@ -271,6 +271,9 @@ class BridgeCore {
   bool mode_sent_ = false;
   bool snapshot_requested_ = false;
   std::vector<mapping::Point2> waypoints_;
+  // [explore] the explorer's final heading for a single waypoint (sent as a Goal with heading)
+  bool goal_has_heading_ = false;
+  double goal_heading_rad_ = 0.0;
   double next_plan_s_ = 0.0;
   bool done_ = false;
   std::string done_reason_;
