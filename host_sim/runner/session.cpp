@@ -676,9 +676,25 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
     return true;
   });
   double done_at_s = -1.0;
+  // [explore] coverage over time against the truth, every kCoverageEveryS simulated seconds: the
+  // first times it reaches 90 % and 95 % (the explorers' comparison, issue 15), and a coarse curve.
+  constexpr double kCoverageEveryS = 5.0;
+  double next_coverage_s = kCoverageEveryS;
+  double t90_s = -1.0;
+  double t95_s = -1.0;
+  nlohmann::ordered_json coverage_curve = nlohmann::ordered_json::array();
   r.set_stop_check([&](double now_s) {
     if (g_stop != 0) r.interrupt();
     if (core.exploration_done() && done_at_s < 0.0) done_at_s = now_s;
+    if (truth && now_s >= next_coverage_s) {
+      next_coverage_s += kCoverageEveryS;
+      const double c = mapping::score_map(core.map(), *truth, mapping::Point2{0.0, 0.0}).coverage;
+      if (c >= 0.90 && t90_s < 0.0) t90_s = now_s;
+      if (c >= 0.95 && t95_s < 0.0) t95_s = now_s;
+      if (coverage_curve.size() < 1000 && std::fmod(now_s + 1e-6, 30.0) < kCoverageEveryS) {
+        coverage_curve.push_back({std::round(now_s), std::round(c * 1000.0) / 1000.0});
+      }
+    }
     return done_at_s >= 0.0 && now_s >= done_at_s + s.settle_s;
   });
   r.set_progress([&](double) {
@@ -747,6 +763,9 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
     rep["observable_free_cells"] = a.observable_free;
     rep["observable_occupied_cells"] = a.observable_occupied;
     rep["estimated_occupied_cells"] = a.estimated_occupied;
+    rep["time_to_90_s"] = t90_s;  // [explore] -1: never reached
+    rep["time_to_95_s"] = t95_s;
+    rep["coverage_curve"] = coverage_curve;  // [[sim s, coverage], ...] every 30 s
   }
   if (r.robot()) {
     const Pose2 t = r.true_pose_map();
