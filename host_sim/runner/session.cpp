@@ -16,6 +16,7 @@
 #include "hm/bridge/live/bridge_hooks.hpp"
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/live/report_html.hpp"
+#include "hm/bridge/mapping/coverage_probe.hpp"
 #include "hm/bridge/mapping/export.hpp"
 #include "hm/sim/fault_peer.hpp"
 #include "hm/sim/peers.hpp"
@@ -682,13 +683,15 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   double next_coverage_s = kCoverageEveryS;
   double t90_s = -1.0;
   double t95_s = -1.0;
+  std::optional<mapping::CoverageProbe> probe;
+  if (truth) probe.emplace(*truth, core.map().resolution_m(), mapping::Point2{0.0, 0.0});
   nlohmann::ordered_json coverage_curve = nlohmann::ordered_json::array();
   r.set_stop_check([&](double now_s) {
     if (g_stop != 0) r.interrupt();
     if (core.exploration_done() && done_at_s < 0.0) done_at_s = now_s;
     if (truth && now_s >= next_coverage_s) {
       next_coverage_s += kCoverageEveryS;
-      const double c = mapping::score_map(core.map(), *truth, mapping::Point2{0.0, 0.0}).coverage;
+      const double c = probe->coverage(core.map());
       if (c >= 0.90 && t90_s < 0.0) t90_s = now_s;
       if (c >= 0.95 && t95_s < 0.0) t95_s = now_s;
       if (coverage_curve.size() < 1000 && std::fmod(now_s + 1e-6, 30.0) < kCoverageEveryS) {

@@ -1,7 +1,10 @@
 // Accuracy scoring on hand-made truth/estimate pairs with hand-computed answers.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "hm/bridge/mapping/accuracy.hpp"
+#include "hm/bridge/mapping/coverage_probe.hpp"
 
 namespace hm::mapping {
 namespace {
@@ -134,6 +137,32 @@ TEST(Accuracy, StartInWallGivesZeros) {
   const AccuracyResult r = score_map(e.view(), 0.1, t, Point2{0.05, 0.05});
   EXPECT_EQ(r.observable_free, 0);
   EXPECT_EQ(r.coverage, 0.0);
+}
+
+TEST(CoverageProbe, AgreesWithScoreMap) {
+  // A random truth at 2 cm (walls, islands, an unreachable part) and a random 5 cm estimate.
+  std::mt19937 rng(3);
+  TruthGrid t;
+  t.width = 120;
+  t.height = 90;
+  t.resolution_m = 0.02;
+  t.cells.assign(size_t(t.width * t.height), F);
+  for (auto& c : t.cells) c = rng() % 9 == 0 ? O : F;
+  for (int32_t y = 0; y < t.height; ++y) t.cells[size_t(y * t.width + 80)] = O;  // x >= 80 unreachable
+  GlobalMap map;
+  for (int32_t y = -2; y < 40; ++y) {
+    for (int32_t x = -2; x < 50; ++x) {
+      const auto r = rng() % 3;
+      if (r != 0) map.add_logodds(Cell{x, y}, r == 1 ? -3.0 : 3.0);
+    }
+  }
+  const Point2 start{0.51, 0.51};
+  t.cells[size_t(25 * t.width + 25)] = F;
+  const CoverageProbe probe(t, map.resolution_m(), start);
+  const AccuracyResult r = score_map(map, t, start);
+  EXPECT_EQ(probe.observable_free(), r.observable_free);
+  EXPECT_DOUBLE_EQ(probe.coverage(map), r.coverage);
+  EXPECT_EQ(CoverageProbe(t, 0.05, Point2{1.61, 0.51}).coverage(map), 0.0);  // start in the wall
 }
 
 }  // namespace
