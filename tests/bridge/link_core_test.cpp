@@ -84,9 +84,11 @@ TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
       if (f.type == proto::MsgType::Waypoints) waypoints.push_back(f);
     }
   }
-  ASSERT_GE(h.core.stats().plans, 3u);
+  ASSERT_GE(h.core.stats().plans, 2u);
   ASSERT_FALSE(goals.empty());
-  EXPECT_TRUE(waypoints.empty());
+  for (const RxFrame& w : waypoints) {
+    EXPECT_EQ(w.as<proto::Waypoints>().count, 0u);  // only the stop once exploration is done
+  }
   const proto::Goal g = goals[0].as<proto::Goal>();
   EXPECT_EQ(g.flags & proto::kGoalHasHeading, proto::kGoalHasHeading);
   EXPECT_NEAR(g.x_mm, 1000, 1);

@@ -95,9 +95,15 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
   // Obstacles: the log-odds layer's Occupied cells plus the cells the firmware's own HIMM layer
   // holds as hit (its obstacle avoidance steers by that layer, so the robot will not go there).
   obstacles_.assign(view_.cells, view_.cells + n);
-  if (cfg_.himm_obstacle_count > 0) {
-    for (int32_t y = 0; y < view_.height; ++y) {
-      for (int32_t x = 0; x < view_.width; ++x) {
+  Cell lo;
+  Cell hi;
+  if (cfg_.himm_obstacle_count > 0 && map.observed_bounds(lo, hi)) {
+    const int32_t y0 = std::max(0, lo.y - view_.origin_y);
+    const int32_t y1 = std::min(view_.height - 1, hi.y - view_.origin_y);
+    const int32_t x0 = std::max(0, lo.x - view_.origin_x);
+    const int32_t x1 = std::min(view_.width - 1, hi.x - view_.origin_x);
+    for (int32_t y = y0; y <= y1; ++y) {
+      for (int32_t x = x0; x <= x1; ++x) {
         const uint8_t code = map.count_code(Cell{view_.origin_x + x, view_.origin_y + y});
         if (code > cfg_.himm_obstacle_count) {  // code = count + 1
           obstacles_[size_t(int64_t(y) * view_.width + x)] = static_cast<uint8_t>(CellClass::Occupied);
@@ -130,10 +136,10 @@ int32_t FrontierExplorer::frontier_at(Cell c) const {
   return best;
 }
 
-void FrontierExplorer::mark_approached(Cell at) {
+void FrontierExplorer::mark_approached(Cell at, double radius_m) {
   // Frontiers whose nearest reachable place is this close to where the robot went were looked at
   // from there too.
-  const int32_t r = static_cast<int32_t>(std::ceil(cfg_.approach_radius_m / res_m_));
+  const int32_t r = static_cast<int32_t>(std::ceil(radius_m / res_m_));
   for (int32_t dy = -r; dy <= r; ++dy) {
     for (int32_t dx = -r; dx <= r; ++dx) {
       const Cell c{at.x + dx, at.y + dy};
@@ -187,7 +193,8 @@ void FrontierExplorer::note_arrival(const Pose2& pose) {
     return;  // let the firmware finish its turn towards the target
   }
   if (goal_approach_) {
-    mark_approached(goal_viewpoint_);
+    mark_approached(goal_viewpoint_, cfg_.approach_radius_m);
+    approach_done_ = true;
   } else if (view_.contains(goal_target_)) {
     // Looked at from here, whatever the rays from the robot's cell say.
     const double d = std::hypot(double(goal_target_.x - goal_viewpoint_.x),
@@ -221,11 +228,20 @@ ViewGoal FrontierExplorer::plan(Cell robot, const Pose2& pose) {
     if (g.valid) {
       summary_.wide_plans += margins[m] > cfg_.margin_cells ? 1u : 0u;
       summary_.narrow_plans += margins[m] < cfg_.margin_cells ? 1u : 0u;
+      fruitless_approaches_ = 0;  // a viewpoint again: the approaches, if any, were worth it
+      approach_done_ = false;
       return g;
     }
   }
   // No frontier has a reachable useful viewpoint: the nearest place to one not approached yet
-  // (the current approach is kept while it is still one).
+  // (the current approach is kept while it is still one), until too many in a row found nothing.
+  if (approach_done_) {
+    approach_done_ = false;
+    ++fruitless_approaches_;
+  }
+  if (fruitless_approaches_ >= cfg_.max_fruitless_approaches) {
+    return ViewGoal{};
+  }
   const int32_t keep_f = has_goal_ && goal_approach_ ? frontier_at(goal_target_) : -1;
   g = search_->approach(cost_, mem_, res_m_, keep_f, p_hysteresis_cells());
   if (g.valid && g.frontier != keep_f) {
@@ -260,7 +276,10 @@ bool FrontierExplorer::escalate(const ViewGoal& g, const Pose2& pose) {
       t = static_cast<uint8_t>(std::min(254, t + 1));
     }
   }
-  if (g.approach) mark_approached(g.viewpoint_cell);
+  if (g.approach) {
+    mark_approached(g.viewpoint_cell, cfg_.approach_radius_m);
+    approach_done_ = true;
+  }
   return false;
 }
 
@@ -270,6 +289,7 @@ ExploreStep FrontierExplorer::step(GlobalMap& map, const Pose2& pose) {
   const Cell robot = map.cell_of(pose.x_m, pose.y_m);
   note_arrival(pose);
   trail_.push(Point2{pose.x_m, pose.y_m});
+  mark_approached(robot, cfg_.passed_radius_m);
   RecoveryCommand rc;
   if (recovery_.step(pose, cfg_.reach_m, kHeadingTol, rc)) {
     return recovery_step(rc);
@@ -305,9 +325,8 @@ ExploreStep FrontierExplorer::step(GlobalMap& map, const Pose2& pose) {
 }
 
 ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
-  (void)pose;
   const std::vector<Cell> path = search_->field().path_to(g.viewpoint);
-  const std::vector<Cell> wps = simplify_path(cost_.grid, path, cfg_.max_waypoints);
+  const std::vector<Cell> wps = simplify_costed(cost_, path, cfg_.max_waypoints);
   ExploreStep s;
   for (const Cell& c : wps) {
     s.waypoints.push_back(map_centre(c));
@@ -319,8 +338,18 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
   const Point2 v = map_centre(g.viewpoint_cell);
   const Point2 t = map_centre(g.target);
   if (g.target != g.viewpoint_cell) {
+    // Turn on arrival only as far as needed to put the nearest sonar axis on the target (at most
+    // half the sonar spacing): a full turn to face it with the front sonar costs time and, on the
+    // thesis robot, heading error.
+    const Point2 from = s.waypoints.size() >= 2 ? s.waypoints[s.waypoints.size() - 2]
+                                                : Point2{pose.x_m, pose.y_m};
+    const double arrive = geo::distance_m(from, v) > 0.1
+                              ? std::atan2(v.y_m - from.y_m, v.x_m - from.x_m)
+                              : pose.theta_rad;
+    const double spacing = cfg_.ring.count > 0 ? cfg_.ring.spacing_rad : 6.283185307179586;
+    const double rel = geo::wrap_rad(std::atan2(t.y_m - v.y_m, t.x_m - v.x_m) - arrive);
     s.has_final_heading = true;
-    s.final_heading_rad = std::atan2(t.y_m - v.y_m, t.x_m - v.x_m);
+    s.final_heading_rad = geo::wrap_rad(arrive + rel - std::round(rel / spacing) * spacing);
   }
   has_goal_ = true;
   goal_approach_ = g.approach;

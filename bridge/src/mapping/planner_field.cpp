@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace hm::mapping {
 
@@ -24,37 +25,58 @@ void clearance_field(const ClassGridView& grid, std::vector<uint8_t>& out) {
   const int32_t w = grid.width;
   const int32_t h = grid.height;
   out.assign(size_t(std::max(w, 0)) * size_t(std::max(h, 0)), 255);
-  for (size_t i = 0; i < out.size(); ++i) {
-    if (grid.cells[i] == kOcc) {
-      out[i] = 0;
+  // Only cells within 255 units of an Occupied cell can get below 255: the passes run over the
+  // Occupied cells' bounding box grown by that much, not over the whole (chunk-grown) map.
+  int32_t x0 = w;
+  int32_t y0 = h;
+  int32_t x1 = -1;
+  int32_t y1 = -1;
+  for (int32_t y = 0; y < h; ++y) {
+    const uint8_t* row = grid.cells + int64_t(y) * w;
+    for (int32_t x = 0; x < w; ++x) {
+      if (row[x] == kOcc) {
+        out[size_t(int64_t(y) * w + x)] = 0;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
     }
   }
+  if (x1 < 0) {
+    return;
+  }
+  const int32_t reach = 255 / int32_t(kStepCost) + 1;
+  x0 = std::max(0, x0 - reach);
+  y0 = std::max(0, y0 - reach);
+  x1 = std::min(w - 1, x1 + reach);
+  y1 = std::min(h - 1, y1 + reach);
   // Forward pass: west, south-west, south, south-east neighbours (already final for this pass).
-  for (int32_t y = 0; y < h; ++y) {
+  for (int32_t y = y0; y <= y1; ++y) {
     uint8_t* row = out.data() + int64_t(y) * w;
-    const uint8_t* below = y > 0 ? row - w : nullptr;
-    for (int32_t x = 0; x < w; ++x) {
+    const uint8_t* below = y > y0 ? row - w : nullptr;
+    for (int32_t x = x0; x <= x1; ++x) {
       uint8_t d = row[x];
-      if (x > 0) d = std::min(d, sat_add(row[x - 1], kStepCost));
+      if (x > x0) d = std::min(d, sat_add(row[x - 1], kStepCost));
       if (below != nullptr) {
         d = std::min(d, sat_add(below[x], kStepCost));
-        if (x > 0) d = std::min(d, sat_add(below[x - 1], kDiagCost));
-        if (x + 1 < w) d = std::min(d, sat_add(below[x + 1], kDiagCost));
+        if (x > x0) d = std::min(d, sat_add(below[x - 1], kDiagCost));
+        if (x < x1) d = std::min(d, sat_add(below[x + 1], kDiagCost));
       }
       row[x] = d;
     }
   }
   // Backward pass: east, north-east, north, north-west.
-  for (int32_t y = h - 1; y >= 0; --y) {
+  for (int32_t y = y1; y >= y0; --y) {
     uint8_t* row = out.data() + int64_t(y) * w;
-    const uint8_t* above = y + 1 < h ? row + w : nullptr;
-    for (int32_t x = w - 1; x >= 0; --x) {
+    const uint8_t* above = y < y1 ? row + w : nullptr;
+    for (int32_t x = x1; x >= x0; --x) {
       uint8_t d = row[x];
-      if (x + 1 < w) d = std::min(d, sat_add(row[x + 1], kStepCost));
+      if (x < x1) d = std::min(d, sat_add(row[x + 1], kStepCost));
       if (above != nullptr) {
         d = std::min(d, sat_add(above[x], kStepCost));
-        if (x > 0) d = std::min(d, sat_add(above[x - 1], kDiagCost));
-        if (x + 1 < w) d = std::min(d, sat_add(above[x + 1], kDiagCost));
+        if (x > x0) d = std::min(d, sat_add(above[x - 1], kDiagCost));
+        if (x < x1) d = std::min(d, sat_add(above[x + 1], kDiagCost));
       }
       row[x] = d;
     }
@@ -132,6 +154,74 @@ bool carve_escape(const ClassGridView& cls, Cell start, int32_t max_steps, CostG
     ring.swap(next);
   }
   return false;
+}
+
+namespace {
+
+// Every cell after a that the segment between the centres of a and b touches is free with a
+// penalty of at most bound (the supercover walk of planner.cpp's line_of_sight).
+bool clear_segment(const CostGrid& g, Cell a, Cell b, uint32_t bound) {
+  auto ok = [&](int32_t x, int32_t y) {
+    const Cell c{x, y};
+    const size_t i = size_t(int64_t(y - g.grid.origin_y) * g.grid.width + (x - g.grid.origin_x));
+    return g.grid.free(c) && g.penalty[i] <= bound;
+  };
+  int32_t x = a.x;
+  int32_t y = a.y;
+  const int32_t dx = std::abs(b.x - a.x);
+  const int32_t dy = std::abs(b.y - a.y);
+  const int32_t sx = b.x > a.x ? 1 : -1;
+  const int32_t sy = b.y > a.y ? 1 : -1;
+  int32_t ix = 0;
+  int32_t iy = 0;
+  while (ix < dx || iy < dy) {
+    const int64_t lhs = int64_t(1 + 2 * ix) * dy;
+    const int64_t rhs = int64_t(1 + 2 * iy) * dx;
+    if (lhs == rhs) {
+      if (!ok(x + sx, y) || !ok(x, y + sy)) return false;
+      x += sx;
+      y += sy;
+      ++ix;
+      ++iy;
+    } else if (lhs < rhs) {
+      x += sx;
+      ++ix;
+    } else {
+      y += sy;
+      ++iy;
+    }
+    if (!ok(x, y)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<Cell> simplify_costed(const CostGrid& g, const std::vector<Cell>& path,
+                                  std::size_t max_waypoints) {
+  std::vector<Cell> out;
+  if (path.size() < 2) {
+    return out;
+  }
+  auto penalty = [&](const Cell& c) -> uint32_t {
+    if (!g.grid.free(c)) return 255;
+    const size_t i = size_t(int64_t(c.y - g.grid.origin_y) * g.grid.width + (c.x - g.grid.origin_x));
+    return g.penalty[i];
+  };
+  size_t anchor = 0;
+  uint32_t worst = 0;  // costliest path cell after the anchor, up to the cell tested
+  for (size_t i = 1; i + 1 < path.size() && out.size() < max_waypoints; ++i) {
+    worst = std::max(worst, std::max(penalty(path[i]), penalty(path[i + 1])));
+    if (!clear_segment(g, path[anchor], path[i + 1], worst)) {
+      out.push_back(path[i]);
+      anchor = i;
+      worst = 0;
+    }
+  }
+  if (out.size() < max_waypoints) {
+    out.push_back(path.back());
+  }
+  return out;
 }
 
 void DistanceField::reset(const CostGrid& g, Cell start) {

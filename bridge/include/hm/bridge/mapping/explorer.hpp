@@ -83,8 +83,8 @@ struct FrontierExplorerConfig {
   double margin_cells = 0.5;         ///< inflation beyond the radius: an Occupied cell's half-width
   double narrow_margin_cells = 0.0;  ///< tried when nothing is reachable at margin_cells
   double wide_margin_cells = 1.5;    ///< used for wide_plans plans after a back-off
-  double soft_band_m = 0.15;         ///< penalty band beyond the blocked radius (paths keep central)
-  uint8_t soft_penalty = 10;         ///< extra cost at the blocked edge (10 = one more cell per cell)
+  double soft_band_m = 0.25;         ///< penalty band beyond the blocked radius (paths keep central)
+  uint8_t soft_penalty = 20;         ///< extra cost at the blocked edge (20: a cell there costs three)
   double sight_gap_m = 0.20;         ///< a beam passes only gaps at least this wide (robot width)
   double sight_unknown_m = 0.10;     ///< and unknown runs at most this long (speckle, not regions)
   double look_unknown_m = 0.5;       ///< a look is recorded this far into an unknown region
@@ -106,8 +106,9 @@ struct FrontierExplorerConfig {
   std::size_t max_waypoints = 8;     ///< waypoints per plan
   int32_t stall_plans = 10;          ///< plans without progress before a recovery
   double min_gain_m2 = 0.1;          ///< area newly known that counts as progress
-  double sweep_turn_rad = 2.0943951; ///< 120 deg per sweep: three make a full turn
-  int32_t final_sweeps = 3;          ///< sweeps in place before declaring done
+  double sweep_turn_rad = 1.0471976; ///< 60 deg per sweep: more than the 45 deg between sonar
+                                     ///< axes, so every direction passes a free cone
+  int32_t final_sweeps = 1;          ///< sweeps in place before declaring done
   double back_off_m = 0.3;           ///< back-off distance along the trail
   int32_t wide_plans = 20;
   double reach_m = 0.1;              ///< a recovery's point is reached within this (firmware: 60 mm)
@@ -115,6 +116,9 @@ struct FrontierExplorerConfig {
   double arrive_approach_m = 0.35;   ///< a no-viewpoint frontier's nearest place (next to an
                                      ///< obstacle, which the firmware keeps away from) within this
   double approach_radius_m = 1.0;    ///< places this close to one approached count as approached
+  double passed_radius_m = 0.5;      ///< and so do places this close to where the robot has been
+  int32_t max_fruitless_approaches = 3;  ///< approaches stop after this many in a row led to no
+                                         ///< viewpoint (the obstacle was a wall, not a smeared door)
 };
 
 /// Frontier-based exploration on viewpoints. Each step: clear the robot's footprint, update the
@@ -146,7 +150,7 @@ class FrontierExplorer : public Explorer {
   KeepGoal keep_goal() const;
   double distance_cells(Cell robot, int32_t frontier) const;
   int64_t goal_id(const ViewGoal& g);
-  void mark_approached(Cell at);
+  void mark_approached(Cell at, double radius_m);
   double p_hysteresis_cells() const { return cfg_.hysteresis_m / res_m_; }
   int32_t frontier_at(Cell c) const;
   ExploreStep goal_step(const ViewGoal& g, const Pose2& pose);
@@ -184,6 +188,8 @@ class FrontierExplorer : public Explorer {
   int32_t level_ = 0;
   int32_t wide_left_ = 0;
   int32_t final_sweeps_done_ = 0;
+  int32_t fruitless_approaches_ = 0;
+  bool approach_done_ = false;      ///< an approach ended; the next plan judges whether it paid
   struct RecentGoal {
     int64_t id;
     Cell target;

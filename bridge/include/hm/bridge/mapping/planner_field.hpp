@@ -50,6 +50,14 @@ void make_cost_grid(const ClassGridView& cls, const std::vector<uint8_t>& cleara
 /// away, at the highest penalty. Returns true when start was free or a corridor was carved.
 bool carve_escape(const ClassGridView& cls, Cell start, int32_t max_steps, CostGrid& g);
 
+/// Simplifies a path found on g (start first) to at most max_waypoints cells, the start dropped:
+/// a cell is skipped when the straight segment from the last kept cell to the next one touches only
+/// free cells no costlier than the costliest cell of the path between them, so a shortcut never
+/// runs closer to obstacles than the path itself did there (past a door's jamb, say). The last
+/// kept cell is the goal when all fit; an empty path or one of one cell gives no waypoint.
+std::vector<Cell> simplify_costed(const CostGrid& g, const std::vector<Cell>& path,
+                                  std::size_t max_waypoints);
+
 /// Dijkstra from one cell on a CostGrid: 8-connected moves, diagonals only when both side cells are
 /// free, the start cell always allowed, the cost of a move its step cost plus the entered cell's
 /// penalty. Cells come out of next() in non-decreasing cost. The grid must outlive the search.
