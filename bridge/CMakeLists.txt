@@ -2,7 +2,7 @@
 #   src/geometry/ angles, bam, poses (also host_sim) -> hm_geometry
 #   src/fusion/  EKF and IMU sources             -> hm_fusion
 #   src/mapping/ global map, frontiers, A*, export -> hm_mapping
-#   src/link/    libserialport link, handshake   -> hm_link
+#   src/link/    session, strips, wire conversion, pose corrections, BridgeCore facade, serial transport -> hm_link
 #   app/         handymap-bridge
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)

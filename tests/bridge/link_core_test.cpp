@@ -350,54 +350,26 @@ TEST(LinkCore, MemoryPipeCarriesBytesBothWays) {
   EXPECT_EQ(pipe.a().last_error(), "pipe broken");
 }
 
-TEST(LinkCore, FusesGyroSamplesUpToEachTelemetry) {
-  // 100 Hz gyro samples stamped in the caller's clock; each telemetry (10 Hz) fuses the samples
-  // stamped at or before it and keeps later ones for the next.
+TEST(LinkCore, PumpsTheImuSourceUpToEachTelemetry) {
+  // The core reads its IMU source up to each telemetry's time (plus the one sample after it) and
+  // hands the samples to the fusion (tests/fusion/odometry_fusion_test.cpp tests what it does
+  // with them).
   fusion::SimulatedImu imu;
-  BridgeConfig cfg = quiet_config();
-  BridgeCore core(cfg, &imu);
+  BridgeCore core(quiet_config(), &imu);
   FakeFirmware fw;
   auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
   feed(fw.frame(FakeFirmware::hello()), 0.0);
   for (int k = 0; k <= 200; ++k) {
     fusion::ImuSample s;
     s.time_s = 0.005 + 0.01 * k;  // 0.005 .. 2.005 s
-    s.gyro_z_rad_s = 0.0;
     imu.push(s);
   }
   for (int i = 0; i <= 10; ++i) {
     feed(fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 0, 0, 0)), 0.1 * i);
   }
-  // Telemetry at t = 1.0 s: samples 0.005 .. 0.995 (100 of them) taken, the rest still queued;
-  // one gyro update (the interval's mean rate) per odometry interval after the first telemetry.
   EXPECT_EQ(core.stats().imu_samples, 100u);
-  EXPECT_EQ(imu.pending(), 100u);  // plus one held back inside the core
+  EXPECT_EQ(imu.pending(), 100u);  // plus one read ahead, queued in the fusion
   EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).applied, 10u);
-}
-
-TEST(LinkCore, GyroCarriesTheHeadingOverScaledWheelOdometry) {
-  // The robot turns at 0.5 rad/s for 2 s. Its wheels over-read the turn by 5 % (a base-width
-  // error), the gyro (200 Hz, bias 0) is right: the fused heading follows the gyro.
-  fusion::SimulatedImu imu;
-  BridgeCore core(quiet_config(), &imu);
-  FakeFirmware fw;
-  auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
-  feed(fw.frame(FakeFirmware::hello()), 0.0);
-  for (int k = 1; k <= 400; ++k) {
-    fusion::ImuSample s;
-    s.time_s = 0.005 * k;
-    s.gyro_z_rad_s = 0.5;
-    s.gyro_var_rad2_s2 = 4e-6;
-    imu.push(s);
-  }
-  constexpr double kPi = 3.14159265358979323846;
-  for (int i = 0; i <= 20; ++i) {
-    const double wheel_rad = 1.05 * 0.5 * 0.1 * i;
-    const auto bam = static_cast<uint16_t>(std::lround(wheel_rad / (2.0 * kPi) * 65536.0) & 0xFFFF);
-    feed(fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 0, 0, bam)), 0.1 * i);
-  }
-  EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).gated, 0u);
-  EXPECT_NEAR(core.fused_pose().theta_rad, 1.0, 0.01);  // the wheels say 1.05
 }
 
 TEST(LinkCore, UnknownExplorerIsRejected) {

@@ -49,9 +49,11 @@ hm_fuzz_target(frame SOURCES ${_proto_src}
                ARGS -I${CMAKE_SOURCE_DIR}/shared/include)
 
 if(TARGET hm_sim_world)
-  file(GLOB _world_src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host_sim/world/*.cpp)
-  file(GLOB _world_hdr CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host_sim/world/include/hm/sim/*.hpp)
-  set(_world_args -I${CMAKE_SOURCE_DIR}/host_sim/world/include
+  file(GLOB _world_src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host_sim/world/*.cpp
+       ${CMAKE_SOURCE_DIR}/bridge/src/geometry/*.cpp)
+  file(GLOB _world_hdr CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host_sim/world/include/hm/sim/*.hpp
+       ${CMAKE_SOURCE_DIR}/bridge/include/hm/bridge/geometry/*.hpp)
+  set(_world_args -I${CMAKE_SOURCE_DIR}/host_sim/world/include -I${CMAKE_SOURCE_DIR}/bridge/include
                   -DHM_SIM_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/host_sim/robots" -lyaml-cpp -lpng)
   hm_fuzz_target(world SOURCES ${_world_src} DEPENDS ${_world_hdr} ARGS ${_world_args})
   hm_fuzz_target(robot SOURCES ${_world_src} DEPENDS ${_world_hdr} ARGS ${_world_args})

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -288,6 +289,20 @@ IoResult export_all(const GlobalMap& map, const std::string& dir,
     r = write_cells_csv(map, dir + "/cells.csv", CsvLayer::Counts);
   }
   return r;
+}
+
+IoResult export_run(const GlobalMap& map, const std::string& dir, const std::vector<Trajectory>& trajectories,
+                    const std::vector<Frontier>* frontiers, const nlohmann::ordered_json& report) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoResult{false, dir + ": cannot create directory: " + ec.message()};
+  IoResult r = export_all(map, dir, trajectories, frontiers);
+  if (!r.ok) return r;
+  JsonReport json;
+  if (report.is_object()) {
+    for (auto it = report.begin(); it != report.end(); ++it) json.set(it.key(), it.value());
+  }
+  return json.write(dir + "/report.json");
 }
 
 }  // namespace hm::mapping

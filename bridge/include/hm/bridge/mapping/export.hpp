@@ -96,4 +96,10 @@ IoResult export_all(const GlobalMap& map, const std::string& dir,
                     const std::vector<Trajectory>& trajectories,
                     const std::vector<Frontier>* frontiers = nullptr);
 
+/// A run's export: creates dir (and its parents), writes export_all()'s files and dir/report.json
+/// (report's keys in order). Returns the first failure (a directory that cannot be created names
+/// it).
+IoResult export_run(const GlobalMap& map, const std::string& dir, const std::vector<Trajectory>& trajectories,
+                    const std::vector<Frontier>* frontiers, const nlohmann::ordered_json& report);
+
 }  // namespace hm::mapping

@@ -1,0 +1,96 @@
+/// @file
+/// BridgeCore's counters snapshot, log line and report (bridge_core.hpp).
+#include <cstdio>
+#include <cstring>
+
+#include "hm/bridge/link/bridge_core.hpp"
+
+namespace hm::link {
+
+const LinkStats& BridgeCore::stats() const {
+  LinkStats& s = stats_;
+  const proto::LinkCounters<uint32_t>& d = session_.decoder_counters();
+  s.frames_ok = d.frames_ok;
+  s.crc_errors = d.crc_errors;
+  s.oversize_frames = d.oversize_frames;
+  s.framing_errors = d.framing_errors;
+  s.version_errors = d.version_errors;
+  s.type_errors = d.type_errors;
+  s.seq_gaps = d.seq_gaps;
+  s.frames_lost = d.frames_lost;
+  s.duplicates = d.duplicates;
+  s.resyncs = d.resyncs;
+  const SessionCounters& l = session_.counters();
+  s.bytes_rx = l.bytes_rx;
+  s.bytes_tx = l.bytes_tx;
+  s.decode_errors = l.decode_errors;
+  s.frames_ignored = l.frames_ignored;
+  s.hellos = l.hellos;
+  s.handshake_refusals = l.handshake_refusals;
+  s.transport_reopens = l.transport_reopens;
+  s.pings_sent = l.pings_sent;
+  s.pongs = l.pongs;
+  s.last_rtt_s = l.last_rtt_s;
+  const Counters& c = counters_;
+  s.board_resets = c.board_resets;
+  s.telemetry = c.telemetry;
+  s.sonar_scans = c.sonar_scans;
+  s.sonar_readings_used = c.sonar_readings_used;
+  s.grid_deltas = c.grid_deltas;
+  s.strips_received = c.strips_received;
+  s.strips_applied = c.strips_applied;
+  s.strips_acked = c.strips_acked;
+  s.strips_dropped_by_firmware = c.strips_dropped_by_firmware;
+  s.commands_rejected = c.commands_rejected;
+  s.waypoint_messages = c.waypoint_messages;
+  s.firmware_status_logs = c.firmware_status_logs;
+  s.strips_duplicate = strips_.duplicates();
+  s.strip_seq_gaps = strips_.seq_gaps();
+  s.strips_missing = strips_.missing();
+  const CorrectionCounters& pc = corrections_.counters();
+  s.pose_corrections_sent = pc.sent;
+  s.pose_corrections_applied = pc.applied;
+  s.pose_corrections_rejected = pc.rejected;
+  s.plans = exploration_.plans();
+  s.imu_samples = fusion_.imu_samples();
+  s.gyro_gated_intervals = fusion_.gyro_gated_intervals();
+  return s;
+}
+
+std::string BridgeCore::stats_line() const {
+  const mapping::Pose2 p = fused_pose();
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "; pose (%.2f, %.2f) m %.0f deg, %.2f m driven", p.x_m, p.y_m,
+                p.theta_rad * geo::kRadToDeg, distance_m_);
+  return "link: " + link_stats_line(stats()) + buf;
+}
+
+nlohmann::ordered_json BridgeCore::report_json() const {
+  nlohmann::ordered_json j;
+  const proto::Hello& h = session_.hello();
+  j["linked"] = session_.linked();
+  j["handshake_error"] = session_.handshake_error();
+  j["firmware"] = {{"board", std::string(h.board_name, strnlen(h.board_name, sizeof(h.board_name)))},
+                   {"mcu_id", h.mcu_id},
+                   {"build_id", hex32(h.build_id)},
+                   {"grid_w_cells", h.grid_w_cells},
+                   {"grid_h_cells", h.grid_h_cells},
+                   {"cell_mm", h.cell_mm},
+                   {"sonar_count", h.sonar_count}};
+  j["explore"] = exploration_.strategy();
+  j["exploration_done"] = exploration_.done();
+  j["exploration_reason"] = exploration_.reason();
+  j["distance_m"] = distance_m_;
+  const mapping::Pose2 p = fused_pose();
+  j["fused_pose"] = {p.x_m, p.y_m, p.theta_rad};
+  j["link"] = link_stats_json(stats());
+  const fusion::Ekf& ekf = fusion_.ekf();
+  const fusion::MeasCounters& g = ekf.counters(fusion::Meas::Gyro);
+  j["ekf"] = {{"gyro_applied", g.applied},
+              {"gyro_gated", g.gated},
+              {"gyro_stale", g.stale},
+              {"gyro_bias_rad_s", fusion_.started() ? ekf.gyro_bias_rad_s() : 0.0}};
+  return j;
+}
+
+}  // namespace hm::link
