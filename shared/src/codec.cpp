@@ -391,6 +391,26 @@ Status decode_payload(const uint8_t* buf, size_t len, Ping* out) {
   return finish(r);
 }
 
+void write_payload(Writer& w, const SonarMounts& m) {
+  w.put_u8(m.count);
+  w.put_i16(m.origin_x_mm);
+  w.put_i16(m.origin_y_mm);
+  w.put_u16(m.radius_mm);
+  w.put_u16(m.first_bearing_bam);
+  w.put_u16(m.step_bam);
+}
+
+Status decode_payload(const uint8_t* buf, size_t len, SonarMounts* out) {
+  Reader r(buf, len);
+  out->count = r.get_u8();
+  out->origin_x_mm = r.get_i16();
+  out->origin_y_mm = r.get_i16();
+  out->radius_mm = r.get_u16();
+  out->first_bearing_bam = r.get_u16();
+  out->step_bam = r.get_u16();
+  return finish(r);
+}
+
 const char* msg_type_name(MsgType t) {
   switch (t) {
     case MsgType::Hello: return "Hello";
@@ -401,6 +421,7 @@ const char* msg_type_name(MsgType t) {
     case MsgType::StatusLog: return "StatusLog";
     case MsgType::Ack: return "Ack";
     case MsgType::Pong: return "Pong";
+    case MsgType::SonarMounts: return "SonarMounts";
     case MsgType::HelloRequest: return "HelloRequest";
     case MsgType::Goal: return "Goal";
     case MsgType::Waypoints: return "Waypoints";

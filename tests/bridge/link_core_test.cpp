@@ -306,6 +306,7 @@ TEST(LinkCore, AckedCorrectionShiftsOdometryBaseline) {
 TEST(LinkCore, SonarScanMarksEchoCellAndClearsBeam) {
   Harness h;
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::ring()), 0.0);
   h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
   proto::SonarScan s{};
   s.time_ms = 0;
@@ -318,6 +319,46 @@ TEST(LinkCore, SonarScanMarksEchoCellAndClearsBeam) {
   EXPECT_LT(m.logodds(mapping::Cell{10, 0}), 0.0);   // x = 0.525 m: inside the beam, free
   EXPECT_FALSE(m.logodds_seen(mapping::Cell{30, 0}));  // beyond the echo: untouched
   EXPECT_EQ(h.core.stats().sonar_readings_used, 5u);
+}
+
+TEST(LinkCore, SweptSonarReadingsAreMappedAtTheirServoBearings) {
+  // The Uno's swept sonar: one HC-SR04 on a servo 50 mm ahead of the centre, 13 steps from -90 to
+  // +90 degrees; readings carry the step as their sensor index. Step 12 (+90 deg) sees a wall 1 m
+  // to the left, step 6 (straight ahead) sees nothing: the echo must land on the left.
+  Harness h;
+  proto::Hello hello = FakeFirmware::hello();
+  hello.sonar_count = 1;
+  h.feed(h.fw.frame(hello), 0.0);
+  h.feed(h.fw.frame(proto::SonarMounts{13, 50, 0, 0, static_cast<uint16_t>(-16384), 2731}), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
+  proto::SonarScan s{};
+  s.count = 2;
+  s.readings[0] = proto::SonarReading{12, 1000, 0, 0};
+  s.readings[1] = proto::SonarReading{6, 0, static_cast<uint8_t>(Status::NoEcho), 0};
+  for (int k = 0; k < 5; ++k) h.feed(h.fw.frame(s), 0.01 * k);
+  const mapping::GlobalMap& m = h.core.map();
+  // +90 deg is bearing -16384 + 12 * 2731 = 16388 bam (90.02 deg): the echo at (0.05, 1.0) m.
+  EXPECT_GT(m.logodds(m.cell_of(0.05, 1.0)), 0.0);
+  EXPECT_LE(m.logodds(m.cell_of(1.05, 0.0)), 0.0);     // no obstacle mapped straight ahead
+  EXPECT_LT(m.logodds(m.cell_of(0.55, 0.0)), 0.0);     // step 6's no-echo clears ahead
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 10u);
+}
+
+TEST(LinkCore, ScansBeforeTheSonarMountsAreNotMappedAndAskForThem) {
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.poll(0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
+  proto::SonarScan s{};
+  s.count = 1;
+  s.readings[0] = proto::SonarReading{0, 1000, 0, 0};
+  h.feed(h.fw.frame(s), 0.1);
+  EXPECT_EQ(h.core.stats().scans_without_mounts, 1u);
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 0u);
+  EXPECT_EQ(of_type(h.poll(0.1), proto::MsgType::HelloRequest).size(), 1u);  // asks again
+  h.feed(h.fw.frame(FakeFirmware::ring()), 0.2);
+  h.feed(h.fw.frame(s), 0.3);
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 1u);
 }
 
 TEST(LinkCore, StatsLineAndReportNameTheCounters) {

@@ -119,7 +119,7 @@ TEST(ScanRegistration, FusedPoseAtATimeFollowsTheFirmwareMotion) {
 
 TEST(ScanRegistration, ReadingsWithoutAMountAreSkipped) {
   mapping::ScanRegistration reg;
-  reg.set_mounts(ring_mounts(2, 0.09, 0.26));
+  reg.set_mounts(sonar_mounts(proto::SonarMounts{2, 0, 0, 90, 0, 32768}, 0.26));
   mapping::GlobalMap map;
   const mapping::RangeReading r[] = {{0, 1.0, true}, {1, 0.0, false}, {5, 1.0, true}};
   EXPECT_EQ(reg.integrate(map, 0, geo::Pose2{}, r, 3), 2u);
@@ -153,7 +153,7 @@ TEST(Wire, ReadingStatusesAndStripUnpacking) {
   EXPECT_EQ(c.axis, proto::StripAxis::Column);
   EXPECT_EQ(c.codes, (std::vector<uint8_t>{1, 2, 15}));
 
-  const std::vector<mapping::SonarMount> m = ring_mounts(8, 0.09, 0.26);
+  const std::vector<mapping::SonarMount> m = sonar_mounts(proto::SonarMounts{8, 0, 0, 90, 0, 8192}, 0.26);
   ASSERT_EQ(m.size(), 8u);
   EXPECT_NEAR(m[2].y_m, 0.09, 1e-12);
   EXPECT_NEAR(m[4].theta_rad, -geo::kPi, 1e-12);  // 180 deg wraps to -pi

@@ -73,6 +73,10 @@ class FakeFirmware {
     h.sonar_count = 8;
     return h;
   }
+  /// The Mega's geometry: a ring of count sonars 90 mm from the centre, sensor i at i * 360 / count.
+  static proto::SonarMounts ring(uint8_t count = 8) {
+    return proto::SonarMounts{count, 0, 0, 90, 0, static_cast<uint16_t>(65536u / count)};
+  }
   static proto::Telemetry telemetry(uint32_t time_ms, int32_t x_mm, int32_t y_mm, uint16_t heading_bam) {
     proto::Telemetry t{};
     t.time_ms = time_ms;

@@ -51,7 +51,7 @@ Status roundtrip_any(MsgType t, const uint8_t* data, size_t size) {
 #define HM_CASE(M) \
   case MsgType::M: return roundtrip_payload<M>(data, size);
     HM_CASE(Hello) HM_CASE(Telemetry) HM_CASE(SonarScan) HM_CASE(GridDelta) HM_CASE(GridStrip)
-    HM_CASE(StatusLog) HM_CASE(Ack) HM_CASE(Pong) HM_CASE(HelloRequest) HM_CASE(Goal)
+    HM_CASE(StatusLog) HM_CASE(Ack) HM_CASE(Pong) HM_CASE(SonarMounts) HM_CASE(HelloRequest) HM_CASE(Goal)
     HM_CASE(Waypoints) HM_CASE(Velocity) HM_CASE(Mode) HM_CASE(PoseCorrection)
     HM_CASE(MapSnapshotRequest) HM_CASE(StripAck) HM_CASE(StripRestore) HM_CASE(Ping)
 #undef HM_CASE

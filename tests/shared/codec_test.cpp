@@ -87,6 +87,9 @@ void check(const Values& v, const StatusLog& m) {
 }
 void check(const Values& v, const Ack& m) { F(acked_type); F(acked_seq); F(result); }
 void check(const Values& v, const Pong& m) { F(token); F(time_ms); }
+void check(const Values& v, const SonarMounts& m) {
+  F(count); F(origin_x_mm); F(origin_y_mm); F(radius_mm); F(first_bearing_bam); F(step_bam);
+}
 void check(const Values& v, const HelloRequest& m) { F(protocol_version); F(schema_hash); }
 void check(const Values& v, const Goal& m) { F(x_mm); F(y_mm); F(heading_bam); F(flags); }
 void check(const Values& v, const Waypoints& m) {
@@ -142,7 +145,8 @@ Case make_case() {
 std::vector<Case> all_cases() {
   return {make_case<Hello>(),        make_case<Telemetry>(),      make_case<SonarScan>(),
           make_case<GridDelta>(),    make_case<GridStrip>(),      make_case<StatusLog>(),
-          make_case<Ack>(),          make_case<Pong>(),           make_case<HelloRequest>(),
+          make_case<Ack>(),          make_case<Pong>(),           make_case<SonarMounts>(),
+          make_case<HelloRequest>(),
           make_case<Goal>(),         make_case<Waypoints>(),      make_case<Velocity>(),
           make_case<Mode>(),         make_case<PoseCorrection>(), make_case<MapSnapshotRequest>(),
           make_case<StripAck>(),     make_case<StripRestore>(),   make_case<Ping>()};

@@ -16,7 +16,7 @@ endif()
 # The handyboard preset on the reduced (uno) firmware: servo-swept sonar, single-channel encoders.
 if(TARGET handymap-sim-uno)
   add_test(NAME sim.handyboard_on_uno_firmware
-    COMMAND sh -c "rm -rf \"$2\" && \"$1\" --world \"$3\" --robot handyboard --max-sim-s 60 --progress-s 0 --out \"$2\" >/dev/null && python3 -c \"import json,sys; r=json.load(open(sys.argv[1])); f=r['firmware']; assert f['board']=='uno' and f['sonar_count']==1, f; assert r['distance_m']>0.5, r['distance_m']; assert r['link']['crc_errors']==0; assert r['coverage']>0.05, r['coverage']; print('handyboard on uno firmware: %.1f m, coverage %.3f' % (r['distance_m'], r['coverage']))\" \"$2/report.json\""
+    COMMAND sh -c "rm -rf \"$2\" && \"$1\" --world \"$3\" --robot handyboard --max-sim-s 60 --progress-s 0 --out \"$2\" >/dev/null && python3 -c \"import json,sys; r=json.load(open(sys.argv[1])); f=r['firmware']; assert f['board']=='uno' and f['sonar_count']==1, f; assert r['distance_m']>0.5, r['distance_m']; assert r['link']['crc_errors']==0; assert r['coverage']>0.05, r['coverage']; u=r['link']['sonar_readings_used']; n=r['firmware_counters']['sonar_readings']; assert u>=0.9*n, 'swept sonar: the bridge mapped %d of the %d readings' % (u, n); print('handyboard on uno firmware: %.1f m, coverage %.3f, %d of %d readings mapped' % (r['distance_m'], r['coverage'], u, n))\" \"$2/report.json\""
             sh $<TARGET_FILE:handymap-sim-uno> ${CMAKE_BINARY_DIR}/test-tmp/handyboard_uno
             ${CMAKE_SOURCE_DIR}/host_sim/worlds/lab_arena.yaml)
   set_tests_properties(sim.handyboard_on_uno_firmware PROPERTIES LABELS sim TIMEOUT 120)

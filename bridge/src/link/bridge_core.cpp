@@ -57,7 +57,10 @@ void BridgeCore::log(const std::string& line) const {
 
 // ---------------------------------------------------------------- receive side
 
-void BridgeCore::on_bytes(const uint8_t* data, size_t n, double now_s) { session_.on_bytes(data, n, now_s, *this); }
+void BridgeCore::on_bytes(const uint8_t* data, size_t n, double now_s) {
+  last_now_s_ = now_s;
+  session_.on_bytes(data, n, now_s, *this);
+}
 
 void BridgeCore::on_hello(const proto::Hello& h, double /*now_s*/) {
   const std::string board(h.board_name, strnlen(h.board_name, sizeof(h.board_name)));
@@ -68,13 +71,25 @@ void BridgeCore::on_hello(const proto::Hello& h, double /*now_s*/) {
     log("warning: firmware cells are " + std::to_string(h.cell_mm) + " mm but the map's are " +
         std::to_string(cfg_.map.resolution_m * 1000.0) + " mm: strips and deltas are not merged into the counts layer");
   }
-  registration_.set_mounts(cfg_.sonar_mounts.empty()
-                               ? ring_mounts(h.sonar_count, cfg_.sonar_ring_m, cfg_.sonar_half_angle_rad)
-                               : cfg_.sonar_mounts);
+  if (!cfg_.sonar_mounts.empty()) {
+    registration_.set_mounts(cfg_.sonar_mounts);
+    have_mounts_ = true;
+  }
   // A Hello on a live link: the board reset (confirmed in on_telemetry when its clock restarts)
   // or it answers our HelloRequest. Either way mode and path are sent again.
   mode_sent_ = false;
   snapshot_requested_ = false;
+}
+
+void BridgeCore::on_sonar_mounts(const proto::SonarMounts& m) {
+  if (!cfg_.sonar_mounts.empty()) return;  // the configuration overrides the firmware
+  registration_.set_mounts(sonar_mounts(m, cfg_.sonar_half_angle_rad));
+  if (!have_mounts_) {
+    log("firmware: " + std::to_string(m.count) + " sonar mount(s): origin (" + std::to_string(m.origin_x_mm) + ", " +
+        std::to_string(m.origin_y_mm) + ") mm, radius " + std::to_string(m.radius_mm) + " mm, bearings from " +
+        std::to_string(m.first_bearing_bam) + " in steps of " + std::to_string(m.step_bam) + " bam");
+  }
+  have_mounts_ = true;
 }
 
 void BridgeCore::board_reset() {
@@ -136,6 +151,12 @@ void BridgeCore::record_trajectory(const proto::Telemetry& t, double t_s, const 
 
 void BridgeCore::on_scan(const proto::SonarScan& s) {
   ++counters_.sonar_scans;
+  if (!have_mounts_) {
+    // The SonarMounts after the Hello was lost: ask again (the firmware answers with both).
+    ++counters_.scans_without_mounts;
+    session_.request_hello(last_now_s_);
+    return;
+  }
   const std::vector<mapping::RangeReading> readings = range_readings(s);
   counters_.sonar_readings_used += registration_.integrate(map_, s.time_ms, firmware_pose(s.x_mm, s.y_mm, s.heading_bam),
                                                            readings.data(), readings.size());

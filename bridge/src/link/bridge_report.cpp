@@ -36,6 +36,7 @@ const LinkStats& BridgeCore::stats() const {
   s.telemetry = c.telemetry;
   s.sonar_scans = c.sonar_scans;
   s.sonar_readings_used = c.sonar_readings_used;
+  s.scans_without_mounts = c.scans_without_mounts;
   s.grid_deltas = c.grid_deltas;
   s.strips_received = c.strips_received;
   s.strips_applied = c.strips_applied;

@@ -99,6 +99,9 @@ void LinkSession::on_frame(const proto::Frame& f, double now_s, LinkHandler& han
     case proto::MsgType::StatusLog:
       ok = deliver<proto::StatusLog>(f, [&](const proto::StatusLog& s) { handler.on_status_log(s); });
       break;
+    case proto::MsgType::SonarMounts:
+      ok = deliver<proto::SonarMounts>(f, [&](const proto::SonarMounts& m) { handler.on_sonar_mounts(m); });
+      break;
     default: ++counters_.frames_ignored; break;
   }
   if (!ok) ++counters_.decode_errors;
@@ -123,7 +126,11 @@ void LinkSession::on_hello(const proto::Hello& h, double now_s, LinkHandler& han
 }
 
 void LinkSession::request_hello_if_due(double now_s) {
-  if (linked_ || now_s < next_hello_request_s_) return;
+  if (!linked_) request_hello(now_s);
+}
+
+void LinkSession::request_hello(double now_s) {
+  if (now_s < next_hello_request_s_) return;
   proto::HelloRequest r;
   r.protocol_version = proto::kProtocolVersion;
   r.schema_hash = proto::kSchemaHash;

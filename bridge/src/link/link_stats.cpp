@@ -30,6 +30,7 @@ const std::vector<LinkStatField>& link_stat_fields() {
       {"telemetry", &S::telemetry, nullptr, nullptr, "", 1.0},
       {"sonar_scans", &S::sonar_scans, nullptr, nullptr, "", 1.0},
       {"sonar_readings_used", &S::sonar_readings_used, nullptr, nullptr, "", 1.0},
+      {"scans_without_mounts", &S::scans_without_mounts, nullptr, nullptr, "", 1.0},
       {"grid_deltas", &S::grid_deltas, nullptr, nullptr, "", 1.0},
       {"strips_received", &S::strips_received, nullptr, nullptr, "", 1.0},
       {"strips_applied", &S::strips_applied, nullptr, "strips applied", "", 1.0},

@@ -55,11 +55,14 @@ std::vector<CountCell> count_cells(const proto::GridDelta& d, uint16_t grid_w_ce
   return out;
 }
 
-std::vector<mapping::SonarMount> ring_mounts(uint8_t count, double ring_m, double half_angle_rad) {
+std::vector<mapping::SonarMount> sonar_mounts(const proto::SonarMounts& m, double half_angle_rad) {
   std::vector<mapping::SonarMount> out;
-  for (uint8_t i = 0; i < count; ++i) {
-    const double a = 2.0 * geo::kPi * i / count;
-    out.push_back(mapping::SonarMount{ring_m * std::cos(a), ring_m * std::sin(a), geo::wrap_rad(a), half_angle_rad});
+  const double r_m = m.radius_mm / 1000.0;
+  for (uint8_t i = 0; i < m.count; ++i) {
+    const uint16_t bam = static_cast<uint16_t>(m.first_bearing_bam + i * m.step_bam);
+    const double b = bam * geo::kRadPerBam;  // [0, 2 pi): the firmware's bearing, unwrapped
+    out.push_back(mapping::SonarMount{m.origin_x_mm / 1000.0 + r_m * std::cos(b), m.origin_y_mm / 1000.0 + r_m * std::sin(b),
+                                      geo::wrap_rad(b), half_angle_rad});
   }
   return out;
 }

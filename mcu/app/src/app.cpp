@@ -220,6 +220,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.tx_seq = 0;
   a.last_rx_ms = 0;
   a.boot = boot;
+  a.mounts_due = false;
   a.robot_mode = static_cast<uint8_t>(proto::RobotMode::Idle);
   a.manual = MotorCmd{0, 0};
   a.manual_until_ms = 0;

@@ -216,6 +216,23 @@ void send_hello() {
   h.reset_cause_flags = a.boot.reset_cause_flags;
   h.last_assert_id = a.boot.last_assert_id;
   link_send(h);
+  a.mounts_due = true;
+  send_mounts_if_due();
+}
+
+bool send_mounts_if_due() {
+  App& a = g_app;
+  if (!a.mounts_due) return true;
+  if (!link_has_room()) return false;
+  proto::SonarMounts m;
+  m.count = kRangeSlots;
+  m.origin_x_mm = kSonarOriginXMm;
+  m.origin_y_mm = kSonarOriginYMm;
+  m.radius_mm = kSonarRingMm;
+  m.first_bearing_bam = kSonarSweep ? static_cast<uint16_t>(kSweepScheduleDefaults.sweep_min_bam) : 0u;
+  m.step_bam = kSonarSweep ? kSweepScheduleDefaults.sweep_step_bam : static_cast<uint16_t>(65536u / kSonarCount);
+  a.mounts_due = !link_send(m);
+  return !a.mounts_due;
 }
 
 void send_telemetry() {

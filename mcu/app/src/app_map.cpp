@@ -26,12 +26,13 @@ Status strip_sink(void* /*ctx*/, const EvictedStrip& strip) {
   return Status::Ok;  // never block the scroll (see strip_queue.hpp)
 }
 
-/// Mount of the sensor that produced a reading with bearing @p bearing_bam: on the ring (or the
-/// servo) at kSonarRingMm from the centre, looking outwards.
+/// Mount of the sensor that produced a reading with bearing @p bearing_bam: kSonarRingMm from the
+/// ring's centre (or the servo's axis) at kSonarOrigin*Mm, looking outwards (SonarMounts on the
+/// wire says the same to the bridge).
 SonarMount mount_for(int16_t bearing_bam) {
   const bam16_t a = static_cast<bam16_t>(bearing_bam);
-  return make_sonar_mount(static_cast<int16_t>(mul_q15(kSonarRingMm, cos_q15(a))),
-                          static_cast<int16_t>(mul_q15(kSonarRingMm, sin_q15(a))), a);
+  return make_sonar_mount(static_cast<int16_t>(kSonarOriginXMm + mul_q15(kSonarRingMm, cos_q15(a))),
+                          static_cast<int16_t>(kSonarOriginYMm + mul_q15(kSonarRingMm, sin_q15(a))), a);
 }
 
 #endif  // HM_CFG_APP_GRID
@@ -118,6 +119,11 @@ void map_poll_sonar(uint32_t now_us) {
 void map_flush_scan() {
   App& a = g_app;
   if (a.scan.count == 0) return;
+  if (!send_mounts_if_due()) {
+    a.scan.count = 0;  // the bridge could not map it before the mounts: dropped like a full UART's
+    bump(a.status.tx_dropped);
+    return;
+  }
   proto::SonarScan m;
   memset(&m, 0, sizeof(m));
   m.time_ms = a.scan.time_ms;
@@ -225,6 +231,7 @@ void map_follow_and_vfh() {
 }
 
 void map_tx() {
+  send_mounts_if_due();
 #if HM_CFG_APP_GRID
   App& a = g_app;
   // Strips first (they are the only copy of evicted cells), one per tick.

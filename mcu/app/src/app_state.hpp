@@ -88,6 +88,7 @@ struct App {
   uint8_t tx_buf[kTxFrameBytes];
   uint32_t last_rx_ms;
   BootInfo boot;
+  bool mounts_due;             // the SonarMounts after the last Hello are still to be sent
 
   // --- commands
   uint8_t robot_mode;          // proto::RobotMode as commanded
@@ -176,7 +177,11 @@ bool link_send(const M& m) {
 }
 /// True when the UART tx buffer can take a frame of the largest size the app sends.
 inline bool link_has_room() { return hal::uart_tx_free() >= kTxFrameBytes; }
+/// Sends Hello and marks the SonarMounts that go with it due (sent at once when the UART has room).
 void send_hello();
+/// Sends the SonarMounts when due and the UART has room for a largest frame. Returns false while
+/// they are still due (a SonarScan must not go before them: the bridge cannot map it).
+bool send_mounts_if_due();
 void send_telemetry();
 void send_status_log(uint16_t event_id, int32_t value);
 /// Queues an event for the next StatusLog (the oldest is overwritten when full).

@@ -48,3 +48,8 @@
 /// executor, no StripRestore.
 #define HM_CFG_APP_GRID 1
 #define HM_CFG_APP_VFH 0
+/// The HandyBoard robot's sonar sits on a servo 50 mm ahead of the robot's centre, on the
+/// servo's axis (host_sim/robots/handyboard.yaml: servo_mounts [0.050, 0, 0]).
+#define HM_CFG_APP_SONAR_ORIGIN_X_MM 50
+#define HM_CFG_APP_SONAR_ORIGIN_Y_MM 0
+#define HM_CFG_APP_SONAR_RING_MM 0

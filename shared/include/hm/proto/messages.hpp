@@ -38,6 +38,7 @@ enum class MsgType : uint8_t {
   StatusLog = 0x06,
   Ack = 0x07,
   Pong = 0x08,
+  SonarMounts = 0x09,
   // bridge -> firmware
   HelloRequest = 0x21,
   Goal = 0x22,
@@ -52,19 +53,19 @@ enum class MsgType : uint8_t {
 };
 
 /// Every MsgType, in catalogue order (for table-driven code and tests; on the AVR, reading it at run
-/// time puts an 18-byte copy in RAM).
+/// time puts a 19-byte copy in RAM).
 constexpr MsgType kAllMsgTypes[] = {
-    MsgType::Hello,          MsgType::Telemetry,    MsgType::SonarScan,      MsgType::GridDelta,
-    MsgType::GridStrip,      MsgType::StatusLog,    MsgType::Ack,            MsgType::Pong,
-    MsgType::HelloRequest,   MsgType::Goal,         MsgType::Waypoints,      MsgType::Velocity,
-    MsgType::Mode,           MsgType::PoseCorrection, MsgType::MapSnapshotRequest,
-    MsgType::StripAck,       MsgType::StripRestore, MsgType::Ping,
+    MsgType::Hello,        MsgType::Telemetry,      MsgType::SonarScan,          MsgType::GridDelta,
+    MsgType::GridStrip,    MsgType::StatusLog,      MsgType::Ack,                MsgType::Pong,
+    MsgType::SonarMounts,  MsgType::HelloRequest,   MsgType::Goal,               MsgType::Waypoints,
+    MsgType::Velocity,     MsgType::Mode,           MsgType::PoseCorrection,     MsgType::MapSnapshotRequest,
+    MsgType::StripAck,     MsgType::StripRestore,   MsgType::Ping,
 };
 constexpr size_t kMsgTypeCount = sizeof(kAllMsgTypes) / sizeof(kAllMsgTypes[0]);
 
 /// True when @p raw (the low 6 bits of a header byte) names a catalogue message.
 constexpr bool is_known_msg_type(uint8_t raw) {
-  return (raw >= 0x01 && raw <= 0x08) || (raw >= 0x21 && raw <= 0x2A);
+  return (raw >= 0x01 && raw <= 0x09) || (raw >= 0x21 && raw <= 0x2A);
 }
 
 /// True for messages the firmware sends (bit 5 clear).
@@ -237,6 +238,22 @@ struct Pong {
   uint32_t time_ms;  ///< firmware clock when the Ping was handled
 };
 
+/// The sonar geometry behind SonarReading::sensor_index, sent after every Hello. Index i looks
+/// along bearing b_i = first_bearing_bam + i * step_bam (mod 65536, CCW from the robot's forward
+/// axis) from the point (origin_x_mm, origin_y_mm) + radius_mm * (cos b_i, sin b_i) of the robot
+/// frame (x forward, y left): a ring of fixed sonars (origin 0, first 0, step 65536 / count) or
+/// the servo steps of a swept sonar (origin = the servo's axis, first = the sweep's start, step =
+/// its step). This is the geometry the firmware maps with.
+struct SonarMounts {
+  static constexpr MsgType kType = MsgType::SonarMounts;
+  uint8_t count;               ///< indices 0..count-1 (sensors, or servo steps)
+  int16_t origin_x_mm;         ///< centre of the ring / the servo's axis, robot frame
+  int16_t origin_y_mm;
+  uint16_t radius_mm;          ///< transducer distance from that centre
+  uint16_t first_bearing_bam;  ///< bearing of index 0
+  uint16_t step_bam;           ///< bearing step from one index to the next
+};
+
 // ------------------------------------------------------------------ bridge -> firmware
 
 /// Asks the firmware to send Hello (e.g. after the bridge restarted); the firmware also resets its
@@ -359,6 +376,8 @@ constexpr char kSchemaText[] =
     "rx_framing_errors:u16,tx_dropped_frames:u16};"
     "Ack=0x07{acked_type:u8,acked_seq:u8,result:u8};"
     "Pong=0x08{token:u32,time_ms:u32};"
+    "SonarMounts=0x09{count:u8,origin_x_mm:i16,origin_y_mm:i16,radius_mm:u16,first_bearing_bam:u16,"
+    "step_bam:u16};"
     "HelloRequest=0x21{protocol_version:u16,schema_hash:u32};"
     "Goal=0x22{x_mm:i32,y_mm:i32,heading_bam:u16,flags:u8};"
     "Waypoints=0x23{flags:u8,count:u8,points:{x_mm:i32,y_mm:i32}[8]};"

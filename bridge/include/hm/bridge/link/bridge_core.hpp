@@ -54,11 +54,10 @@ struct BridgeConfig {
   double odom_quantum_rad = 0.02;       ///< heading change of one encoder count (rad)
   double odom_quantum_m = 0.0015;       ///< axle travel of one encoder count (m)
   double still_gyro_rad_s = 0.03;       ///< |gyro - bias| below this with no counts = at rest
-  /// Sonar mounts by sensor index. Empty: Hello::sonar_count sensors evenly spaced on a ring of
-  /// sonar_ring_m, looking outwards (sensor i at i * 360 / count degrees), as the firmware has.
+  /// Sonar mounts by sensor index, overriding the firmware's SonarMounts message (empty: use the
+  /// firmware's; readings are not mapped until it arrives).
   std::vector<mapping::SonarMount> sonar_mounts;
-  double sonar_ring_m = 0.09;
-  double sonar_half_angle_rad = 0.2618;  ///< 15 degrees (the firmware's HIMM cone half-angle)
+  double sonar_half_angle_rad = 0.2618;  ///< cone half-angle of every sonar (HC-SR04: 15 deg)
   /// Log sink (one line, no newline). Default: none (the program sets stderr).
   std::function<void(const std::string&)> log;
 };
@@ -138,6 +137,7 @@ class BridgeCore final : private LinkHandler {
   void on_delta(const proto::GridDelta& d) override;
   void on_ack(const proto::Ack& a) override;
   void on_status_log(const proto::StatusLog& s) override;
+  void on_sonar_mounts(const proto::SonarMounts& m) override;
 
   void log(const std::string& line) const;
   void board_reset();
@@ -162,6 +162,7 @@ class BridgeCore final : private LinkHandler {
     uint64_t commands_rejected = 0;
     uint64_t waypoint_messages = 0;
     uint64_t firmware_status_logs = 0;
+    uint64_t scans_without_mounts = 0;
   };
 
   BridgeConfig cfg_;
@@ -180,7 +181,9 @@ class BridgeCore final : private LinkHandler {
   uint8_t mode_ = 0;
   bool mode_sent_ = false;
   bool snapshot_requested_ = false;
+  bool have_mounts_ = false;
   double next_stats_s_ = 0.0;
+  double last_now_s_ = 0.0;  ///< time of the bytes being handled
 };
 
 }  // namespace hm::link

@@ -30,6 +30,7 @@ class LinkHandler {
   virtual void on_delta(const proto::GridDelta& d) = 0;
   virtual void on_ack(const proto::Ack& a) = 0;
   virtual void on_status_log(const proto::StatusLog& s) = 0;
+  virtual void on_sonar_mounts(const proto::SonarMounts& m) = 0;
 };
 
 /// Link-level counters (decoder counters include everything since start).
@@ -75,6 +76,8 @@ class LinkSession {
   }
   /// Queues a HelloRequest when unlinked and one is due.
   void request_hello_if_due(double now_s);
+  /// Queues a HelloRequest (linked or not) unless one went out less than a request period ago.
+  void request_hello(double now_s);
   /// Queues a Ping when linked and one is due.
   void ping_if_due(double now_s);
   /// Appends the transmit queue to tx_out and empties it.

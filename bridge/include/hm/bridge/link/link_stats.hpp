@@ -33,6 +33,7 @@ struct LinkStats {
   uint64_t telemetry = 0;
   uint64_t sonar_scans = 0;
   uint64_t sonar_readings_used = 0;
+  uint64_t scans_without_mounts = 0;  ///< SonarScans dropped before the SonarMounts arrived
   uint64_t grid_deltas = 0;
   uint64_t strips_received = 0;   ///< GridStrip frames, retransmissions included
   uint64_t strips_applied = 0;    ///< distinct strips written to the counts layer

@@ -30,8 +30,8 @@ struct CountCell {
 /// The cells of a GridDelta whose code is not 0, for a window grid_w_cells wide.
 std::vector<CountCell> count_cells(const proto::GridDelta& d, uint16_t grid_w_cells);
 
-/// Sonar mounts of a ring of count sensors of radius ring_m, sensor i looking outwards at
-/// i * 360 / count degrees, each with cone half-angle half_angle_rad.
-std::vector<mapping::SonarMount> ring_mounts(uint8_t count, double ring_m, double half_angle_rad);
+/// The mounts a SonarMounts message describes (index i at bearing first + i * step, radius_mm
+/// from the origin, looking outwards), each with cone half-angle half_angle_rad.
+std::vector<mapping::SonarMount> sonar_mounts(const proto::SonarMounts& m, double half_angle_rad);
 
 }  // namespace hm::link

@@ -160,7 +160,15 @@
 #ifndef HM_CFG_APP_GEAR_DEN
 #define HM_CFG_APP_GEAR_DEN 1
 #endif
-/// Radius of the sonar ring (sensor positions), mm.
+/// Sonar geometry: each sonar (or servo step) looks outwards along its bearing b from the point
+/// (ORIGIN_X, ORIGIN_Y) + RING * (cos b, sin b) of the robot frame (x forward, y left), mm: a ring
+/// around the centre, or a servo whose axis is at ORIGIN with the transducer RING from it.
+#ifndef HM_CFG_APP_SONAR_ORIGIN_X_MM
+#define HM_CFG_APP_SONAR_ORIGIN_X_MM 0
+#endif
+#ifndef HM_CFG_APP_SONAR_ORIGIN_Y_MM
+#define HM_CFG_APP_SONAR_ORIGIN_Y_MM 0
+#endif
 #ifndef HM_CFG_APP_SONAR_RING_MM
 #define HM_CFG_APP_SONAR_RING_MM 90
 #endif
@@ -194,6 +202,8 @@ constexpr uint8_t kSonarCount = HM_CFG_SONAR_COUNT;
 constexpr bool kSonarSweep = HM_CFG_SONAR_SWEEP != 0;
 constexpr bool kEncoderQuadrature = HM_CFG_ENCODER_QUADRATURE != 0;
 constexpr uint16_t kSonarRingMm = HM_CFG_APP_SONAR_RING_MM;
+constexpr int16_t kSonarOriginXMm = HM_CFG_APP_SONAR_ORIGIN_X_MM;
+constexpr int16_t kSonarOriginYMm = HM_CFG_APP_SONAR_ORIGIN_Y_MM;
 constexpr int16_t kGroundSensorFwdMm = HM_CFG_APP_GROUND_SENSOR_FWD_MM;
 
 /// Longest strip the window can evict (its larger edge) and its packed size.
