@@ -1,6 +1,8 @@
 # host_sim/: the firmware compiled natively against a simulated HAL and a simulated world.
 #   hal/    the mcu/hal interfaces bound to the simulator          -> hm_host_hal
 #   world/  world maps, robot physics, sensor models (no firmware)  -> hm_sim_world
+#   plant/  what a firmware target drives and senses: the robot in its world, sampling schedules,
+#           UART pacing, frame conversion, the inputs log (no firmware)  -> hm_sim_plant
 #   runner/ lockstep runner and the handymap-sim CLI                -> hm_sim, handymap-sim
 file(GLOB HM_HOST_HAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hal/*.cpp)
 add_library(hm_host_hal STATIC ${HM_HOST_HAL_SOURCES})
@@ -18,6 +20,12 @@ if(HM_SIM_WORLD_SOURCES)
   target_compile_definitions(hm_sim_world PRIVATE
     HM_SIM_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
   hm_host_target(hm_sim_world)
+
+  file(GLOB HM_SIM_PLANT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plant/*.cpp)
+  add_library(hm_sim_plant STATIC ${HM_SIM_PLANT_SOURCES})
+  target_include_directories(hm_sim_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plant/include)
+  target_link_libraries(hm_sim_plant PUBLIC hm_sim_world)
+  hm_host_target(hm_sim_plant)
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/uno.cmake)

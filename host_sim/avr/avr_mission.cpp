@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "hm/avrsim/elf_symbols.hpp"
+#include "hm/sim/runner.hpp"
 #include "hm/proto/codec.hpp"
 #include "hm/status.hpp"
 
@@ -21,7 +22,6 @@ namespace hm::avrsim {
 namespace {
 
 using geo::kPi;
-using geo::wrap_rad;
 
 // ATmega2560 data-space addresses and the pin map of mcu/boards/mega2560/pins.hpp (the firmware
 // headers include <avr/io.h>, so the values are repeated here; Hello's board name is checked).
@@ -40,7 +40,6 @@ constexpr int kMaxSonars = 8;
 constexpr double kMotorDutyMax = 255.0;  // hal::kMotorDutyMax
 constexpr uint32_t kTriggerMinUs = 10;
 constexpr uint8_t kPaint = 0xC5;  // mcu/ports/avr/system.cpp hm_paint_stack()
-constexpr uint64_t kAdcPeriodUs = 10000;
 constexpr uint32_t kAvccMv = 5000;
 
 // The world model's quadrature phase order is 00, 10, 11, 01 in (A, B) for forward motion (A
@@ -51,26 +50,22 @@ uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel) {
   return static_cast<uint8_t>(wheel * 2 + fw_channel);
 }
 
-uint16_t to_10bit(uint16_t v, uint16_t adc_max) {
-  if (adc_max == 0) return 0;
-  const uint32_t s = (static_cast<uint32_t>(v) * 1023u + adc_max / 2u) / adc_max;
-  return static_cast<uint16_t>(std::min<uint32_t>(s, 1023u));
-}
-
-}  // namespace
-
-AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
-                       const AvrSimOptions& opt)
-    : opt_(opt), world_(world) {
-  if (opt_.step_us < 100 || opt_.step_us > 10000) throw std::runtime_error("step_us must be 100..10000");
+const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig& robot, const AvrSimOptions& opt) {
+  if (opt.step_us < 100 || opt.step_us > 10000) throw std::runtime_error("step_us must be 100..10000");
   if (!world.start()) throw std::runtime_error(world.source_path() + ": the world has no start pose");
   const std::string why = sim::firmware_compatibility(robot);
   if (!why.empty()) throw std::runtime_error(why);
   if (robot.sonars.size() > static_cast<size_t>(kMaxSonars)) {
     throw std::runtime_error("the Mega pin map wires at most 8 sonars");
   }
-  start_ = *world.start();
-  robot_ = std::make_unique<sim::SimRobot>(robot, world, start_, opt_.seed);
+  return *world.start();
+}
+
+}  // namespace
+
+AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
+                       const AvrSimOptions& opt)
+    : opt_(opt), plant_(world, robot, checked_start(world, robot, opt), opt.seed), wire_(opt.step_us) {
 
   const ElfSymbols syms(opt_.elf_path);
   // Data symbols carry the 0x800000 offset; the linker's absolute __stack may not.
@@ -111,7 +106,7 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
                           &AvrMission::on_uart_xon_irq, this);
   uart_in_irq_ = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
 
-  sonars_.resize(robot_->sonars.size());
+  sonars_.resize(plant_.robot().sonars.size());
   for (size_t i = 0; i < sonars_.size(); ++i) {
     sonars_[i].self = this;
     sonars_[i].index = static_cast<uint8_t>(i);
@@ -126,7 +121,7 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
   }
   // Encoder inputs start at the wheels' current levels.
   for (uint8_t w = 0; w < 2; ++w) {
-    for (uint8_t ch = 0; ch < 2; ++ch) avr_raise_irq(enc_irq_[encoder_bit(w, ch)], robot_->body.encoder_level(w, ch));
+    for (uint8_t ch = 0; ch < 2; ++ch) avr_raise_irq(enc_irq_[encoder_bit(w, ch)], plant_.robot().body.encoder_level(w, ch));
   }
 }
 
@@ -141,11 +136,6 @@ uint64_t AvrMission::cycles() const { return avr_->cycle; }
 
 uint64_t AvrMission::us_to_cycles(uint64_t us) const { return us * opt_.f_cpu_hz / 1000000u; }
 
-sim::Pose2 AvrMission::world_to_map(const sim::Pose2& p) const {
-  const double c = std::cos(start_.theta_rad), s = std::sin(start_.theta_rad);
-  const double dx = p.x_m - start_.x_m, dy = p.y_m - start_.y_m;
-  return sim::Pose2{c * dx + s * dy, -s * dx + c * dy, wrap_rad(p.theta_rad - start_.theta_rad)};
-}
 
 void AvrMission::on_trigger_irq(avr_irq_t*, uint32_t value, void* param) {
   SonarPin& s = *static_cast<SonarPin*>(param);
@@ -178,8 +168,7 @@ void AvrMission::trigger_edge(SonarPin& s, bool high) {
   }
   ++pins_.triggers;
   const uint64_t t_us = now * 1000000u / opt_.f_cpu_hz;
-  const double servo = robot_->config.has_servo ? robot_->servo.angle_rad() : 0.0;
-  const sim::SonarReading r = robot_->sonars.fire(s.index, t_us, world_, robot_->body.pose(), servo);
+  const sim::SonarReading r = plant_.fire_sonar(s.index, t_us);
   const uint64_t rise = now + us_to_cycles(opt_.echo_rise_delay_us);
   const uint64_t fall = rise + us_to_cycles(r.echo_us);
   schedule(rise, EventKind::EchoRise, s.index, 1);
@@ -251,51 +240,25 @@ void AvrMission::run_cpu_until(uint64_t end_cycle) {
 }
 
 void AvrMission::step_world() {
-  sim::SimRobot& rb = *robot_;
   const uint8_t* d = avr_->data;
   const bool fwd_l = (d[kAddrPortC] & 0x80u) != 0, fwd_r = (d[kAddrPortC] & 0x40u) != 0;
   const double mag_l = (d[kAddrTccr4a] & 0x80u) != 0 ? d[kAddrOcr4al] / kMotorDutyMax : 0.0;
   const double mag_r = (d[kAddrTccr4a] & 0x20u) != 0 ? d[kAddrOcr4bl] / kMotorDutyMax : 0.0;
-  rb.body.set_duty(fwd_l ? mag_l : -mag_l, fwd_r ? mag_r : -mag_r);
-  if (rb.config.has_servo) {
-    const int32_t ticks = d[kAddrOcr5al] | (d[kAddrOcr5al + 1] << 8);
-    rb.servo.set_target_rad((ticks - 3000) * (kPi / 2.0) / 1000.0);
-  }
+  const int32_t servo_ticks = d[kAddrOcr5al] | (d[kAddrOcr5al + 1] << 8);
   // The physics runs one step ahead of the CPU: the edges of [now, now + step) are queued at
   // their own cycles, then the CPU executes that interval.
-  rb.step(opt_.step_us);
-  for (const sim::EncoderEdge& e : rb.body.take_edges()) {
+  plant_.drive(sim::DriveCommand{fwd_l ? mag_l : -mag_l, fwd_r ? mag_r : -mag_r,
+                                 (servo_ticks - 3000) * (kPi / 2.0) / 1000.0},
+               opt_.step_us);
+  for (const sim::EncoderEdge& e : plant_.robot().body.take_edges()) {
     schedule(us_to_cycles(e.t_us), EventKind::EncoderPin, encoder_bit(e.wheel, e.channel), e.level);
   }
-  if (now_us_ >= next_adc_us_) {
-    next_adc_us_ = now_us_ + kAdcPeriodUs;
-    uint16_t v[3] = {0, 0, 0};
-    const sim::Pose2 pose = rb.body.pose();
-    if (rb.lights.size() >= 1) v[0] = to_10bit(rb.lights[0].read(world_, pose), rb.config.light.adc_max);
-    if (rb.lights.size() >= 2) v[1] = to_10bit(rb.lights[1].read(world_, pose), rb.config.light.adc_max);
-    if (!rb.grounds.empty()) v[2] = to_10bit(rb.grounds[0].read(world_, pose), rb.config.ground.adc_max);
-    for (int c = 0; c < 3; ++c) avr_raise_irq(adc_irq_[c], static_cast<uint32_t>(v[c]) * kAvccMv / 1023u);
+  sim::FloorAdc adc;
+  if (plant_.sample_floor(now_us_, adc)) {
+    for (int c = 0; c < 3; ++c) avr_raise_irq(adc_irq_[c], static_cast<uint32_t>(adc.counts[c]) * kAvccMv / 1023u);
   }
-  if (rb.imu && now_us_ >= next_gyro_us_) {
-    sim::Imu& imu = *rb.imu;
-    const sim::ImuConfig& c = imu.config();
-    next_gyro_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.gyro_rate_hz)));
-    const sim::ImuTruth truth = rb.truth();
-    sim::ImuRecord r;
-    r.t_us = now_us_;
-    r.gyro_z_rad_s = imu.gyro_z_rad_s(now_us_, truth);
-    const sim::Vec3 a = imu.accel_m_s2(truth);
-    r.accel_x_m_s2 = a.x;
-    r.accel_y_m_s2 = a.y;
-    if (now_us_ >= next_mag_us_) {
-      next_mag_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.mag_rate_hz)));
-      const sim::Vec3 m = imu.mag_ut(truth);
-      r.has_mag = true;
-      r.mag_x_ut = m.x;
-      r.mag_y_ut = m.y;
-    }
-    if (imu_sink_) imu_sink_(r);
-  }
+  sim::ImuRecord r;
+  if (plant_.sample_imu(now_us_, r) && imu_sink_) imu_sink_(r);
 }
 
 void AvrMission::exchange_uart() {
@@ -306,19 +269,13 @@ void AvrMission::exchange_uart() {
     if (peer_ != nullptr) peer_->from_firmware(up_bytes_.data(), up_bytes_.size(), t_s);
     up_bytes_.clear();
   }
-  if (peer_ != nullptr) peer_->to_firmware(t_s, down_queue_);
-  // Downstream at the wire rate (one step and one byte of credit at most), and never into a full
-  // USART input FIFO.
-  const uint64_t per_step = static_cast<uint64_t>(opt_.step_us) * sim::kUartBytesPerS;
-  down_credit_ = std::min(down_credit_ + per_step, per_step + 1000000u);
-  while (down_head_ < down_queue_.size() && down_credit_ >= 1000000u && !uart_xoff_) {
-    avr_raise_irq(uart_in_irq_, down_queue_[down_head_++]);
-    down_credit_ -= 1000000u;
+  if (peer_ != nullptr) peer_->to_firmware(t_s, wire_.down_queue());
+  // Downstream at the wire rate, and never into a full USART input FIFO.
+  wire_.earn_step();
+  while (!uart_xoff_ && wire_.take_down(1) == 1) {
+    avr_raise_irq(uart_in_irq_, *wire_.down_front());
+    wire_.pop_down(1);
     ++pins_.uart_bytes_down;
-  }
-  if (down_head_ == down_queue_.size()) {
-    down_queue_.clear();
-    down_head_ = 0;
   }
 }
 

@@ -1,5 +1,5 @@
 # host_sim/runner: the lockstep runner (hm_sim) and the handymap-sim program.
-#   hm_sim       runner, sensor log, link peers (bridge in-process, pty, scripted), sessions/demos,
+#   hm_sim       runner (on the plant, hm_sim_plant), link peers (bridge in-process, pty, scripted), sessions/demos,
 #                the live view of a run (hm_live) and its report.html
 #   handymap-sim CLI (CLI11)
 # hm_link, hm_mapping, hm_fusion and hm_live are defined later (bridge/), which
@@ -10,7 +10,7 @@ if(TARGET hm_sim_world AND TARGET hm_app)
   list(REMOVE_ITEM HM_SIM_RUNNER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/runner/main.cpp)
   add_library(hm_sim STATIC ${HM_SIM_RUNNER_SOURCES})
   target_include_directories(hm_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
-  target_link_libraries(hm_sim PUBLIC hm_sim_world hm_app hm_host_hal hm_link hm_mapping hm_fusion hm_live)
+  target_link_libraries(hm_sim PUBLIC hm_sim_plant hm_sim_world hm_app hm_host_hal hm_link hm_mapping hm_fusion hm_live)
   hm_host_target(hm_sim)
 
   add_executable(handymap-sim ${CMAKE_CURRENT_SOURCE_DIR}/runner/main.cpp)
@@ -21,7 +21,7 @@ if(TARGET hm_sim_world AND TARGET hm_app)
   # single-channel encoders and light/ground sensors.
   add_library(hm_sim_uno STATIC ${HM_SIM_RUNNER_SOURCES})
   target_include_directories(hm_sim_uno PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
-  target_link_libraries(hm_sim_uno PUBLIC hm_sim_world hm_app_uno hm_host_hal_uno hm_link hm_mapping
+  target_link_libraries(hm_sim_uno PUBLIC hm_sim_plant hm_sim_world hm_app_uno hm_host_hal_uno hm_link hm_mapping
                                           hm_fusion hm_live)
   hm_host_target(hm_sim_uno)
   add_executable(handymap-sim-uno ${CMAKE_CURRENT_SOURCE_DIR}/runner/main.cpp)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <thread>
 
@@ -21,18 +22,12 @@ namespace {
 
 using geo::kPi;
 using geo::wrap_rad;
-constexpr uint64_t kAdcPeriodUs = 10000;  // the firmware's sense task rate
 
 double wall_now_s() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-uint16_t to_10bit(uint16_t v, uint16_t adc_max) {
-  if (adc_max == 0) return 0;
-  const uint32_t s = (static_cast<uint32_t>(v) * 1023u + adc_max / 2u) / adc_max;
-  return static_cast<uint16_t>(std::min<uint32_t>(s, 1023u));
-}
 
 SimBoard& board() { return SimBoard::instance(); }
 
@@ -62,6 +57,19 @@ std::vector<Landmark> landmarks_from_text(const std::string& t) {
     out.push_back(l);
   }
   return out;
+}
+
+const World& checked_world(const World& world, const RobotConfig& robot) {
+  if (!world.start()) throw SimError(world.source_path(), "the world has no start pose (key 'start')");
+  const std::string incompatible = firmware_compatibility(robot);
+  if (!incompatible.empty()) throw SimError(robot.name, incompatible);
+  return world;
+}
+
+RunnerOptions replay_options(RunnerOptions opt, const SensorLog& log) {
+  const auto it = log.meta.find("step_us");
+  if (it != log.meta.end()) opt.step_us = static_cast<uint32_t>(std::stoul(it->second));
+  return opt;
 }
 
 }  // namespace
@@ -151,29 +159,28 @@ const char* stop_reason_name(StopReason r) {
 }
 
 Runner::Runner(const World& world, const RobotConfig& robot, const RunnerOptions& opt)
-    : opt_(opt), world_(&world) {
-  if (!world.start()) throw SimError(world.source_path(), "the world has no start pose (key 'start')");
-  const std::string incompatible = firmware_compatibility(robot);
-  if (!incompatible.empty()) throw SimError(robot.name, incompatible);
-  start_ = *world.start();
-  robot_ = std::make_unique<SimRobot>(robot, world, start_, opt.seed);
+    : opt_(opt),
+      world_(&checked_world(world, robot)),
+      plant_(std::make_unique<Plant>(world, robot, *world.start(), opt.seed)),
+      frame_{*world.start()},
+      wire_(opt.step_us) {
   log_.meta["step_us"] = std::to_string(opt_.step_us);
   log_.meta["seed"] = std::to_string(opt_.seed);
   log_.meta["robot"] = robot.name;
   log_.meta["world"] = world.source_path();
+  const Pose2& s = frame_.origin_world;
   char start[96];
-  std::snprintf(start, sizeof(start), "%.17g,%.17g,%.17g", start_.x_m, start_.y_m, start_.theta_rad);
+  std::snprintf(start, sizeof(start), "%.17g,%.17g,%.17g", s.x_m, s.y_m, s.theta_rad);
   log_.meta["start"] = start;
   boot();
 }
 
 Runner::Runner(const SensorLog& log, const World* world, const RunnerOptions& opt)
-    : opt_(opt), world_(world), replay_(true), log_(log) {
-  auto it = log_.meta.find("step_us");
-  if (it != log_.meta.end()) opt_.step_us = static_cast<uint32_t>(std::stoul(it->second));
-  it = log_.meta.find("start");
+    : opt_(replay_options(opt, log)), world_(world), replay_(true), log_(log), wire_(opt_.step_us) {
+  auto it = log_.meta.find("start");
   if (it != log_.meta.end()) {
-    std::sscanf(it->second.c_str(), "%lf,%lf,%lf", &start_.x_m, &start_.y_m, &start_.theta_rad);
+    Pose2& s = frame_.origin_world;
+    std::sscanf(it->second.c_str(), "%lf,%lf,%lf", &s.x_m, &s.y_m, &s.theta_rad);
   }
   for (size_t i = 0; i < log_.records.size(); ++i) {
     if (log_.records[i].kind == RecordKind::Sonar) replay_sonar_index_.push_back(i);
@@ -248,21 +255,11 @@ int Runner::set_landmarks_from_world() {
   return static_cast<int>(table.size());
 }
 
-Pose2 Runner::world_to_map(const Pose2& p) const {
-  const double c = std::cos(start_.theta_rad), s = std::sin(start_.theta_rad);
-  const double dx = p.x_m - start_.x_m, dy = p.y_m - start_.y_m;
-  return Pose2{c * dx + s * dy, -s * dx + c * dy, wrap_rad(p.theta_rad - start_.theta_rad)};
-}
 
-Pose2 Runner::map_to_world(const Pose2& p) const {
-  const double c = std::cos(start_.theta_rad), s = std::sin(start_.theta_rad);
-  return Pose2{start_.x_m + c * p.x_m - s * p.y_m, start_.y_m + s * p.x_m + c * p.y_m,
-               wrap_rad(p.theta_rad + start_.theta_rad)};
-}
 
 Pose2 Runner::true_pose_map() const {
-  if (!robot_) return Pose2{};
-  return world_to_map(robot_->body.pose());
+  if (!plant_) return Pose2{};
+  return plant_->true_pose_map();
 }
 
 double Runner::wall_s() const { return wall_accum_s_; }
@@ -286,9 +283,8 @@ void Runner::on_trigger_fall(uint8_t sensor, uint32_t fall_us) {
     }
     r = rec;
   } else {
-    if (sensor >= robot_->sonars.size()) return;  // no such sensor: the trigger goes unanswered
-    const double servo = robot_->config.has_servo ? robot_->servo.angle_rad() : 0.0;
-    const SonarReading s = robot_->sonars.fire(sensor, now_us_, *world_, robot_->body.pose(), servo);
+    if (sensor >= plant_->robot().sonars.size()) return;  // no such sensor: the trigger goes unanswered
+    const SonarReading s = plant_->fire_sonar(sensor, now_us_);
     r.rise_delay_us = kEchoRiseDelayUs;
     r.width_us = s.echo_us;
     r.echo = s.echo;
@@ -306,26 +302,22 @@ void Runner::on_trigger_fall(uint8_t sensor, uint32_t fall_us) {
 
 void Runner::apply_world_inputs(uint32_t dt_us) {
   SimBoard& b = board();
-  SimRobot& rb = *robot_;
-  rb.body.set_duty(static_cast<double>(b.motor_left_duty) / hal::kMotorDutyMax,
-                   static_cast<double>(b.motor_right_duty) / hal::kMotorDutyMax);
-  if (rb.config.has_servo) rb.servo.set_target_rad(b.servo_angle_bam * geo::kRadPerBam);
-  rb.step(dt_us);
+  SimRobot& rb = plant_->robot();
+  plant_->drive(DriveCommand{static_cast<double>(b.motor_left_duty) / hal::kMotorDutyMax,
+                             static_cast<double>(b.motor_right_duty) / hal::kMotorDutyMax,
+                             b.servo_angle_bam * geo::kRadPerBam},
+                dt_us);
   rb.body.take_edges();  // the counters below carry the same information; the edge list would grow forever
   // Counters as the port's 16-bit registers hold them (two's complement for quadrature).
   b.encoders.left = static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(0)) & 0xFFFFu);
   b.encoders.right = static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(1)) & 0xFFFFu);
   b.encoders.invalid = 0;
-  if ((!rb.lights.empty() || !rb.grounds.empty()) && now_us_ >= next_adc_us_) {
-    next_adc_us_ = now_us_ + kAdcPeriodUs;
+  FloorAdc adc;
+  if (plant_->sample_floor(now_us_, adc)) {
     SensorRecord r;
     r.t_us = now_us_;
     r.kind = RecordKind::Adc;
-    const Pose2 pose = rb.body.pose();
-    if (rb.lights.size() >= 1) r.adc[0] = to_10bit(rb.lights[0].read(*world_, pose), rb.config.light.adc_max);
-    if (rb.lights.size() >= 2) r.adc[1] = to_10bit(rb.lights[1].read(*world_, pose), rb.config.light.adc_max);
-    if (!rb.grounds.empty()) r.adc[2] = to_10bit(rb.grounds[0].read(*world_, pose), rb.config.ground.adc_max);
-    for (uint8_t i = 0; i < 3; ++i) b.adc[i] = r.adc[i];
+    for (uint8_t i = 0; i < 3; ++i) b.adc[i] = r.adc[i] = adc.counts[i];
     if (opt_.record) log_.records.push_back(r);
   }
 }
@@ -349,26 +341,10 @@ void Runner::apply_replay_inputs() {
 }
 
 void Runner::sample_imu() {
-  if (!robot_ || !robot_->imu || now_us_ < next_gyro_us_) return;
-  Imu& imu = *robot_->imu;
-  const ImuConfig& c = imu.config();
-  next_gyro_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.gyro_rate_hz)));
-  const ImuTruth truth = robot_->truth();
   SensorRecord r;
+  if (!plant_->sample_imu(now_us_, r.imu)) return;
   r.t_us = now_us_;
   r.kind = RecordKind::Imu;
-  r.imu.t_us = now_us_;
-  r.imu.gyro_z_rad_s = imu.gyro_z_rad_s(now_us_, truth);
-  const Vec3 a = imu.accel_m_s2(truth);
-  r.imu.accel_x_m_s2 = a.x;
-  r.imu.accel_y_m_s2 = a.y;
-  if (now_us_ >= next_mag_us_) {
-    next_mag_us_ = now_us_ + static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, c.mag_rate_hz)));
-    const Vec3 m = imu.mag_ut(truth);
-    r.imu.has_mag = true;
-    r.imu.mag_x_ut = m.x;
-    r.imu.mag_y_ut = m.y;
-  }
   r.id = r.imu.has_mag ? 1 : 0;
   if (opt_.record) log_.records.push_back(r);
   if (imu_sink_) imu_sink_(r.imu);
@@ -376,34 +352,18 @@ void Runner::sample_imu() {
 
 void Runner::move_uart(double now_s) {
   SimBoard& b = board();
-  // Wire credit per direction in byte-microseconds; at most one step's worth plus one byte saved.
-  const uint64_t per_step = static_cast<uint64_t>(opt_.step_us) * kUartBytesPerS;
-  const uint64_t cap = per_step + 1000000u;
-  up_credit_ = std::min(up_credit_ + per_step, cap);
-  size_t n_up = std::min<size_t>(b.uart_tx.size(), static_cast<size_t>(up_credit_ / 1000000u));
+  wire_.earn_step();
+  const size_t n_up = wire_.take_up(b.uart_tx.size());
   if (n_up > 0) {
-    up_credit_ -= static_cast<uint64_t>(n_up) * 1000000u;
     std::vector<uint8_t> chunk(b.uart_tx.begin(), b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
     b.uart_tx.erase(b.uart_tx.begin(), b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
-    bytes_up_ += n_up;
     if (peer_ != nullptr) peer_->from_firmware(chunk.data(), chunk.size(), now_s);
   }
-  if (peer_ != nullptr) peer_->to_firmware(now_s, down_queue_);
-  down_credit_ = std::min(down_credit_ + per_step, cap);
-  const size_t waiting = down_queue_.size() - down_head_;
-  const size_t n_down = std::min<size_t>(waiting, static_cast<size_t>(down_credit_ / 1000000u));
+  if (peer_ != nullptr) peer_->to_firmware(now_s, wire_.down_queue());
+  const size_t n_down = wire_.take_down(SIZE_MAX);
   if (n_down > 0) {
-    down_credit_ -= static_cast<uint64_t>(n_down) * 1000000u;
-    b.push_rx(down_queue_.data() + down_head_, n_down);
-    down_head_ += n_down;
-    bytes_down_ += n_down;
-  }
-  if (down_head_ == down_queue_.size()) {
-    down_queue_.clear();
-    down_head_ = 0;
-  } else if (down_head_ > 65536) {
-    down_queue_.erase(down_queue_.begin(), down_queue_.begin() + static_cast<std::ptrdiff_t>(down_head_));
-    down_head_ = 0;
+    b.push_rx(wire_.down_front(), n_down);
+    wire_.pop_down(n_down);
   }
 }
 
@@ -412,8 +372,8 @@ void Runner::sample_trajectory() {
   next_traj_us_ = now_us_ + static_cast<uint64_t>(std::llround(opt_.trajectory_period_s * 1e6));
   TrajectorySample s;
   s.t_s = now_s();
-  if (robot_) {
-    s.true_world = robot_->body.pose();
+  if (plant_) {
+    s.true_world = plant_->robot().body.pose();
     s.true_map = world_to_map(s.true_world);
   }
   if (estimate_) s.has_estimate = estimate_(s.estimate);
@@ -508,6 +468,4 @@ StopReason Runner::run() {
 //   values at those steps gives the firmware bit-identical inputs; any difference in its own
 //   behaviour (a trigger at another time) is reported as a divergence instead of silently mapping
 //   garbage.
-// - UART: 115200 8N1 carries 11520 bytes/s; each direction earns step_us * 11520 / 1e6 bytes per
-//   step (integer credit in byte-microseconds, so no rounding drift), at most one step and one byte
-//   saved up, the way a real wire cannot burst after a silence.
+// - The UART is paced by the plant's UartWire (115200 8N1, byte credit per step).

@@ -1,10 +1,11 @@
 // The real AVR firmware image (handymap-fw.elf for the Arduino Mega 2560) running cycle by cycle
-// in Debian's libsimavr, wired to the same simulated world and robot as host_sim:
+// in Debian's libsimavr, wired to the same plant (sim::Plant: robot, world, sampling schedules,
+// UART pacing) as the native runner:
 //   - HC-SR04s: trigger pins (PORTA) watched; the falling edge of a >= 10 us pulse fires that
 //     sonar in the world model and drives its echo pin (PORTB) high for the flight time;
 //   - encoders: the simulated wheels' quadrature edges toggle INT0..INT3 (PD0..PD3) at their cycle;
 //   - motors: Timer4 OCR4A / OCR4B duty and the PC7 / PC6 direction pins drive the wheels;
-//   - light / ground sensors: ADC0..ADC2 (millivolts at AVcc = 5 V);
+//   - light / ground sensors (robots that have them): ADC0..ADC2 (millivolts at AVcc = 5 V);
 //   - USART0: bytes to and from a sim::LinkPeer (BridgeCore in-process, a pty, ...), paced at the
 //     wire rate; every frame the firmware sends is also decoded here (FirmwareTraffic).
 // Simulated time is the CPU's cycle count at 16 MHz; the world is stepped every step_us.
@@ -20,8 +21,10 @@
 
 #include "hm/proto/frame.hpp"
 #include "hm/proto/messages.hpp"
+#include "hm/sim/plant.hpp"
 #include "hm/sim/robot_config.hpp"
 #include "hm/sim/runner.hpp"
+#include "hm/sim/uart_wire.hpp"
 #include "hm/sim/world.hpp"
 
 struct avr_t;
@@ -132,11 +135,11 @@ class AvrMission {
   uint32_t stack_high_water_bytes() const;
 
   /// The simulated robot (true pose, encoders, collisions, distance).
-  const sim::SimRobot& robot() const { return *robot_; }
+  const sim::SimRobot& robot() const { return plant_.robot(); }
   /// Start pose, world frame (the firmware's map-frame origin).
-  const sim::Pose2& start_world() const { return start_; }
+  const sim::Pose2& start_world() const { return plant_.frame().origin_world; }
   /// World -> the firmware's map frame.
-  sim::Pose2 world_to_map(const sim::Pose2& p) const;
+  sim::Pose2 world_to_map(const sim::Pose2& p) const { return plant_.frame().to_map(p); }
   const FirmwareTraffic& traffic() const { return traffic_; }
   const PinCounters& pins() const { return pins_; }
   const IsrLatency& isr_latency() const { return isr_; }
@@ -180,9 +183,8 @@ class AvrMission {
   uint64_t us_to_cycles(uint64_t us) const;
 
   AvrSimOptions opt_;
-  const sim::World& world_;
-  std::unique_ptr<sim::SimRobot> robot_;
-  sim::Pose2 start_;
+  sim::Plant plant_;
+  sim::UartWire wire_;
   avr_t* avr_ = nullptr;
   std::vector<SonarPin> sonars_;
   avr_irq_t* echo_irq_[8] = {};
@@ -203,12 +205,7 @@ class AvrMission {
   std::string cpu_error_;
 
   uint64_t now_us_ = 0;
-  uint64_t next_adc_us_ = 0;
-  uint64_t next_gyro_us_ = 0, next_mag_us_ = 0;
-  uint64_t down_credit_ = 0;  // byte-microseconds of wire time, peer -> firmware
   std::vector<uint8_t> up_bytes_;
-  std::vector<uint8_t> down_queue_;
-  size_t down_head_ = 0;
   sim::LinkPeer* peer_ = nullptr;
   std::function<void(const sim::ImuRecord&)> imu_sink_;
 

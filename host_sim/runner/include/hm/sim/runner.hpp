@@ -10,17 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "hm/sim/plant.hpp"
 #include "hm/sim/robot_config.hpp"
 #include "hm/sim/sensor_log.hpp"
+#include "hm/sim/uart_wire.hpp"
 #include "hm/sim/world.hpp"
 
 namespace hm::sim {
-
-/// Delay from the trigger's falling edge to the HC-SR04's echo rising edge (its 8-cycle 40 kHz
-/// burst plus the module's start-up), us.
-constexpr uint32_t kEchoRiseDelayUs = 460;
-/// UART payload rate at 115200 baud 8N1 (10 bits per byte), bytes/s.
-constexpr uint32_t kUartBytesPerS = 11520;
 
 /// Drive geometry the firmware was compiled with (HM_CFG_APP_* in mcu/app/app_config.hpp).
 struct FirmwareGeometry {
@@ -86,7 +82,7 @@ const char* stop_reason_name(StopReason r);
 /// The lockstep loop. Owns the firmware (a process-wide singleton: one Runner at a time).
 class Runner {
  public:
-  /// Simulated world: the robot is placed at the world's start pose (SimError when it has none or
+  /// Simulated world: the robot (the plant) is placed at the world's start pose (SimError when it has none or
   /// it collides). world and robot must outlive the runner. The firmware is reset and booted.
   Runner(const World& world, const RobotConfig& robot, const RunnerOptions& opt);
   /// Replay: inputs come from @p log (its header's step_us wins over opt.step_us). @p world may be
@@ -129,14 +125,14 @@ class Runner {
   double now_s() const { return static_cast<double>(now_us_) * 1e-6; }
   uint64_t now_us() const { return now_us_; }
   /// True in sim mode (a world and a robot body exist).
-  bool simulated() const { return robot_ != nullptr; }
+  bool simulated() const { return plant_ != nullptr; }
   /// The robot (sim mode only; null in replay).
-  const SimRobot* robot() const { return robot_.get(); }
+  const SimRobot* robot() const { return plant_ ? &plant_->robot() : nullptr; }
   /// Start pose in the world frame (the firmware's map frame origin).
-  const Pose2& start_world() const { return start_; }
+  const Pose2& start_world() const { return frame_.origin_world; }
   /// World -> map frame (the firmware's start frame) and back.
-  Pose2 world_to_map(const Pose2& p) const;
-  Pose2 map_to_world(const Pose2& p) const;
+  Pose2 world_to_map(const Pose2& p) const { return frame_.to_map(p); }
+  Pose2 map_to_world(const Pose2& p) const { return frame_.to_world(p); }
   /// Truth in the map frame (sim mode; zero pose in replay).
   Pose2 true_pose_map() const;
   /// Samples so far.
@@ -151,8 +147,8 @@ class Runner {
   /// Echo pulses injected, sonar timeouts injected, bytes moved each way.
   uint64_t echoes() const { return echoes_; }
   uint64_t timeouts() const { return timeouts_; }
-  uint64_t bytes_to_peer() const { return bytes_up_; }
-  uint64_t bytes_to_firmware() const { return bytes_down_; }
+  uint64_t bytes_to_peer() const { return wire_.bytes_up(); }
+  uint64_t bytes_to_firmware() const { return wire_.bytes_down(); }
   /// Wall-clock seconds spent in step() so far.
   double wall_s() const;
 
@@ -167,8 +163,8 @@ class Runner {
 
   RunnerOptions opt_;
   const World* world_ = nullptr;
-  std::unique_ptr<SimRobot> robot_;
-  Pose2 start_;
+  std::unique_ptr<Plant> plant_;  // null in replay
+  MapFrame frame_;
   bool replay_ = false;
   SensorLog log_;
   size_t replay_pos_ = 0;        // next non-sonar record
@@ -183,18 +179,10 @@ class Runner {
   std::function<void(const ImuRecord&)> imu_sink_;
   std::function<bool(Pose2&)> estimate_;
 
+  UartWire wire_;
   uint64_t now_us_ = 0;
-  uint64_t next_gyro_us_ = 0;
-  uint64_t next_mag_us_ = 0;
-  uint64_t next_adc_us_ = 0;
   uint64_t next_traj_us_ = 0;
   uint64_t next_progress_us_ = 0;
-  uint64_t up_credit_ = 0;    // byte-microseconds of wire time earned, firmware -> peer
-  uint64_t down_credit_ = 0;  // peer -> firmware
-  uint64_t bytes_up_ = 0;
-  uint64_t bytes_down_ = 0;
-  std::vector<uint8_t> down_queue_;
-  size_t down_head_ = 0;
   uint32_t encoder_reads_ = 0;
   uint64_t echoes_ = 0;
   uint64_t timeouts_ = 0;
