@@ -4,24 +4,20 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 
 #include "hm/app/app.hpp"
 #include "hm/sim/peers.hpp"
 #include "hm/sim/robot_config.hpp"
-#include "hm/sim/session.hpp"
+#include "hm/sim/run_loop.hpp"
+#include "hm/sim/run_outputs.hpp"
+#include "hm/sim/runner.hpp"
 #include "hm/sim/sim_board.hpp"
 #include "hm/sim/sim_error.hpp"
 #include "hm/sim/world.hpp"
 
 namespace hm::sim {
 namespace {
-
-double wall_now_s() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
 
 long rss_kb() {
   std::FILE* f = std::fopen("/proc/self/statm", "r");
@@ -222,10 +218,7 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
 
   RunnerOptions ro;
   ro.seed = m.seed;
-  ro.max_sim_s = m.sim_s;
   ro.record = false;
-  ro.progress_period_s = 0.0;
-  ro.trajectory_period_s = m.trajectory_period_s;
   Runner r(world, robot, ro);
   if (!robot.ground_sensors.empty()) r.set_landmarks_from_world();
 
@@ -257,8 +250,11 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
     res.samples.push_back(s);
   };
 
-  const double wall0 = wall_now_s();
-  while (r.step()) {
+  LoopOptions lo;
+  lo.max_sim_s = m.sim_s;
+  lo.trajectory_period_s = m.trajectory_period_s;
+  LoopHooks hooks;
+  hooks.after_step = [&] {
     const double t = r.now_s();
     if (faults_on && t >= faults_end_s) {
       fp.set_faults(FaultConfig{}, FaultConfig{});
@@ -283,12 +279,13 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
       sample(t);
       next_sample_s += m.sample_period_s;
     }
-  }
-  res.wall_s = wall_now_s() - wall0;
+  };
+  const LoopResult loop = run_loop(r, lo, hooks);
+  res.wall_s = loop.wall_s;
   if (m.sample_period_s > 0.0) sample(r.now_s());
 
   const link::BridgeCore& core = bridge->core();
-  res.stop_reason = stop_reason_name(r.stop_reason());
+  res.stop_reason = stop_reason_name(loop.reason);
   res.sim_s = r.now_s();
   res.exploration_done = core.exploration_done();
   const mapping::AccuracyResult a = mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});

@@ -1,15 +1,18 @@
 # host_sim/runner: the lockstep runner (hm_sim) and the handymap-sim program.
-#   hm_sim       runner (on the plant, hm_sim_plant), link peers (bridge in-process, pty, scripted), sessions/demos,
-#                the live view of a run (hm_live) and its report.html
+#   hm_sim       runner, link peers (bridge in-process, pty, scripted), sessions/demos, and the run
+#                pipeline of host_sim/pipeline (loop, live view of a run, report, export); built
+#                once per firmware configuration because runner/ links that firmware
 #   handymap-sim CLI (CLI11)
 # hm_link, hm_mapping, hm_fusion and hm_live are defined later (bridge/), which
 # target_link_libraries allows.
 if(TARGET hm_sim_world AND TARGET hm_app)
   find_package(CLI11 CONFIG REQUIRED)
-  file(GLOB HM_SIM_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runner/*.cpp)
+  file(GLOB HM_SIM_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runner/*.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp)
   list(REMOVE_ITEM HM_SIM_RUNNER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/runner/main.cpp)
   add_library(hm_sim STATIC ${HM_SIM_RUNNER_SOURCES})
-  target_include_directories(hm_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
+  target_include_directories(hm_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include
+                                           ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/include)
   target_link_libraries(hm_sim PUBLIC hm_sim_plant hm_sim_world hm_app hm_host_hal hm_link hm_mapping hm_fusion hm_live)
   hm_host_target(hm_sim)
 
@@ -20,7 +23,8 @@ if(TARGET hm_sim_world AND TARGET hm_app)
   # The same runner on the reduced (uno) firmware: the handyboard preset's servo sonar,
   # single-channel encoders and light/ground sensors.
   add_library(hm_sim_uno STATIC ${HM_SIM_RUNNER_SOURCES})
-  target_include_directories(hm_sim_uno PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include)
+  target_include_directories(hm_sim_uno PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runner/include
+                                               ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/include)
   target_link_libraries(hm_sim_uno PUBLIC hm_sim_plant hm_sim_world hm_app_uno hm_host_hal_uno hm_link hm_mapping
                                           hm_fusion hm_live)
   hm_host_target(hm_sim_uno)

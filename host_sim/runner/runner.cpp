@@ -2,15 +2,12 @@
 #include "hm/sim/runner.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
-#include <thread>
 
 #include "hm/app/app.hpp"
 #include "hm/app/app_config.hpp"
-#include "hm/core/grid_config.hpp"
 #include "hm/hal/motor.hpp"
 #include "hm/hal/system.hpp"
 #include "hm/proto/messages.hpp"
@@ -19,15 +16,6 @@
 
 namespace hm::sim {
 namespace {
-
-using geo::kPi;
-using geo::wrap_rad;
-
-double wall_now_s() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 
 SimBoard& board() { return SimBoard::instance(); }
 
@@ -59,6 +47,14 @@ std::vector<Landmark> landmarks_from_text(const std::string& t) {
   return out;
 }
 
+/// The landmark table recorded in @p log's header, given to the firmware (none when absent).
+void apply_recorded_landmarks(const SensorLog& log) {
+  const auto it = log.meta.find("landmarks");
+  if (it == log.meta.end()) return;
+  const std::vector<Landmark> l = landmarks_from_text(it->second);
+  app::app_set_landmarks(l.data(), static_cast<uint8_t>(l.size()));
+}
+
 const World& checked_world(const World& world, const RobotConfig& robot) {
   if (!world.start()) throw SimError(world.source_path(), "the world has no start pose (key 'start')");
   const std::string incompatible = firmware_compatibility(robot);
@@ -73,90 +69,6 @@ RunnerOptions replay_options(RunnerOptions opt, const SensorLog& log) {
 }
 
 }  // namespace
-
-FirmwareGeometry firmware_geometry() {
-  FirmwareGeometry g{};
-  g.wheel_diameter_m = HM_CFG_APP_WHEEL_DIAMETER_UM / 1e6;
-  g.base_width_m = HM_CFG_APP_WHEEL_BASE_UM / 1e6;
-  g.counts_per_wheel_rev = static_cast<double>(HM_CFG_APP_COUNTS_PER_MOTOR_REV) * HM_CFG_APP_GEAR_NUM /
-                           HM_CFG_APP_GEAR_DEN;
-  g.sonar_count = app::kSonarCount;
-  g.sonar_sweep = app::kSonarSweep;
-  g.quadrature = app::kEncoderQuadrature;
-  g.sonar_ring_m = app::kSonarRingMm / 1000.0;
-  g.ground_sensor_fwd_m = app::kGroundSensorFwdMm / 1000.0;
-  g.cell_mm = kGridCellMm;
-  return g;
-}
-
-std::string firmware_compatibility(const RobotConfig& robot) {
-  const FirmwareGeometry g = firmware_geometry();
-  std::ostringstream build;
-  build << "this firmware build has " << g.sonar_count << (g.sonar_sweep ? " sonar(s) on a servo" : " fixed sonars")
-        << " and " << (g.quadrature ? "quadrature" : "single-channel")
-        << " encoders (compile-time: HM_CFG_SONAR_COUNT, HM_CFG_SONAR_SWEEP, HM_CFG_ENCODER_QUADRATURE "
-           "in mcu/boards/host/hm_board_config.hpp)";
-  bool on_servo = false;
-  for (const SonarMount& m : robot.sonars) on_servo = on_servo || m.on_servo;
-  const bool quad = robot.drive.encoder == EncoderType::Quadrature;
-  std::string why;
-  if (on_servo != g.sonar_sweep) {
-    why = on_servo ? "its sonar sweeps on a servo" : "its sonars are fixed";
-  } else if (static_cast<int>(robot.sonars.size()) != g.sonar_count) {
-    why = "it has " + std::to_string(robot.sonars.size()) + " sonars";
-  } else if (quad != g.quadrature) {
-    why = quad ? "it has quadrature encoders" : "it has single-channel encoders";
-  } else if (!g.sonar_sweep) {
-    for (size_t i = 0; i < robot.sonars.size(); ++i) {
-      const double want = 2.0 * kPi * static_cast<double>(i) / g.sonar_count;
-      if (std::fabs(wrap_rad(robot.sonars[i].yaw_rad - want)) > 1.0 * kPi / 180.0) {
-        why = "its sonar " + std::to_string(i) + " does not look at " +
-              std::to_string(static_cast<int>(std::lround(want * 180.0 / kPi))) +
-              " degrees (the firmware's ring: sensor i at i * 360 / N, counter-clockwise)";
-        break;
-      }
-    }
-  }
-  if (why.empty()) return "";
-  return "robot '" + robot.name + "' cannot run on this firmware: " + why + ", but " + build.str();
-}
-
-std::string adapt_drive_to_firmware(RobotConfig& robot) {
-  const FirmwareGeometry g = firmware_geometry();
-  DriveConfig& d = robot.drive;
-  const double cpr = d.encoder_on_motor_shaft ? d.counts_per_rev * d.gear_ratio : d.counts_per_rev;
-  if (std::fabs(d.wheel_diameter_m - g.wheel_diameter_m) < 1e-6 &&
-      std::fabs(d.base_width_m - g.base_width_m) < 1e-6 && std::fabs(cpr - g.counts_per_wheel_rev) < 1e-6) {
-    return "";
-  }
-  char note[400];
-  std::snprintf(note, sizeof(note),
-                "robot '%s': drive geometry (wheels %.0f mm, base %.0f mm, %.0f counts/turn) differs "
-                "from the firmware's compile-time geometry (%.0f mm, %.0f mm, %.0f counts/turn); "
-                "simulating the firmware's geometry with the preset's top speed and errors",
-                robot.name.c_str(), d.wheel_diameter_m * 1e3, d.base_width_m * 1e3, cpr,
-                g.wheel_diameter_m * 1e3, g.base_width_m * 1e3, g.counts_per_wheel_rev);
-  const double top_speed_m_s = d.max_motor_rpm / d.gear_ratio / 60.0 * kPi * d.wheel_diameter_m;
-  d.wheel_diameter_m = g.wheel_diameter_m;
-  d.base_width_m = g.base_width_m;
-  d.counts_per_rev = g.counts_per_wheel_rev;
-  d.encoder_on_motor_shaft = false;
-  d.max_motor_rpm = top_speed_m_s / (kPi * g.wheel_diameter_m) * 60.0 * d.gear_ratio;
-  d.robot_radius_m = std::max(d.robot_radius_m, g.base_width_m / 2.0 + 0.01);
-  return note;
-}
-
-const char* stop_reason_name(StopReason r) {
-  switch (r) {
-    case StopReason::MaxTime: return "max-sim-s";
-    case StopReason::Done: return "done";
-    case StopReason::ReplayEnd: return "replay-end";
-    case StopReason::Interrupted: return "interrupted";
-    case StopReason::Watchdog: return "watchdog";
-    case StopReason::ReplayDiverged: return "replay-diverged";
-  }
-  return "?";
-}
 
 Runner::Runner(const World& world, const RobotConfig& robot, const RunnerOptions& opt)
     : opt_(opt),
@@ -177,7 +89,7 @@ Runner::Runner(const World& world, const RobotConfig& robot, const RunnerOptions
 
 Runner::Runner(const SensorLog& log, const World* world, const RunnerOptions& opt)
     : opt_(replay_options(opt, log)), world_(world), replay_(true), log_(log), wire_(opt_.step_us) {
-  auto it = log_.meta.find("start");
+  const auto it = log_.meta.find("start");
   if (it != log_.meta.end()) {
     Pose2& s = frame_.origin_world;
     std::sscanf(it->second.c_str(), "%lf,%lf,%lf", &s.x_m, &s.y_m, &s.theta_rad);
@@ -187,11 +99,7 @@ Runner::Runner(const SensorLog& log, const World* world, const RunnerOptions& op
   }
   replay_end_us_ = log_.records.empty() ? 0 : log_.records.back().t_us;
   boot();
-  it = log_.meta.find("landmarks");
-  if (it != log_.meta.end()) {
-    const std::vector<Landmark> l = landmarks_from_text(it->second);
-    app::app_set_landmarks(l.data(), static_cast<uint8_t>(l.size()));
-  }
+  apply_recorded_landmarks(log_);
 }
 
 Runner::~Runner() {
@@ -209,9 +117,6 @@ void Runner::boot() {
   app::BootInfo boot{proto::kResetPowerOn, 0};
   app::app_init(b.time_us(), boot);
   encoder_reads_ = b.encoder_reads;
-  next_traj_us_ = 0;
-  next_progress_us_ = opt_.progress_period_s > 0.0 ? static_cast<uint64_t>(opt_.progress_period_s * 1e6) : 0;
-  sample_trajectory();
 }
 
 void Runner::reset_firmware(bool watchdog) {
@@ -225,11 +130,7 @@ void Runner::reset_firmware(bool watchdog) {
   app::BootInfo info{static_cast<uint8_t>(watchdog ? proto::kResetWatchdog : proto::kResetPowerOn), 0};
   app::app_init(b.time_us(), info);
   encoder_reads_ = b.encoder_reads;
-  const auto it = log_.meta.find("landmarks");  // the table is part of the firmware image's setup
-  if (it != log_.meta.end()) {
-    const std::vector<Landmark> l = landmarks_from_text(it->second);
-    app::app_set_landmarks(l.data(), static_cast<uint8_t>(l.size()));
-  }
+  apply_recorded_landmarks(log_);  // the table is part of the firmware image's setup
   ++firmware_resets_;
 }
 
@@ -255,17 +156,16 @@ int Runner::set_landmarks_from_world() {
   return static_cast<int>(table.size());
 }
 
-
-
-Pose2 Runner::true_pose_map() const {
-  if (!plant_) return Pose2{};
-  return plant_->true_pose_map();
+Pose2 Runner::firmware_pose() const {
+  const app::AppStatus& st = app::app_status();
+  return geo::pose_of_mm_bam(st.x_mm, st.y_mm, st.heading_bam);
 }
 
-double Runner::wall_s() const { return wall_accum_s_; }
+void Runner::set_run_meta(const std::string& key, const std::string& value) {
+  if (!replay_) log_.meta[key] = value;
+}
 
 void Runner::on_trigger_fall(uint8_t sensor, uint32_t fall_us) {
-  SimBoard& b = board();
   SensorRecord r;
   r.t_us = now_us_;
   r.kind = RecordKind::Sonar;
@@ -292,7 +192,7 @@ void Runner::on_trigger_fall(uint8_t sensor, uint32_t fall_us) {
     r.true_range_mm = s.echo ? static_cast<uint32_t>(std::lround(s.true_range_m * 1000.0)) : 0;
     if (opt_.record) log_.records.push_back(r);
   }
-  b.inject_echo(sensor, fall_us + r.rise_delay_us, r.width_us);
+  board().inject_echo(sensor, fall_us + r.rise_delay_us, r.width_us);
   if (r.echo) {
     ++echoes_;
   } else {
@@ -350,6 +250,20 @@ void Runner::sample_imu() {
   if (imu_sink_) imu_sink_(r.imu);
 }
 
+void Runner::record_encoders() {
+  SimBoard& b = board();
+  if (b.encoder_reads == encoder_reads_) return;
+  encoder_reads_ = b.encoder_reads;
+  if (replay_ || !opt_.record) return;
+  SensorRecord r;
+  r.t_us = now_us_;
+  r.kind = RecordKind::Encoder;
+  r.enc[0] = b.encoders.left;
+  r.enc[1] = b.encoders.right;
+  r.enc[2] = b.encoders.invalid;
+  log_.records.push_back(r);
+}
+
 void Runner::move_uart(double now_s) {
   SimBoard& b = board();
   wire_.earn_step();
@@ -367,25 +281,8 @@ void Runner::move_uart(double now_s) {
   }
 }
 
-void Runner::sample_trajectory() {
-  if (now_us_ < next_traj_us_) return;
-  next_traj_us_ = now_us_ + static_cast<uint64_t>(std::llround(opt_.trajectory_period_s * 1e6));
-  TrajectorySample s;
-  s.t_s = now_s();
-  if (plant_) {
-    s.true_world = plant_->robot().body.pose();
-    s.true_map = world_to_map(s.true_world);
-  }
-  if (estimate_) s.has_estimate = estimate_(s.estimate);
-  const app::AppStatus& st = app::app_status();
-  s.firmware = geo::pose_of_mm_bam(st.x_mm, st.y_mm, st.heading_bam);
-  trajectory_.push_back(s);
-}
-
 bool Runner::step() {
   if (over_) return false;
-  const double w0 = wall_now_s();
-  if (pace_origin_wall_s_ < 0.0) pace_origin_wall_s_ = w0;
   SimBoard& b = board();
   now_us_ += opt_.step_us;
   b.advance_us(opt_.step_us);
@@ -396,64 +293,56 @@ bool Runner::step() {
     sample_imu();
   }
   app::app_step(b.time_us());
-  if (b.encoder_reads != encoder_reads_) {
-    encoder_reads_ = b.encoder_reads;
-    if (!replay_ && opt_.record) {
-      SensorRecord r;
-      r.t_us = now_us_;
-      r.kind = RecordKind::Encoder;
-      r.enc[0] = b.encoders.left;
-      r.enc[1] = b.encoders.right;
-      r.enc[2] = b.encoders.invalid;
-      log_.records.push_back(r);
-    }
-  }
+  record_encoders();
   move_uart(now_s());
-  sample_trajectory();
-  if (progress_ && next_progress_us_ > 0 && now_us_ >= next_progress_us_) {
-    next_progress_us_ += static_cast<uint64_t>(opt_.progress_period_s * 1e6);
-    progress_(now_s());
-  }
-
   if (b.watchdog_expired()) {
-    over_ = true;
-    reason_ = StopReason::Watchdog;
+    end(StopReason::Watchdog);
   } else if (replay_ && !replay_error_.empty()) {
-    over_ = true;
-    reason_ = StopReason::ReplayDiverged;
+    end(StopReason::ReplayDiverged);
   } else if (replay_ && now_us_ >= replay_end_us_) {
-    over_ = true;
-    reason_ = StopReason::ReplayEnd;
-  } else if (interrupted_) {
-    over_ = true;
-    reason_ = StopReason::Interrupted;
-  } else if (!replay_ && stop_check_ && stop_check_(now_s())) {
-    over_ = true;
-    reason_ = StopReason::Done;
+    end(StopReason::ReplayEnd);
   } else if (!replay_ && now_s() >= opt_.max_sim_s - 1e-9) {
-    over_ = true;
-    reason_ = StopReason::MaxTime;
+    end(StopReason::MaxTime);
   }
-  if (over_ && !replay_ && opt_.record) {
+  return !over_;
+}
+
+void Runner::finish(StopReason why) {
+  if (!over_) end(why);
+}
+
+void Runner::end(StopReason why) {
+  over_ = true;
+  reason_ = why;
+  if (!replay_ && opt_.record) {
     SensorRecord r;
     r.t_us = now_us_;
     r.kind = RecordKind::End;
     log_.records.push_back(r);
   }
-  const double w1 = wall_now_s();
-  wall_accum_s_ += w1 - w0;
-  if (opt_.realtime) {
-    const double factor = opt_.realtime_factor > 0.0 ? opt_.realtime_factor : 1.0;
-    const double ahead_s = pace_origin_wall_s_ + now_s() / factor - w1;
-    if (ahead_s > 0.002) std::this_thread::sleep_for(std::chrono::duration<double>(ahead_s));
-  }
-  return !over_;
 }
 
 StopReason Runner::run() {
   while (step()) {
   }
   return reason_;
+}
+
+void Runner::add_report(nlohmann::ordered_json& rep, double) const {
+  const app::AppStatus& st = app::app_status();
+  rep["runner"] = {{"step_us", opt_.step_us},
+                   {"echoes", echoes_},
+                   {"timeouts", timeouts_},
+                   {"bytes_to_bridge", bytes_to_peer()},
+                   {"bytes_to_firmware", bytes_to_firmware()}};
+  rep["firmware_counters"] = {
+      {"rx_frames", st.rx_frames},         {"rx_rejected", st.rx_rejected},
+      {"tx_frames", st.tx_frames},         {"tx_dropped", st.tx_dropped},
+      {"sonar_readings", st.sonar_readings}, {"sonar_rejected", st.sonar_rejected},
+      {"strips_sent", st.strips_sent},     {"strips_dropped", st.strips_dropped},
+      {"scrolls_deferred", st.scrolls_deferred}, {"window_restarts", st.window_restarts},
+      {"deltas_sent", st.deltas_sent},     {"landmark_fixes", st.landmark_fixes},
+      {"landmark_rejects", st.landmark_rejects}, {"loop_overruns", st.loop_overruns}};
 }
 
 }  // namespace hm::sim

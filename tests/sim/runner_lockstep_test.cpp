@@ -84,7 +84,6 @@ TEST(RunnerLockstep, EchoesMatchRangesAndUartIsPaced) {
   RunnerOptions opt;
   opt.seed = 3;
   opt.max_sim_s = 3.0;
-  opt.progress_period_s = 0.0;
   Runner r(world, robot, opt);
   RecordingPeer peer;
   peer.flood = true;

@@ -18,7 +18,7 @@
 
 #include "hm/proto/frame.hpp"
 #include "hm/sim/rng.hpp"
-#include "hm/sim/runner.hpp"
+#include "hm/sim/firmware_target.hpp"
 
 namespace hm::sim {
 
@@ -146,7 +146,7 @@ struct FaultMission {
   bool reset_watchdog = true;         ///< reset cause: watchdog (else power-on)
   std::vector<double> bridge_restart_at_s;  ///< bridge replaced by a fresh one at these times
   double sample_period_s = 0.0;  ///< memory sample period, simulated s (0 = none)
-  double trajectory_period_s = 1.0;  ///< runner trajectory sample period (memory)
+  double trajectory_period_s = 1.0;  ///< the loop's trajectory sample period (memory)
 };
 
 /// Memory and progress figures at one time.

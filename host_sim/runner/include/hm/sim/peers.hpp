@@ -12,7 +12,8 @@
 #include "hm/bridge/link/bridge_core.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/proto/messages.hpp"
-#include "hm/sim/runner.hpp"
+#include "hm/sim/firmware_target.hpp"
+#include "hm/sim/uart_wire.hpp"
 
 namespace hm::sim {
 

@@ -1,15 +1,19 @@
-// Lockstep runner: the real firmware app (hm_app on hm_host_hal), the simulated world and robot
-// (hm_sim_world) and a link peer (the in-process BridgeCore, a pseudo-terminal, or a scripted
-// command stream) advanced together on one simulated clock. Every input the firmware sees can be
-// recorded to sensors.csv and replayed from it instead of the world.
+// Lockstep runner: the real firmware app (hm_app on hm_host_hal) and the plant (hm_sim_plant: the
+// simulated robot in its world) advanced together on one simulated clock, the firmware's UART
+// connected to a link peer (the in-process BridgeCore, a pseudo-terminal, or a scripted command
+// stream). Every input the firmware sees can be recorded to sensors.csv and replayed from it
+// instead of the plant. A FirmwareTarget: the run pipeline (run_loop, run_pipeline) drives it.
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "hm/sim/firmware_target.hpp"
 #include "hm/sim/plant.hpp"
 #include "hm/sim/robot_config.hpp"
 #include "hm/sim/sensor_log.hpp"
@@ -40,77 +44,49 @@ std::string firmware_compatibility(const RobotConfig& robot);
 /// the firmware's, keeping its top speed and its relative errors; returns a note describing the
 /// change ("" when the geometry already matched).
 std::string adapt_drive_to_firmware(RobotConfig& robot);
-
-/// Something the firmware's UART talks to. Both calls happen once per step.
-class LinkPeer {
- public:
-  virtual ~LinkPeer() = default;
-  /// Bytes the firmware sent during the step ending at now_s (s of simulated time).
-  virtual void from_firmware(const uint8_t* data, size_t n, double now_s) = 0;
-  /// Appends bytes the peer wants to send to the firmware at now_s.
-  virtual void to_firmware(double now_s, std::vector<uint8_t>& out) = 0;
-};
+/// Loads robot preset or YAML @p name for this firmware build: checked (firmware_compatibility)
+/// and its drive adapted (adapt_drive_to_firmware; the note is printed as "<program>: note: ..."
+/// and returned in @p note). Returns kExitOk, kExitUsage (unknown preset, incompatible robot) or
+/// kExitRuntime (bad robot file), after printing "<program>: <why>" to @p err.
+int load_robot_for_firmware(const std::string& name, const std::string& program, RobotConfig& robot,
+                            std::string& note, std::FILE* err);
 
 /// Runner settings.
 struct RunnerOptions {
   uint64_t seed = 1;            ///< seeds every random stream of the robot
   uint32_t step_us = 1000;      ///< lockstep period, us (100..1000)
-  double max_sim_s = 900.0;     ///< stop after this much simulated time
+  double max_sim_s = std::numeric_limits<double>::infinity();  ///< stop (MaxTime) after this much
+                                                               ///< simulated time; the run loop
+                                                               ///< usually owns the length instead
   bool record = true;           ///< keep the sensor log (sensors.csv)
-  double trajectory_period_s = 0.1;  ///< trajectory sample period
-  double progress_period_s = 10.0;   ///< progress callback period (simulated s); 0 = never
-  bool realtime = false;        ///< pace the loop to the wall clock (pty mode, --realtime-factor)
-  double realtime_factor = 1.0;  ///< with realtime: simulated s per wall-clock s (> 0; 1 = real time)
 };
 
-/// One trajectory sample: true pose (map frame = the firmware's start frame; world frame too),
-/// the estimate from the link peer (fused) and the firmware's own odometry.
-struct TrajectorySample {
-  double t_s = 0.0;
-  Pose2 true_map;
-  Pose2 true_world;
-  Pose2 estimate;
-  bool has_estimate = false;
-  Pose2 firmware;
-};
-
-/// Why run() returned.
-enum class StopReason { MaxTime, Done, ReplayEnd, Interrupted, Watchdog, ReplayDiverged };
-/// "max-sim-s", "done", "replay-end", "interrupted", "watchdog", "replay-diverged".
-const char* stop_reason_name(StopReason r);
-
-/// The lockstep loop. Owns the firmware (a process-wide singleton: one Runner at a time).
-class Runner {
+/// The lockstep runner. Owns the firmware (a process-wide singleton: one Runner at a time).
+class Runner final : public FirmwareTarget {
  public:
-  /// Simulated world: the robot (the plant) is placed at the world's start pose (SimError when it has none or
+  /// Simulated world: the robot is placed at the world's start pose (SimError when it has none or
   /// it collides). world and robot must outlive the runner. The firmware is reset and booted.
   Runner(const World& world, const RobotConfig& robot, const RunnerOptions& opt);
   /// Replay: inputs come from @p log (its header's step_us wins over opt.step_us). @p world may be
   /// null (then the trajectory has no truth).
   Runner(const SensorLog& log, const World* world, const RunnerOptions& opt);
-  ~Runner();
+  ~Runner() override;
   Runner(const Runner&) = delete;
   Runner& operator=(const Runner&) = delete;
 
-  /// Connects the firmware UART to @p peer (not owned; null = nothing listens).
-  void set_peer(LinkPeer* peer) { peer_ = peer; }
-  /// Called at each step after the firmware ran; return true to stop (reason Done).
-  void set_stop_check(std::function<bool(double now_s)> f) { stop_check_ = std::move(f); }
-  /// Called every progress_period_s of simulated time.
-  void set_progress(std::function<void(double now_s)> f) { progress_ = std::move(f); }
-  /// IMU sample sink (called at the IMU rates; sim mode draws them from the model, replay from the
-  /// log).
-  void set_imu_sink(std::function<void(const ImuRecord&)> f) { imu_sink_ = std::move(f); }
+  void set_peer(LinkPeer* peer) override { peer_ = peer; }
+  /// IMU samples: sim mode draws them from the plant, replay from the log.
+  void set_imu_sink(std::function<void(const ImuRecord&)> f) override { imu_sink_ = std::move(f); }
   /// Landmarks for the firmware from the world's tape lines (map frame), axis-aligned ones only.
   /// Returns how many were set.
   int set_landmarks_from_world();
 
-  /// Advances one step. Returns false when the run is over (see stop_reason()).
-  bool step();
+  /// Advances one step. Returns false when the run is over: watchdog, replay end or divergence,
+  /// max_sim_s (see stop_reason()).
+  bool step() override;
+  void finish(StopReason why) override;
   /// Steps until over. Returns the reason.
   StopReason run();
-  /// Asks run() to stop at the next step (signal handlers may call it).
-  void interrupt() { interrupted_ = true; }
   /// Resets the firmware now, as the board would after a watchdog reset (@p watchdog) or a power
   /// cycle: the board's RAM, clock (back to 0), UART buffers and pending echoes are lost, the
   /// encoder registers keep their counts, and the app boots again (Hello and a Boot StatusLog with
@@ -120,25 +96,28 @@ class Runner {
   /// Firmware resets done by reset_firmware().
   uint32_t firmware_resets() const { return firmware_resets_; }
 
-  StopReason stop_reason() const { return reason_; }
-  /// Simulated time, s / us.
-  double now_s() const { return static_cast<double>(now_us_) * 1e-6; }
-  uint64_t now_us() const { return now_us_; }
+  StopReason stop_reason() const override { return reason_; }
+  /// The replay's first divergence for ReplayDiverged ("" otherwise).
+  std::string stop_detail() const override { return replay_error_; }
+  /// Simulated time, us.
+  uint64_t now_us() const override { return now_us_; }
   /// True in sim mode (a world and a robot body exist).
   bool simulated() const { return plant_ != nullptr; }
   /// The robot (sim mode only; null in replay).
-  const SimRobot* robot() const { return plant_ ? &plant_->robot() : nullptr; }
+  const SimRobot* robot() const override { return plant_ ? &plant_->robot() : nullptr; }
+  const MapFrame& frame() const override { return frame_; }
+  /// The firmware's odometry (AppStatus), map frame.
+  Pose2 firmware_pose() const override;
   /// Start pose in the world frame (the firmware's map frame origin).
   const Pose2& start_world() const { return frame_.origin_world; }
   /// World -> map frame (the firmware's start frame) and back.
   Pose2 world_to_map(const Pose2& p) const { return frame_.to_map(p); }
   Pose2 map_to_world(const Pose2& p) const { return frame_.to_world(p); }
   /// Truth in the map frame (sim mode; zero pose in replay).
-  Pose2 true_pose_map() const;
-  /// Samples so far.
-  const std::vector<TrajectorySample>& trajectory() const { return trajectory_; }
-  /// Sets the function giving the peer's estimate for trajectory samples.
-  void set_estimate_source(std::function<bool(Pose2&)> f) { estimate_ = std::move(f); }
+  Pose2 true_pose_map() const { return plant_ ? plant_->true_pose_map() : Pose2{}; }
+
+  void set_run_meta(const std::string& key, const std::string& value) override;
+  const SensorLog* recorded_log() const override { return !replay_ && opt_.record ? &log_ : nullptr; }
   /// The sensor log recorded so far (sim mode with record) or being replayed.
   const SensorLog& log() const { return log_; }
   SensorLog& log() { return log_; }
@@ -149,17 +128,21 @@ class Runner {
   uint64_t timeouts() const { return timeouts_; }
   uint64_t bytes_to_peer() const { return wire_.bytes_up(); }
   uint64_t bytes_to_firmware() const { return wire_.bytes_down(); }
-  /// Wall-clock seconds spent in step() so far.
-  double wall_s() const;
+
+  /// "runner" (step, echoes, bytes) and "firmware_counters" (AppStatus).
+  void add_report(nlohmann::ordered_json& rep, double wall_s) const override;
+  std::string progress_note(double) const override { return ""; }
+  std::string summary_note(double) const override { return ""; }
 
  private:
   void boot();
+  void end(StopReason why);
   void on_trigger_fall(uint8_t sensor, uint32_t fall_us);
   void apply_world_inputs(uint32_t dt_us);
   void apply_replay_inputs();
   void sample_imu();
+  void record_encoders();
   void move_uart(double now_s);
-  void sample_trajectory();
 
   RunnerOptions opt_;
   const World* world_ = nullptr;
@@ -174,26 +157,16 @@ class Runner {
   std::string replay_error_;
 
   LinkPeer* peer_ = nullptr;
-  std::function<bool(double)> stop_check_;
-  std::function<void(double)> progress_;
   std::function<void(const ImuRecord&)> imu_sink_;
-  std::function<bool(Pose2&)> estimate_;
-
   UartWire wire_;
+
   uint64_t now_us_ = 0;
-  uint64_t next_traj_us_ = 0;
-  uint64_t next_progress_us_ = 0;
   uint32_t encoder_reads_ = 0;
   uint64_t echoes_ = 0;
   uint64_t timeouts_ = 0;
   uint32_t firmware_resets_ = 0;
-  std::vector<TrajectorySample> trajectory_;
   StopReason reason_ = StopReason::MaxTime;
   bool over_ = false;
-  volatile bool interrupted_ = false;
-  double wall_accum_s_ = 0.0;
-  double wall_start_s_ = 0.0;
-  double pace_origin_wall_s_ = -1.0;
 };
 
 }  // namespace hm::sim

@@ -1,0 +1,182 @@
+// The report and outputs of a run (see run_report.hpp).
+#include "hm/sim/run_report.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+
+#include "hm/bridge/live/report_html.hpp"
+#include "hm/bridge/mapping/export.hpp"
+#include "hm/sim/run_outputs.hpp"
+
+namespace hm::sim {
+namespace {
+
+nlohmann::ordered_json pose_json(const Pose2& p) { return {p.x_m, p.y_m, p.theta_rad}; }
+
+nlohmann::ordered_json fault_json(const FaultPeer& f, double rate) {
+  auto dir = [](const FaultCounters& c) {
+    return nlohmann::ordered_json{{"bytes_in", c.bytes_in},     {"dropped", c.dropped},
+                                  {"flipped", c.flipped},       {"duplicated", c.duplicated},
+                                  {"inserted", c.inserted},     {"faults", c.faults()}};
+  };
+  return {{"rate_per_byte", rate}, {"to_bridge", dir(f.up())}, {"to_firmware", dir(f.down())}};
+}
+
+double ratio(double num, double den) { return den > 0.0 ? num / den : 0.0; }
+
+void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& truth, nlohmann::ordered_json& rep) {
+  const mapping::AccuracyResult a = mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});
+  rep["coverage"] = a.coverage;
+  rep["accuracy"] = a.accuracy;
+  rep["occupied_recall"] = a.occupied_recall;
+  rep["occupied_precision"] = a.occupied_precision;
+  rep["walls_as_free"] = a.walls_as_free;
+  rep["observable_free_cells"] = a.observable_free;
+  rep["observable_occupied_cells"] = a.observable_occupied;
+  rep["estimated_occupied_cells"] = a.estimated_occupied;
+}
+
+/// The map of a pty run lives in handymap-bridge (its export has its own report.html): no image
+/// here, and never a stale map.png left in the folder by an earlier run.
+mapping::IoResult write_pty_report(const std::string& dir, const nlohmann::ordered_json& rep) {
+  mapping::JsonReport jr;
+  for (auto it = rep.begin(); it != rep.end(); ++it) jr.set(it.key(), it.value());
+  mapping::IoResult w = jr.write(dir + "/report.json");
+  if (!w.ok) return w;
+  const std::string path = dir + "/report.html";
+  std::ofstream html(path, std::ios::binary | std::ios::trunc);
+  html << live::report_html(rep, "", "HandyMap pty run report (the map is in handymap-bridge's export)");
+  html.close();
+  if (!html) w = mapping::IoResult{false, "cannot write " + path};
+  return w;
+}
+
+}  // namespace
+
+std::string speed_text(double r) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), r < 10.0 ? "%.2f" : "%.0f", r);
+  return buf;
+}
+
+nlohmann::ordered_json build_report(const RunOutcome& o) {
+  const FirmwareTarget& t = o.target;
+  const SimRobot* rb = t.robot();
+  nlohmann::ordered_json rep;
+  rep["mode"] = o.plan.mode;
+  rep["world"] = o.plan.world_path;
+  rep["robot"] = o.plan.robot_name;
+  rep["seed"] = o.plan.seed;
+  if (o.core != nullptr) {
+    rep["explore"] = o.plan.explore;
+    rep["cell_mm"] = o.plan.cell_mm;
+  }
+  rep["stop_reason"] = stop_reason_name(o.loop.reason);
+  rep["sim_time_s"] = t.now_s();
+  rep["wall_time_s"] = o.loop.wall_s;
+  rep["speedup"] = ratio(t.now_s(), o.loop.wall_s);
+  rep["cpu_time_s"] = o.loop.cpu_s;
+  rep["speedup_cpu"] = ratio(t.now_s(), o.loop.cpu_s);  // per second of this process's CPU time
+  rep["distance_m"] = rb != nullptr ? rb->body.distance_m() : (o.core != nullptr ? o.core->distance_m() : 0.0);
+  rep["collisions"] = rb != nullptr ? rb->body.collisions() : 0u;
+  if (o.core != nullptr) {
+    rep["exploration_done"] = o.core->exploration_done();
+    rep["exploration_reason"] = o.core->exploration_reason();
+    rep["bridge_linked"] = o.core->linked();
+    if (o.truth != nullptr) add_map_scores(*o.core, *o.truth, rep);
+  }
+  if (rb != nullptr) {
+    const Pose2 truth = o.target.frame().to_map(rb->body.pose());
+    rep["true_pose"] = pose_json(truth);
+    if (o.core != nullptr) rep["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
+    rep["odometry_error_m"] = geo::distance_m(t.firmware_pose(), truth);
+  }
+  t.add_report(rep, o.loop.wall_s);
+  if (o.pty != nullptr) rep["bytes_dropped_unread"] = o.pty->bytes_dropped();
+  if (o.faults != nullptr) rep["link_faults"] = fault_json(*o.faults, o.plan.link_fault_rate);
+  if (!o.plan.notes.empty()) rep["notes"] = o.plan.notes;
+  return rep;
+}
+
+int write_run_outputs(const RunOutcome& o, const nlohmann::ordered_json& rep, std::FILE* err) {
+  const std::string& dir = o.settings.out_dir;
+  const char* prog = o.plan.program.c_str();
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(err, "%s: %s: cannot create directory: %s\n", prog, dir.c_str(), ec.message().c_str());
+    return kExitRuntime;
+  }
+  std::string e = write_trajectory_csv(o.loop.trajectory, dir + "/trajectory.csv");
+  if (e.empty() && o.target.recorded_log() != nullptr) e = write_sensor_log(*o.target.recorded_log(), dir + "/sensors.csv");
+  if (!e.empty()) {
+    std::fprintf(err, "%s: %s\n", prog, e.c_str());
+    return kExitRuntime;
+  }
+  mapping::IoResult w;
+  if (o.core != nullptr) {
+    std::vector<mapping::Trajectory> extra;
+    if (o.target.robot() != nullptr) {
+      std::vector<mapping::Point2> pts;
+      for (const TrajectorySample& s : o.loop.trajectory) pts.push_back(mapping::Point2{s.true_map.x_m, s.true_map.y_m});
+      extra.push_back(mapping::true_trajectory(std::move(pts)));
+    }
+    w = o.core->export_to(dir, extra, rep);
+    if (w.ok) w = live::write_report_html(dir);
+  } else {
+    w = write_pty_report(dir, rep);
+  }
+  if (!w.ok) {
+    std::fprintf(err, "%s: %s\n", prog, w.error.c_str());
+    return kExitRuntime;
+  }
+  return kExitOk;
+}
+
+void print_run_summary(const RunOutcome& o, const nlohmann::ordered_json& full, std::FILE* out) {
+  nlohmann::ordered_json brief = full;
+  brief.erase("link");
+  std::fprintf(out, "%s\n", brief.dump(2).c_str());
+  if (o.core != nullptr) {
+    const Pose2 f = o.core->fused_pose();
+    std::fprintf(out, "\nmap (%d mm cells; '#' occupied, '.' free, ' ' unknown, 'R' robot):\n%s", o.plan.cell_mm,
+                 ascii_preview(o.core->map(), mapping::Point2{f.x_m, f.y_m}).c_str());
+  }
+  const double sim_s = o.target.now_s(), wall_s = o.loop.wall_s, cpu_s = o.loop.cpu_s;
+  const std::string& dir = o.settings.out_dir;
+  std::fprintf(out, "\nspeed-up: %sx real time (%.1f s simulated in %.2f s wall, %.2f s CPU: %.0fx per CPU second)%s%s\n",
+               speed_text(ratio(sim_s, wall_s)).c_str(), sim_s, wall_s, cpu_s, ratio(sim_s, cpu_s),
+               o.target.summary_note(wall_s).c_str(),
+               dir.empty() ? "" : ("; outputs in " + dir + "/, report " + report_url(dir)).c_str());
+  std::fflush(out);
+}
+
+std::string progress_line(const RunOutcome& o, double busy_wall_s) {
+  const FirmwareTarget& t = o.target;
+  const SimRobot* rb = t.robot();
+  const double d = rb != nullptr ? rb->body.distance_m() : (o.core != nullptr ? o.core->distance_m() : 0.0);
+  char buf[400];
+  int n = std::snprintf(buf, sizeof(buf), "%s: t=%6.1f s sim, %5sx real time, %6.1f m driven%s", o.plan.program.c_str(),
+                        t.now_s(), speed_text(ratio(t.now_s(), busy_wall_s)).c_str(), d,
+                        t.progress_note(busy_wall_s).c_str());
+  if (o.core != nullptr && o.truth != nullptr) {
+    const mapping::AccuracyResult a = mapping::score_map(o.core->map(), *o.truth, mapping::Point2{0.0, 0.0});
+    n += std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), ", coverage %5.1f %%", a.coverage * 100.0);
+  }
+  if (o.core != nullptr && o.core->explorer() != nullptr) {
+    const auto* fe = dynamic_cast<const mapping::FrontierExplorer*>(o.core->explorer());
+    std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), ", %zu frontiers left",
+                  fe != nullptr ? fe->frontiers().size() : 0);
+  }
+  return buf;
+}
+
+}  // namespace hm::sim
+
+// Rationale
+// - One report for every program: a key means the same thing in handymap-sim's sim, replay and pty
+//   runs and in handymap-avrsim's; a key is absent (not zero) where its source is (no bridge: no
+//   map scores; no robot, as in a replay: no true pose).
+// - estimate_error_m and odometry_error_m are position errors in the map frame, m.
