@@ -6,7 +6,7 @@
 #   pipeline/ the run pipeline every program shares: firmware-target interface, step loop,
 #           peers' wiring, report and export (no firmware; compiled into hm_sim with runner/)
 #   runner/ native lockstep runner (a firmware target), demos, the handymap-sim CLI -> hm_sim
-#   avr/    the AVR image in simavr, the handymap-avrsim CLI            -> hm_avrsim
+#   avr/    the AVR image in simavr (a firmware target), the handymap-avrsim CLI -> hm_avrsim
 file(GLOB HM_HOST_HAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hal/*.cpp)
 add_library(hm_host_hal STATIC ${HM_HOST_HAL_SOURCES})
 target_include_directories(hm_host_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/hal/include)

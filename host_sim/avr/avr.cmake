@@ -1,6 +1,6 @@
 # host_sim/avr: the AVR firmware image on Debian's libsimavr in the simulated world.
 #   hm_avrsim        the harness library (AvrMission, ElfSymbols)
-#   handymap-avrsim  CLI (CLI11): --world --elf [--robot] [--seed] [--out] [--max-sim-s] [--pty]
+#   handymap-avrsim  CLI (CLI11): --elf plus handymap-sim's run options (hm/sim/run_options.hpp)
 # Needs hm_sim (runner peers, outputs) and libsimavr; skipped with a message when either is absent.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
@@ -13,6 +13,7 @@ endif()
 find_package(CLI11 CONFIG REQUIRED)
 add_library(hm_avrsim STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_mission.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_observe.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/avr/elf_symbols.cpp)
 target_include_directories(hm_avrsim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/avr/include)
 target_link_libraries(hm_avrsim PUBLIC hm_sim PkgConfig::HM_SIMAVR)

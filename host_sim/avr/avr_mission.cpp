@@ -50,6 +50,7 @@ uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel) {
   return static_cast<uint8_t>(wheel * 2 + fw_channel);
 }
 
+/// The world's start pose, after checking that the harness can run @p robot there.
 const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig& robot, const AvrSimOptions& opt) {
   if (opt.step_us < 100 || opt.step_us > 10000) throw std::runtime_error("step_us must be 100..10000");
   if (!world.start()) throw std::runtime_error(world.source_path() + ": the world has no start pose");
@@ -136,6 +137,11 @@ uint64_t AvrMission::cycles() const { return avr_->cycle; }
 
 uint64_t AvrMission::us_to_cycles(uint64_t us) const { return us * opt_.f_cpu_hz / 1000000u; }
 
+sim::Pose2 AvrMission::firmware_pose() const {
+  if (!traffic_.has_telemetry) return sim::Pose2{};
+  const proto::Telemetry& m = traffic_.last_telemetry;
+  return geo::pose_of_mm_bam(m.x_mm, m.y_mm, m.heading_bam);
+}
 
 void AvrMission::on_trigger_irq(avr_irq_t*, uint32_t value, void* param) {
   SonarPin& s = *static_cast<SonarPin*>(param);
@@ -279,84 +285,6 @@ void AvrMission::exchange_uart() {
   }
 }
 
-void AvrMission::tap(const uint8_t* data, size_t n) {
-  traffic_.bytes += n;
-  for (size_t i = 0; i < n; ++i) {
-    proto::Frame f{};
-    const Status s = decoder_.push(data[i], &f);
-    if (s == Status::Empty) continue;
-    if (s != Status::Ok) {
-      ++traffic_.rejected_frames;
-      continue;
-    }
-    ++traffic_.frames;
-    ++traffic_.by_type[static_cast<uint8_t>(f.type) & 63u];
-    switch (f.type) {
-      case proto::MsgType::Hello: {
-        proto::Hello h{};
-        if (proto::decode_message(f, &h) != Status::Ok) {
-          ++traffic_.decode_errors;
-          break;
-        }
-        ++traffic_.hellos;
-        traffic_.hello = h;
-        traffic_.hello_valid = proto::check_peer(h.protocol_version, h.schema_hash) == proto::PeerCheck::Ok;
-        break;
-      }
-      case proto::MsgType::Telemetry: {
-        proto::Telemetry t{};
-        if (proto::decode_message(f, &t) != Status::Ok) {
-          ++traffic_.decode_errors;
-          break;
-        }
-        ++traffic_.telemetry;
-        traffic_.has_telemetry = true;
-        traffic_.last_telemetry = t;
-        break;
-      }
-      case proto::MsgType::SonarScan: {
-        proto::SonarScan sc{};
-        if (proto::decode_message(f, &sc) != Status::Ok) {
-          ++traffic_.decode_errors;
-          break;
-        }
-        for (uint8_t k = 0; k < sc.count && k < proto::SonarScan::kMaxReadings; ++k) {
-          const proto::SonarReading& r = sc.readings[k];
-          ++traffic_.sonar_readings;
-          if (r.status != static_cast<uint8_t>(Status::Ok)) continue;
-          ++traffic_.sonar_ok;
-          traffic_.sonar_min_mm = std::min(traffic_.sonar_min_mm, r.range_mm);
-          traffic_.sonar_max_mm = std::max(traffic_.sonar_max_mm, r.range_mm);
-          if (r.range_mm >= 20 && r.range_mm <= 4000) ++traffic_.sonar_in_range;
-          if (r.sensor_index < sonars_.size()) {
-            bool matched = false;
-            for (const Injected& inj : sonars_[r.sensor_index].recent) {
-              const double tol = 0.03 * inj.range_mm + 15.0;
-              matched = matched || std::fabs(static_cast<double>(r.range_mm) - inj.range_mm) <= tol;
-            }
-            if (matched) ++traffic_.sonar_matched;
-          }
-        }
-        break;
-      }
-      case proto::MsgType::StatusLog: {
-        proto::StatusLog l{};
-        if (proto::decode_message(f, &l) != Status::Ok) {
-          ++traffic_.decode_errors;
-          break;
-        }
-        ++traffic_.status_logs;
-        traffic_.min_free_stack_bytes = std::min(traffic_.min_free_stack_bytes, l.free_stack_bytes);
-        traffic_.loop_overruns = l.loop_overruns;
-        traffic_.worst_tick_us = std::max(traffic_.worst_tick_us, l.worst_tick_us);
-        if (l.event_id == static_cast<uint16_t>(proto::EventId::AssertFailed)) ++traffic_.assert_events;
-        break;
-      }
-      default: break;
-    }
-  }
-}
-
 uint32_t AvrMission::scan_stack() const {
   uint32_t a = end_addr_;
   while (a <= stack_top_addr_ && avr_->data[a] == kPaint) ++a;
@@ -369,13 +297,20 @@ uint32_t AvrMission::stack_high_water_bytes() const {
 }
 
 bool AvrMission::step() {
-  if (!cpu_error_.empty()) return false;
+  if (over_) return false;
   step_world();
   run_cpu_until(us_to_cycles(now_us_ + opt_.step_us));
   now_us_ += opt_.step_us;
   if (!stack_painted_ && boots_ > 0) stack_painted_ = avr_->data[end_addr_] == kPaint;
   exchange_uart();
-  return cpu_error_.empty();
+  if (!cpu_error_.empty()) finish(sim::StopReason::CpuStopped);
+  return !over_;
+}
+
+void AvrMission::finish(sim::StopReason why) {
+  if (over_) return;
+  over_ = true;
+  reason_ = why;
 }
 
 }  // namespace hm::avrsim

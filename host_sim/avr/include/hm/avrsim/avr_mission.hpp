@@ -21,9 +21,9 @@
 
 #include "hm/proto/frame.hpp"
 #include "hm/proto/messages.hpp"
+#include "hm/sim/firmware_target.hpp"
 #include "hm/sim/plant.hpp"
 #include "hm/sim/robot_config.hpp"
-#include "hm/sim/runner.hpp"
 #include "hm/sim/uart_wire.hpp"
 #include "hm/sim/world.hpp"
 
@@ -88,32 +88,40 @@ struct IsrLatency {
   uint64_t echo_latency_over_100us = 0;  ///< entries more than 100 us after the edge
 };
 
-/// The emulated ATmega2560 in the simulated world. One instance per process at a time is not
-/// required (simavr keeps no globals the harness uses), but each owns a simavr core of ~300 KB.
-class AvrMission {
+/// The emulated ATmega2560 in the simulated world, a firmware target of the run pipeline. One
+/// instance per process at a time is not required (simavr keeps no globals the harness uses), but
+/// each owns a simavr core of ~300 KB.
+class AvrMission final : public sim::FirmwareTarget {
  public:
   /// Loads opt.elf_path into a fresh simavr core and places the robot at the world's start pose.
   /// Throws std::runtime_error naming the problem: unreadable ELF or no symbols, unknown MCU,
   /// the world has no start pose, the robot does not fit this firmware (sim::
   /// firmware_compatibility), start pose in a wall. world and robot must outlive the mission.
   AvrMission(const sim::World& world, const sim::RobotConfig& robot, const AvrSimOptions& opt);
-  ~AvrMission();
+  ~AvrMission() override;
   AvrMission(const AvrMission&) = delete;
   AvrMission& operator=(const AvrMission&) = delete;
 
   /// Connects USART0 to @p peer (not owned; null = nothing listens, firmware output is dropped).
-  void set_peer(sim::LinkPeer* peer) { peer_ = peer; }
+  void set_peer(sim::LinkPeer* peer) override { peer_ = peer; }
   /// IMU sample sink, called at the robot's IMU rates (none when the robot has no IMU).
-  void set_imu_sink(std::function<void(const sim::ImuRecord&)> f) { imu_sink_ = std::move(f); }
+  void set_imu_sink(std::function<void(const sim::ImuRecord&)> f) override { imu_sink_ = std::move(f); }
+  /// The image records no inputs log: no effect.
+  void set_run_meta(const std::string&, const std::string&) override {}
+  const sim::SensorLog* recorded_log() const override { return nullptr; }
 
   /// Runs step_us of simulated time: world physics, then the CPU cycle by cycle with the pin
   /// events of that interval, then the UART exchange with the peer. Returns false (and does
-  /// nothing more) once the CPU has crashed or stopped (see cpu_error()).
-  bool step();
+  /// nothing more) once the CPU has crashed or stopped (CpuStopped, see cpu_error()) or the run
+  /// was finished.
+  bool step() override;
+  void finish(sim::StopReason why) override;
+  sim::StopReason stop_reason() const override { return reason_; }
+  /// cpu_error() for CpuStopped.
+  std::string stop_detail() const override { return cpu_error_; }
 
-  /// Simulated time, us / s (CPU cycles / f_cpu).
-  uint64_t now_us() const { return now_us_; }
-  double now_s() const { return static_cast<double>(now_us_) * 1e-6; }
+  /// Simulated time, us (CPU cycles / f_cpu).
+  uint64_t now_us() const override { return now_us_; }
   /// CPU cycles executed.
   uint64_t cycles() const;
   /// "" while the CPU runs; else why simavr stopped it (crash, sleep with interrupts off).
@@ -134,15 +142,22 @@ class AvrMission {
   /// all boots). 0 before the first step.
   uint32_t stack_high_water_bytes() const;
 
-  /// The simulated robot (true pose, encoders, collisions, distance).
-  const sim::SimRobot& robot() const { return plant_.robot(); }
-  /// Start pose, world frame (the firmware's map-frame origin).
-  const sim::Pose2& start_world() const { return plant_.frame().origin_world; }
-  /// World -> the firmware's map frame.
-  sim::Pose2 world_to_map(const sim::Pose2& p) const { return plant_.frame().to_map(p); }
+  /// The simulated robot (true pose, encoders, collisions, distance); never null.
+  const sim::SimRobot* robot() const override { return &plant_.robot(); }
+  const sim::MapFrame& frame() const override { return plant_.frame(); }
+  /// The pose of the firmware's last Telemetry frame (zero before the first), map frame.
+  sim::Pose2 firmware_pose() const override;
   const FirmwareTraffic& traffic() const { return traffic_; }
   const PinCounters& pins() const { return pins_; }
   const IsrLatency& isr_latency() const { return isr_; }
+
+  /// "elf", "mcu", "f_cpu_hz", "avr_cycles", "emulated_mhz" and the "avr" section (Hello, frames,
+  /// sonar pins and readings, encoders, boots, stack, UART).
+  void add_report(nlohmann::ordered_json& rep, double wall_s) const override;
+  /// ", X MHz emulated, N frames".
+  std::string progress_note(double wall_s) const override;
+  /// "; X MHz emulated, stack high-water N B of M B painted".
+  std::string summary_note(double wall_s) const override;
 
  private:
   enum class EventKind : uint8_t { EchoRise, EchoFall, EncoderPin };
@@ -205,6 +220,8 @@ class AvrMission {
   std::string cpu_error_;
 
   uint64_t now_us_ = 0;
+  sim::StopReason reason_ = sim::StopReason::MaxTime;
+  bool over_ = false;
   std::vector<uint8_t> up_bytes_;
   sim::LinkPeer* peer_ = nullptr;
   std::function<void(const sim::ImuRecord&)> imu_sink_;
