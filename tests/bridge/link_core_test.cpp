@@ -2,6 +2,7 @@
 // corrections, sonar integration. Expected values are hand-computed from the protocol spec.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -312,9 +313,10 @@ TEST(LinkCore, SonarScanMarksEchoCellAndClearsBeam) {
   s.count = 1;
   s.readings[0] = proto::SonarReading{0, 1000, 0, 0};  // sensor 0 looks along +x from (0.09, 0)
   for (int k = 0; k < 5; ++k) h.feed(h.fw.frame(s), 0.01 * k);
-  // Echo 1.0 m from the sensor at x = 0.09: world x = 1.09 m -> cell (21, 0) of 5 cm cells.
+  // Echo 1.0 m from the sensor at x = 0.09: world x = 1.09 m, 1 cm before the near face of cell
+  // (22, 0) of 5 cm cells, where the sonar model puts it (an occupied cell echoes from its face).
   const mapping::GlobalMap& m = h.core.map();
-  EXPECT_GT(m.logodds(mapping::Cell{21, 0}), 0.0);
+  EXPECT_GT(std::max(m.logodds(mapping::Cell{21, 0}), m.logodds(mapping::Cell{22, 0})), 0.0);
   EXPECT_LT(m.logodds(mapping::Cell{10, 0}), 0.0);   // x = 0.525 m: inside the beam, free
   EXPECT_FALSE(m.logodds_seen(mapping::Cell{30, 0}));  // beyond the echo: untouched
   EXPECT_EQ(h.core.stats().sonar_readings_used, 5u);

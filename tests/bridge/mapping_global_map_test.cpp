@@ -1,6 +1,7 @@
 // GlobalMap: growth, strip assembly, class changes, and the sonar model regions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "hm/bridge/mapping/global_map.hpp"
@@ -115,54 +116,51 @@ TEST(GlobalMap, ClassificationThresholdsAndChangeLog) {
   EXPECT_NEAR(map.logodds(c), map.config().logodds_min, 1e-6);
 }
 
-// Independent reference of the adapted lecture model (double precision).
-double reference_delta(double r, double alpha, double beta, bool region1) {
+// Independent reference of the lecture's Region II update (double precision): P(occ) = 0.5 - 0.2 w.
+double reference_free_delta(double r, double alpha, double beta) {
   const double w = 0.5 * ((4.0 - r) / 4.0 + (beta - alpha) / beta);
-  const double p = region1 ? 0.5 + 0.25 * w : 0.5 - 0.2 * w;
+  const double p = 0.5 - 0.2 * w;
   return std::log(p / (1.0 - p));
 }
 
-TEST(SonarModel, DeltaMatchesReferenceFormula) {
-  SonarModelParams p;  // R = 4, occ_max 0.75, free_min 0.30
-  p.free_cone_fraction = 1.0;  // the reference formula: Region II over the whole cone
-  p.free_limit_m = 2.0;
-  SonarReading rd;
-  rd.range_m = 2.0;
-  rd.half_angle_rad = 0.25;
-  for (double r : {0.1, 0.7, 1.5, 1.94}) {
+TEST(SonarModel, FreeDeltaMatchesTheLectureRegionII) {
+  const SonarModelParams p;  // R = 4, free_min 0.30
+  for (double r : {0.1, 0.7, 1.5, 1.94, 3.9}) {
     for (double a : {0.0, 0.1, 0.24}) {
-      const auto d = sonar_logodds_delta(p, rd, r, a, 0.05);
-      ASSERT_TRUE(d);
-      EXPECT_NEAR(*d, reference_delta(r, a, 0.25, false), 1e-12);
+      EXPECT_NEAR(sonar_free_delta(p, 0.25, r, a), reference_free_delta(r, a, 0.25), 1e-12);
+      const double d = sonar_detection_prob(p, 0.25, r, a);
+      EXPECT_GT(d, 0.0);
+      EXPECT_LT(d, 0.58);  // 0.4 / 0.7 on the axis at the sensor
     }
   }
-  for (double r : {1.96, 2.0, 2.05}) {
-    const auto d = sonar_logodds_delta(p, rd, r, 0.1, 0.05);
-    ASSERT_TRUE(d);
-    EXPECT_NEAR(*d, reference_delta(r, 0.1, 0.25, true), 1e-12);
-  }
-  EXPECT_FALSE(sonar_logodds_delta(p, rd, 2.06, 0.0, 0.05));  // Region III
-  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.0, 0.26, 0.05));  // outside the cone
-  rd.echo = false;
-  EXPECT_LT(*sonar_logodds_delta(p, rd, 1.9, 0.0, 0.05), 0.0);
-  EXPECT_FALSE(sonar_logodds_delta(p, rd, 2.1, 0.0, 0.05));   // beyond free limit (2 m)
+  EXPECT_EQ(sonar_detection_prob(p, 0.25, 1.0, 0.26), 0.0);  // outside the cone
+  EXPECT_GT(sonar_detection_prob(p, 0.25, 1.0, 0.0), sonar_detection_prob(p, 0.25, 1.0, 0.2));
+  EXPECT_GT(sonar_detection_prob(p, 0.25, 0.5, 0.1), sonar_detection_prob(p, 0.25, 2.5, 0.1));
 }
 
-TEST(SonarModel, FreeEvidenceOnlyInTheInnerCone) {
-  // Defaults: Region II over the inner half of the cone, Region I over all of it; a no-echo
-  // reading clears the inner cone up to 1.5 m.
+TEST(SonarModel, TableMatchesTheFormulas) {
   const SonarModelParams p;
-  ASSERT_DOUBLE_EQ(p.free_cone_fraction, 0.5);
-  SonarReading rd;
-  rd.range_m = 2.0;
-  rd.half_angle_rad = 0.25;
-  EXPECT_LT(*sonar_logodds_delta(p, rd, 1.0, 0.12, 0.05), 0.0);  // inner cone: free
-  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.0, 0.13, 0.05));     // outer cone: nothing
-  EXPECT_GT(*sonar_logodds_delta(p, rd, 2.0, 0.24, 0.05), 0.0);  // Region I spans the cone
-  rd.echo = false;
-  EXPECT_LT(*sonar_logodds_delta(p, rd, 1.4, 0.0, 0.05), 0.0);
-  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.4, 0.2, 0.05));
-  EXPECT_FALSE(sonar_logodds_delta(p, rd, 1.6, 0.0, 0.05));      // beyond 1.5 m
+  const SonarTable t(p, 0.26, 0.025);
+  for (double r : {0.05, 0.5, 1.37, 2.9, 3.99}) {
+    for (double a : {0.0, 0.05, 0.13, 0.25}) {
+      // One range step (0.025 m) and one tangent step of error at most.
+      EXPECT_NEAR(t.free_delta(r, std::tan(a)), sonar_free_delta(p, 0.26, r, a), 0.03) << r << " " << a;
+      EXPECT_NEAR(t.detect(r, std::tan(a)), sonar_detection_prob(p, 0.26, r, a), 0.02) << r << " " << a;
+    }
+  }
+  for (double x : {-5.0, -1.3, 0.0, 0.4, 2.2, 5.0}) {
+    EXPECT_NEAR(t.normal_cdf(x), 0.5 * std::erfc(-x / std::sqrt(2.0)), 1e-3) << x;
+    EXPECT_NEAR(t.normal_peak(x), std::fabs(x) >= 4.0 ? 0.0 : std::exp(-0.5 * x * x), 1e-3) << x;
+  }
+}
+
+TEST(SonarModel, ArcDeltaExplainsAway) {
+  // Alone on the arc, a cell takes strong evidence; when another cell surely returns the echo,
+  // almost none; never negative.
+  EXPECT_GT(arc_occupied_delta(0.5, 1.0, 0.05), 2.0);
+  EXPECT_LT(arc_occupied_delta(0.5, 0.05, 0.05), 0.05);
+  EXPECT_GE(arc_occupied_delta(0.5, 0.0, 0.05), 0.0);
+  EXPECT_EQ(arc_occupied_delta(0.0, 1.0, 0.05), 0.0);
 }
 
 TEST(SonarModel, MountToWorld) {
@@ -199,13 +197,14 @@ TEST_F(SonarMap, EchoRegions) {
   rd.x_m = kX;
   rd.y_m = kY;
   rd.theta_rad = 0.0;
-  rd.range_m = 1.5;
+  rd.range_m = 1.525;
   rd.half_angle_rad = 0.2;
   map_.integrate_sonar(rd);
-  // Region I: occupied evidence, strongest on the axis.
-  EXPECT_GT(at(1.5, 0.0), 0.0);
-  EXPECT_GT(at(1.5, 0.0), at(1.5, 0.15));
-  EXPECT_GT(at(1.5, 0.15), 0.0);
+  // The arc: occupied evidence, strongest on the axis. (On the axis, the cell centred at 1.55 m
+  // has its near face at the measured range.)
+  const double off = std::max({at(1.5, 0.15), at(1.525, 0.15), at(1.55, 0.15), at(1.575, 0.15)});
+  EXPECT_GT(off, 0.0);
+  EXPECT_GT(at(1.55, 0.0), off);
   // Region II: free evidence, stronger near the axis and near the sensor.
   EXPECT_LT(at(0.8, 0.0), 0.0);
   EXPECT_LT(at(0.4, 0.0), at(1.2, 0.0));
@@ -218,21 +217,29 @@ TEST_F(SonarMap, EchoRegions) {
   EXPECT_FALSE(map_.logodds_seen(map_.cell_of(1.7, 0.0)));
 }
 
-TEST_F(SonarMap, RepeatedEchoesClassify) {
-  SonarReading rd;
-  rd.x_m = 0.3;
-  rd.y_m = -0.2;
-  rd.theta_rad = 1.2;
-  rd.range_m = 1.0;
-  rd.half_angle_rad = 0.15;
+TEST_F(SonarMap, EchoesFromSeveralPosesClassify) {
+  // A post at 1.0 m from every pose: one pose alone cannot tell where on its arc the echo came
+  // from (its readings are not independent evidence), several poses can.
+  const double tx = 0.3 + 1.0 * std::cos(1.2);
+  const double ty = -0.2 + 1.0 * std::sin(1.2);
   for (int i = 0; i < 5; ++i) {
-    map_.integrate_sonar(rd);
+    for (double a : {0.8, 1.0, 1.2, 1.4, 1.6}) {
+      SonarReading rd;
+      rd.x_m = tx - std::cos(a);
+      rd.y_m = ty - std::sin(a);
+      rd.theta_rad = a;
+      rd.range_m = 1.0;
+      rd.half_angle_rad = 0.15;
+      map_.integrate_sonar(rd);
+    }
   }
-  const double c = std::cos(rd.theta_rad);
-  const double s = std::sin(rd.theta_rad);
-  EXPECT_EQ(map_.cell_class(map_.cell_of(rd.x_m + 1.0 * c, rd.y_m + 1.0 * s)), CellClass::Occupied);
-  EXPECT_EQ(map_.cell_class(map_.cell_of(rd.x_m + 0.5 * c, rd.y_m + 0.5 * s)), CellClass::Free);
-  EXPECT_EQ(map_.cell_class(map_.cell_of(rd.x_m + 1.3 * c, rd.y_m + 1.3 * s)), CellClass::Unknown);
+  const double c = std::cos(1.2);
+  const double s = std::sin(1.2);
+  const Cell post = map_.cell_of(tx, ty);
+  const Cell behind = map_.cell_of(tx + 0.05 * c, ty + 0.05 * s);
+  EXPECT_TRUE(map_.cell_class(post) == CellClass::Occupied || map_.cell_class(behind) == CellClass::Occupied);
+  EXPECT_EQ(map_.cell_class(map_.cell_of(0.3 + 0.5 * c, -0.2 + 0.5 * s)), CellClass::Free);
+  EXPECT_EQ(map_.cell_class(map_.cell_of(0.3 + 1.3 * c, -0.2 + 1.3 * s)), CellClass::Unknown);
 }
 
 TEST_F(SonarMap, NoEchoNeverMarksObstacles) {

@@ -1,5 +1,6 @@
 /// @file
-/// GlobalMap: growing dense storage, strip assembly, sonar integration, classification.
+/// GlobalMap: growing dense storage, strip assembly, classification (sonar integration is in
+/// global_map_sonar.cpp).
 #include "hm/bridge/mapping/global_map.hpp"
 
 #include <algorithm>
@@ -9,8 +10,6 @@ namespace hm::mapping {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 int32_t floor_div(int32_t a, int32_t b) {
   int32_t q = a / b;
   if ((a % b != 0) && ((a < 0) != (b < 0))) {
@@ -19,21 +18,14 @@ int32_t floor_div(int32_t a, int32_t b) {
   return q;
 }
 
-double wrap_angle(double a) {
-  while (a > kPi) {
-    a -= 2.0 * kPi;
-  }
-  while (a < -kPi) {
-    a += 2.0 * kPi;
-  }
-  return a;
-}
-
 }  // namespace
 
 GlobalMap::GlobalMap(const MapConfig& cfg)
-    : cfg_(cfg), occ_logodds_(logit(cfg.occupied_prob)), free_logodds_(logit(cfg.free_prob)) {
-}
+    : cfg_(cfg),
+      occ_logodds_(logit(cfg_.occupied_prob)),
+      free_logodds_(logit(cfg_.free_prob)),
+      free_stop_logodds_(logit(cfg_.sonar.free_stop_prob)),
+      grazing_cos2_(-std::cos(2.0 * cfg_.sonar.critical_incidence_rad)) {}
 
 Cell GlobalMap::cell_of(double x_m, double y_m) const {
   return Cell{static_cast<int32_t>(std::floor(x_m / cfg_.resolution_m)),
@@ -207,68 +199,6 @@ std::vector<Cell> GlobalMap::take_class_changes(bool* overflowed) {
   std::vector<Cell> out;
   out.swap(changes_);
   return out;
-}
-
-void GlobalMap::integrate_sonar(const SonarReading& reading) {
-  const SonarModelParams& p = cfg_.sonar;
-  const double res = cfg_.resolution_m;
-  if (reading.half_angle_rad <= 0.0) {
-    return;
-  }
-  if (reading.echo && reading.range_m < p.min_range_m) {
-    return;
-  }
-  const bool echo = reading.echo && reading.range_m <= p.max_range_m;
-  const double tol = std::max(p.tolerance_m, 0.75 * res);
-  const double extent_m = echo ? reading.range_m + tol : std::min(p.free_limit_m, p.max_range_m);
-  const double beta = reading.half_angle_rad;
-  // Bounding box of the sector (apex, arc ends, and any axis-aligned extreme inside the arc),
-  // padded by one cell for the half-cell axis rule.
-  double min_x = reading.x_m;
-  double max_x = reading.x_m;
-  double min_y = reading.y_m;
-  double max_y = reading.y_m;
-  auto include_dir = [&](double a) {
-    const double x = reading.x_m + extent_m * std::cos(a);
-    const double y = reading.y_m + extent_m * std::sin(a);
-    min_x = std::min(min_x, x);
-    max_x = std::max(max_x, x);
-    min_y = std::min(min_y, y);
-    max_y = std::max(max_y, y);
-  };
-  include_dir(reading.theta_rad - beta);
-  include_dir(reading.theta_rad + beta);
-  for (int q = 0; q < 4; ++q) {
-    const double a = q * 0.5 * kPi;
-    if (std::fabs(wrap_angle(a - reading.theta_rad)) <= beta) {
-      include_dir(a);
-    }
-  }
-  const Cell lo = cell_of(min_x - res, min_y - res);
-  const Cell hi = cell_of(max_x + res, max_y + res);
-  ensure_contains(lo, hi);
-  SonarReading eff = reading;
-  eff.echo = echo;
-  for (int32_t y = lo.y; y <= hi.y; ++y) {
-    for (int32_t x = lo.x; x <= hi.x; ++x) {
-      const double dx = (x + 0.5) * res - reading.x_m;
-      const double dy = (y + 0.5) * res - reading.y_m;
-      const double r = std::hypot(dx, dy);
-      double alpha = r > 1e-9 ? std::fabs(wrap_angle(std::atan2(dy, dx) - reading.theta_rad)) : 0.0;
-      if (alpha > beta) {
-        if (alpha >= 0.5 * kPi || r * std::sin(alpha) > 0.5 * res) {
-          continue;
-        }
-        alpha = beta;
-      }
-      const std::optional<double> delta = sonar_logodds_delta(p, eff, r, alpha, tol);
-      if (delta) {
-        const Cell c{x, y};
-        const int64_t i = local_index(c);
-        set_logodds_local(i, c, double(logodds_[size_t(i)]) + *delta);
-      }
-    }
-  }
 }
 
 }  // namespace hm::mapping

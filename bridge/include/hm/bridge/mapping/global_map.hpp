@@ -9,6 +9,7 @@
 /// 0.196, the map_server defaults, so the exported YAML states the same thresholds).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "hm/bridge/mapping/cell.hpp"
@@ -77,9 +78,12 @@ class GlobalMap {
   void apply_strip(const CountStrip& strip);
 
   // ---- log-odds layer ----
-  /// Integrates one sonar reading with the sonar model (config().sonar). Region I is widened to at
-  /// least 0.75 cell so the cell holding the echo is always hit; cells whose centre lies within
-  /// half a cell of the beam axis count as inside the cone. Readings below min_range_m are ignored.
+  /// Integrates one sonar reading with the sonar model (config().sonar, sonar_model.hpp) against
+  /// the current map: free evidence over the inner cone stops at known obstacles and at occupied
+  /// evidence on walls met at grazing incidence; the echo's occupied evidence goes to the arc cells
+  /// that can explain it. The arc is widened to at least 0.75 cell so the cell holding the echo is
+  /// always on it; cells whose centre lies within half a cell of the beam axis count as inside the
+  /// cone. Readings below min_range_m, or with a half-angle outside (0, pi/2), are ignored.
   void integrate_sonar(const SonarReading& reading);
   /// Adds delta to the log-odds of cell c (clamped), growing the map; logs class changes.
   void add_logodds(Cell c, double delta);
@@ -104,10 +108,54 @@ class GlobalMap {
   int64_t local_index(Cell c) const;
   bool inside(Cell c) const;
   void set_logodds_local(int64_t i, Cell c, double value);
+  /// Angular bins across a cone for blocking free evidence.
+  static constexpr int32_t kSonarBins = 64;
+  /// Per-reading geometry of an echo, computed once (global_map_sonar.cpp).
+  struct Beam {
+    double x_m, y_m;         ///< sensor (m)
+    double c, s;             ///< cos, sin of the axis heading
+    double range_m;          ///< measured range (m)
+    double half_depth_m;     ///< half a cell's extent along the beam (m)
+    double sigma_m;          ///< standard deviation of the surface's range (m)
+    double ring_m;           ///< half-width of the band around range_m where a cell's role is uncertain
+    double tan_beta;         ///< tangent of the cone's half-angle
+    double tan_free;         ///< tangent of the free cone's half-angle
+    double bin_scale;        ///< angular bins per unit of tangent
+  };
+  /// One cone cell of the reading being integrated.
+  struct ConeCell {
+    int64_t index;   ///< local index
+    Cell cell;
+    float range_m;   ///< centre's distance from the sensor (m)
+    float tan_off;   ///< |tan| of the centre's angle from the axis
+    int32_t bin;     ///< angular bin of the centre, 0 .. kSonarBins - 1
+    float before;    ///< P(the cell lies wholly before the echoing surface), less on_arc
+    float on_arc;    ///< how well the cell's near face explains the range, in [0, 1]
+    float detect;    ///< arc cells: P(the cell returns this echo | occupied), 0 when hidden
+    float q;         ///< arc cells: P(occupied) * detect, then the increment
+  };
+  /// How a ray meets the occupied evidence around a cell.
+  enum class Incidence : uint8_t { NoWall, Facing, Grazing };
+  /// Whether the occupied cells around cell c form a wall (a line) and, if so, whether a ray
+  /// along world direction (ux, uy) (unit) meets it within the critical incidence (Facing) or
+  /// beyond it (Grazing).
+  Incidence wall_incidence(Cell c, double ux, double uy) const;
+  /// Grows the map over the sector of half-angle beta_rad and radius extent_m at the reading's
+  /// sensor; returns its bounding cells (padded by one) in lo, hi.
+  void cover_sector(const SonarReading& reading, double extent_m, Cell& lo, Cell& hi);
+  /// Pass 1 of an echo: the cone's cells into free_cells_ / arc_cells_, blocks into block_m_.
+  void collect_cone(const Beam& b, Cell lo, Cell hi);
+  /// Pass 2: the arc cells' increments (explaining away), into ConeCell::q.
+  void score_arc(const Beam& b);
+  /// Pass 3: applies the free and arc increments.
+  void apply_cone();
+  void integrate_no_echo(const SonarReading& reading, double extent_m);
 
   MapConfig cfg_;
   double occ_logodds_;
   double free_logodds_;
+  double free_stop_logodds_;  ///< logit(cfg_.sonar.free_stop_prob)
+  double grazing_cos2_;       ///< -cos(2 * critical incidence)
   int32_t origin_x_ = 0;
   int32_t origin_y_ = 0;
   int32_t width_ = 0;
@@ -119,6 +167,10 @@ class GlobalMap {
   std::vector<uint8_t> seen_;      ///< 1 once the log-odds layer touched the cell
   std::vector<Cell> changes_;
   bool changes_overflowed_ = false;
+  std::optional<SonarTable> sonar_table_;  ///< for the last half-angle seen
+  std::vector<ConeCell> free_cells_;       ///< scratch of integrate_sonar
+  std::vector<ConeCell> arc_cells_;
+  std::vector<float> block_m_;             ///< per angular bin: range where free evidence stops
 };
 
 }  // namespace hm::mapping
