@@ -36,15 +36,6 @@ Point2 GlobalMap::centre_of(Cell c) const {
   return Point2{(c.x + 0.5) * cfg_.resolution_m, (c.y + 0.5) * cfg_.resolution_m};
 }
 
-bool GlobalMap::inside(Cell c) const {
-  return c.x >= origin_x_ && c.y >= origin_y_ && c.x < origin_x_ + width_ &&
-         c.y < origin_y_ + height_;
-}
-
-int64_t GlobalMap::local_index(Cell c) const {
-  return int64_t(c.y - origin_y_) * width_ + (c.x - origin_x_);
-}
-
 void GlobalMap::ensure_contains(Cell lo, Cell hi) {
   if (width_ > 0 && inside(lo) && inside(hi)) {
     return;

@@ -28,6 +28,31 @@ double wrap_angle(double a) {
 
 }  // namespace
 
+void GlobalMap::clip_row(const Beam& b, double dx0, double dy, double half, int32_t& k0, int32_t& k1) const {
+  // Along the row, x = x0 + k res: along = a0 + k res c and across = b0 - k res s are linear, so
+  // each of along >= 0 and |across| <= along tan(beta) + half (a superset of the cone and its
+  // half-cell axis band) keeps an interval of k.
+  const double res = cfg_.resolution_m;
+  const double a0 = dx0 * b.c + dy * b.s;
+  const double b0 = -dx0 * b.s + dy * b.c;
+  // alpha + beta k <= 0 for each constraint.
+  const double alpha[3] = {-a0, b0 - b.tan_beta * a0 - half, -b0 - b.tan_beta * a0 - half};
+  const double beta[3] = {-res * b.c, -res * (b.s + b.tan_beta * b.c), res * (b.s - b.tan_beta * b.c)};
+  double lo = double(k0);
+  double hi = double(k1);
+  for (int j = 0; j < 3; ++j) {
+    if (beta[j] > 1e-12) {
+      hi = std::min(hi, std::floor(-alpha[j] / beta[j]) + 1.0);
+    } else if (beta[j] < -1e-12) {
+      lo = std::max(lo, std::ceil(-alpha[j] / beta[j]) - 1.0);
+    } else if (alpha[j] > 0.0) {
+      hi = lo - 1.0;
+    }
+  }
+  k0 = static_cast<int32_t>(std::max(lo, double(k0)));
+  k1 = static_cast<int32_t>(std::min(hi, double(k1)));
+}
+
 GlobalMap::Incidence GlobalMap::wall_incidence(Cell c, double ux, double uy) const {
   double sw = 0.0;
   double sx = 0.0;
@@ -36,13 +61,14 @@ GlobalMap::Incidence GlobalMap::wall_incidence(Cell c, double ux, double uy) con
   double syy = 0.0;
   double sxy = 0.0;
   int n = 0;
+  const bool whole = inside(Cell{c.x - 2, c.y - 2}) && inside(Cell{c.x + 2, c.y + 2});
+  const int64_t centre = local_index(c);
   for (int32_t dy = -2; dy <= 2; ++dy) {
     for (int32_t dx = -2; dx <= 2; ++dx) {
-      const Cell k{c.x + dx, c.y + dy};
-      if (!inside(k)) {
+      if (!whole && !inside(Cell{c.x + dx, c.y + dy})) {
         continue;
       }
-      const double l = double(logodds_[size_t(local_index(k))]);
+      const double l = double(logodds_[size_t(centre + int64_t(dy) * width_ + dx)]);
       if (l <= 0.0) {
         continue;
       }
@@ -155,18 +181,22 @@ void GlobalMap::collect_cone(const Beam& b, Cell lo, Cell hi) {
   for (int32_t y = lo.y; y <= hi.y; ++y) {
     const double dy = (y + 0.5) * res - b.y_m;
     const double dx0 = (lo.x + 0.5) * res - b.x_m;
-    double along = dx0 * b.c + dy * b.s;
-    double across = -dx0 * b.s + dy * b.c;
-    for (int32_t x = lo.x; x <= hi.x; ++x, along += res * b.c, across -= res * b.s) {
+    int32_t k0 = 0;
+    int32_t k1 = hi.x - lo.x;
+    clip_row(b, dx0, dy, half, k0, k1);
+    double along = (dx0 + k0 * res) * b.c + dy * b.s;
+    double across = -(dx0 + k0 * res) * b.s + dy * b.c;
+    for (int32_t x = lo.x + k0; x <= lo.x + k1; ++x, along += res * b.c, across -= res * b.s) {
       if (along < 0.0) {
         continue;
       }
-      const double abs_across = std::fabs(across);
-      double tan_off = b.tan_beta;
-      if (abs_across <= along * b.tan_beta) {
-        tan_off = along > 0.0 ? abs_across / along : 0.0;
-      } else if (abs_across > half) {
-        continue;
+      const double ts = along > 0.0 ? across / along : 0.0;
+      double tan_off = std::fabs(ts);
+      if (tan_off > b.tan_beta) {
+        if (std::fabs(across) > half) {
+          continue;
+        }
+        tan_off = b.tan_beta;  // within half a cell of the axis: inside, at the cone's edge
       }
       const double r2 = along * along + across * across;
       if (r2 > end_m * end_m) {
@@ -182,19 +212,19 @@ void GlobalMap::collect_cone(const Beam& b, Cell lo, Cell hi) {
         on_arc = table.normal_peak((z + b.half_depth_m) / b.sigma_m);
         before = table.normal_cdf((z - b.half_depth_m) / b.sigma_m) * (1.0 - on_arc);
       }
-      const double ts = along > 0.0 ? std::clamp(across / along, -b.tan_beta, b.tan_beta) : 0.0;
       const Cell cell{x, y};
       const int64_t i = local_index(cell);
-      const ConeCell k{i, cell, static_cast<float>(r), static_cast<float>(tan_off), bin_of(ts),
-                       static_cast<float>(before), static_cast<float>(on_arc), 0.0f, 0.0f};
+      ConeCell k{i, cell, static_cast<float>(r), static_cast<float>(tan_off), bin_of(ts),
+                 static_cast<float>(before), static_cast<float>(on_arc), 0.0f, 0.0f,
+                 static_cast<uint8_t>(Incidence::NoWall)};
       const double l = double(logodds_[size_t(i)]);
-      if (l > 0.0) {
+      if (l > 0.0 && r > 0.0) {
         // Known obstacles and grazed walls block the bins their footprint (a circle of half a
         // cell's diagonal) covers. A grazed wall gets nothing itself; a known obstacle met
         // nearer to the normal still takes this reading's evidence but shields what lies behind.
-        const bool grazed =
-            r > 0.0 && wall_incidence(cell, (along * b.c - across * b.s) / r, (along * b.s + across * b.c) / r) ==
-                           Incidence::Grazing;
+        const Incidence inc = wall_incidence(cell, (along * b.c - across * b.s) / r, (along * b.s + across * b.c) / r);
+        k.incidence = static_cast<uint8_t>(inc);
+        const bool grazed = inc == Incidence::Grazing;
         if (grazed || l >= free_stop_logodds_) {
           const float from = grazed ? k.range_m : k.range_m + static_cast<float>(half);
           const double h = 0.7072 * res / std::max(along, half);
@@ -215,7 +245,6 @@ void GlobalMap::collect_cone(const Beam& b, Cell lo, Cell hi) {
 
 void GlobalMap::score_arc(const Beam& b) {
   const SonarTable& table = *sonar_table_;
-  const double res = cfg_.resolution_m;
   const float hidden_m = static_cast<float>(b.half_depth_m);
   double silent = 1.0;
   for (ConeCell& k : arc_cells_) {
@@ -226,19 +255,15 @@ void GlobalMap::score_arc(const Beam& b) {
     }
     const double l = double(logodds_[size_t(k.index)]);
     double d = double(table.detect(k.range_m, k.tan_off));
-    if (l > 0.0) {
-      const double ux = ((k.cell.x + 0.5) * res - b.x_m) / double(k.range_m);
-      const double uy = ((k.cell.y + 0.5) * res - b.y_m) / double(k.range_m);
-      switch (wall_incidence(k.cell, ux, uy)) {
-        case Incidence::Grazing:
-          d = 0.0;  // a wall met past the critical incidence returns nothing
-          break;
-        case Incidence::Facing:
-          d = double(table.strength(k.range_m, k.tan_off));  // a wall facing the beam echoes
-          break;
-        case Incidence::NoWall:
-          break;
-      }
+    switch (static_cast<Incidence>(k.incidence)) {
+      case Incidence::Grazing:
+        d = 0.0;  // a wall met past the critical incidence returns nothing
+        break;
+      case Incidence::Facing:
+        d = double(table.strength(k.range_m, k.tan_off));  // a wall facing the beam echoes
+        break;
+      case Incidence::NoWall:
+        break;
     }
     k.detect = static_cast<float>(d * double(k.on_arc));
     k.q = static_cast<float>(double(k.detect) / (1.0 + std::exp(-l)));
@@ -294,7 +319,7 @@ void GlobalMap::integrate_no_echo(const SonarReading& reading, double extent_m) 
       if (logodds_[size_t(i)] > 0.0f) {
         stop_m = std::min(stop_m, static_cast<float>(along));
       }
-      free_cells_.push_back(ConeCell{i, cell, static_cast<float>(along), 0.0f, 0, 1.0f, 0.0f, 0.0f, 0.0f});
+      free_cells_.push_back(ConeCell{i, cell, static_cast<float>(along), 0.0f, 0, 1.0f, 0.0f, 0.0f, 0.0f, 0});
     }
   }
   const double w = cfg_.sonar.no_echo_weight;

@@ -105,8 +105,10 @@ class GlobalMap {
   std::vector<Cell> take_class_changes(bool* overflowed = nullptr);
 
  private:
-  int64_t local_index(Cell c) const;
-  bool inside(Cell c) const;
+  int64_t local_index(Cell c) const { return int64_t(c.y - origin_y_) * width_ + (c.x - origin_x_); }
+  bool inside(Cell c) const {
+    return c.x >= origin_x_ && c.y >= origin_y_ && c.x < origin_x_ + width_ && c.y < origin_y_ + height_;
+  }
   void set_logodds_local(int64_t i, Cell c, double value);
   /// Angular bins across a cone for blocking free evidence.
   static constexpr int32_t kSonarBins = 64;
@@ -133,6 +135,7 @@ class GlobalMap {
     float on_arc;    ///< how well the cell's near face explains the range, in [0, 1]
     float detect;    ///< arc cells: P(the cell returns this echo | occupied), 0 when hidden
     float q;         ///< arc cells: P(occupied) * detect, then the increment
+    uint8_t incidence;  ///< Incidence of the ray from the sensor (cells with occupied evidence)
   };
   /// How a ray meets the occupied evidence around a cell.
   enum class Incidence : uint8_t { NoWall, Facing, Grazing };
@@ -143,6 +146,9 @@ class GlobalMap {
   /// Grows the map over the sector of half-angle beta_rad and radius extent_m at the reading's
   /// sensor; returns its bounding cells (padded by one) in lo, hi.
   void cover_sector(const SonarReading& reading, double extent_m, Cell& lo, Cell& hi);
+  /// Narrows [k0, k1] (column offsets from the box's first column, whose centre is dx0 from the
+  /// sensor; the row's centre is dy from it, m) to the columns that can lie inside the cone.
+  void clip_row(const Beam& b, double dx0, double dy, double half, int32_t& k0, int32_t& k1) const;
   /// Pass 1 of an echo: the cone's cells into free_cells_ / arc_cells_, blocks into block_m_.
   void collect_cone(const Beam& b, Cell lo, Cell hi);
   /// Pass 2: the arc cells' increments (explaining away), into ConeCell::q.
