@@ -1,10 +1,11 @@
 /// @file
 /// Sonar beam model for the Bayesian log-odds layer (derivation and sources at the end of
-/// sonar_model.cpp). A reading of range R splits its cone into Region II (r < R - tolerance: no
-/// echo came from there, free evidence), the arc (|r - R| <= tolerance: the echo came from one of
-/// its cells) and Region III (beyond: no information). Both kinds of evidence scale with the
-/// probability d(r, alpha) that an occupied cell facing the sensor at range r and angle alpha from
-/// the axis returns an echo; the lecture's weight (Murphy, ch. 11) gives its fall-off.
+/// sonar_model.cpp). A reading of range R splits its cone into Region II (cells wholly before the
+/// echoing surface: no echo came from there, free evidence), the arc (cells whose near face lies
+/// within a few sigma of R: the echo came from one of them) and Region III (beyond: nothing).
+/// Both kinds of evidence scale with the probability d(r, alpha) that an occupied cell at range r
+/// and angle alpha from the axis returns the echo; the lecture's weight (Murphy, ch. 11) gives its
+/// fall-off, the wall direction around a cell (MURIEL) its dependence on incidence.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -28,8 +29,8 @@ struct SonarModelParams {
   /// Region II covers only |angle from axis| <= free_cone_fraction * half-angle (0, 1]: the cone's
   /// edges meet walls at the most grazing angles and lose their echoes first.
   double free_cone_fraction = 0.5;
-  /// A free-evidence ray stops at the first cell whose P(occupied) is at least this (a known
-  /// obstacle is never cleared by a reading that passed it).
+  /// A free-evidence ray stops at the first cell whose P(occupied) is at least this: the cells
+  /// behind a known obstacle get nothing from a reading that passed it.
   double free_stop_prob = 0.65;
   /// Beyond this angle between the beam and a smooth wall's normal, the wall returns no echo
   /// (specular reflection; HC-SR04 on painted walls, see the notes). A free ray stops at a cell
