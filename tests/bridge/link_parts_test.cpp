@@ -2,6 +2,7 @@
 // the wire conversions and the counters' table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -121,10 +122,15 @@ TEST(ScanRegistration, ReadingsWithoutAMountAreSkipped) {
   mapping::ScanRegistration reg;
   reg.set_mounts(sonar_mounts(proto::SonarMounts{2, 0, 0, 90, 0, 32768}, 0.26));
   mapping::GlobalMap map;
+  // The robot's axis runs along the centres of the row y = 0.025 m.
+  const geo::Pose2 at{0.0, 0.025, 0.0};
   const mapping::RangeReading r[] = {{0, 1.0, true}, {1, 0.0, false}, {5, 1.0, true}};
-  EXPECT_EQ(reg.integrate(map, 0, geo::Pose2{}, r, 3), 2u);
-  EXPECT_GT(map.logodds(map.cell_of(1.09, 0.0)), 0.0);   // sensor 0's echo, 1 m ahead of it
-  EXPECT_LT(map.logodds(map.cell_of(-0.5, 0.0)), 0.0);   // sensor 1 (180 deg): no echo, clears
+  EXPECT_EQ(reg.integrate(map, 0, at, r, 3), 2u);
+  double best = -1.0;  // sensor 0's echo, 1 m ahead of it (x = 1.09 m, within a cell or so)
+  for (double x = 1.0; x <= 1.2; x += 0.05) best = std::max(best, map.logodds(map.cell_of(x, 0.025)));
+  EXPECT_GT(best, 0.0);
+  EXPECT_LT(map.logodds(map.cell_of(-0.5, 0.025)), 0.0);  // sensor 1 (180 deg): no echo, clears
+  EXPECT_FALSE(map.logodds_seen(map.cell_of(1.09, -1.0)));  // index 5 has no mount: nothing there
 }
 
 TEST(Wire, ReadingStatusesAndStripUnpacking) {

@@ -39,8 +39,16 @@ void GlobalMap::clip_row(const Beam& b, double dx0, double dy, double half, int3
       hi = lo - 1.0;
     }
   }
-  k0 = static_cast<int32_t>(std::max(lo, double(k0)));
-  k1 = static_cast<int32_t>(std::min(hi, double(k1)));
+  // Clamp in double before converting: near an axis-parallel beam a bound can be far outside
+  // int32 (converting it would be undefined behaviour).
+  lo = std::max(lo, double(k0));
+  hi = std::min(hi, double(k1));
+  if (hi < lo) {
+    k1 = k0 - 1;  // empty row
+    return;
+  }
+  k0 = static_cast<int32_t>(lo);
+  k1 = static_cast<int32_t>(hi);
 }
 
 GlobalMap::Incidence GlobalMap::wall_incidence(Cell c, double ux, double uy) const {
