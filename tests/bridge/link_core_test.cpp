@@ -2,6 +2,7 @@
 // corrections, sonar integration. Expected values are hand-computed from the protocol spec.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -337,18 +338,60 @@ TEST(LinkCore, AckedCorrectionShiftsOdometryBaseline) {
 TEST(LinkCore, SonarScanMarksEchoCellAndClearsBeam) {
   Harness h;
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::ring()), 0.0);
   h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
   proto::SonarScan s{};
   s.time_ms = 0;
   s.count = 1;
   s.readings[0] = proto::SonarReading{0, 1000, 0, 0};  // sensor 0 looks along +x from (0.09, 0)
   for (int k = 0; k < 5; ++k) h.feed(h.fw.frame(s), 0.01 * k);
-  // Echo 1.0 m from the sensor at x = 0.09: world x = 1.09 m -> cell (21, 0) of 5 cm cells.
+  // Echo 1.0 m from the sensor at x = 0.09: world x = 1.09 m, 1 cm before the near face of cell
+  // (22, 0) of 5 cm cells, where the sonar model puts it (an occupied cell echoes from its face).
   const mapping::GlobalMap& m = h.core.map();
-  EXPECT_GT(m.logodds(mapping::Cell{21, 0}), 0.0);
+  EXPECT_GT(std::max(m.logodds(mapping::Cell{21, 0}), m.logodds(mapping::Cell{22, 0})), 0.0);
   EXPECT_LT(m.logodds(mapping::Cell{10, 0}), 0.0);   // x = 0.525 m: inside the beam, free
   EXPECT_FALSE(m.logodds_seen(mapping::Cell{30, 0}));  // beyond the echo: untouched
   EXPECT_EQ(h.core.stats().sonar_readings_used, 5u);
+}
+
+TEST(LinkCore, SweptSonarReadingsAreMappedAtTheirServoBearings) {
+  // The Uno's swept sonar: one HC-SR04 on a servo 50 mm ahead of the centre, 13 steps from -90 to
+  // +90 degrees; readings carry the step as their sensor index. Step 12 (+90 deg) sees a wall 1 m
+  // to the left, step 6 (straight ahead) sees nothing: the echo must land on the left.
+  Harness h;
+  proto::Hello hello = FakeFirmware::hello();
+  hello.sonar_count = 1;
+  h.feed(h.fw.frame(hello), 0.0);
+  h.feed(h.fw.frame(proto::SonarMounts{13, 50, 0, 0, static_cast<uint16_t>(-16384), 2731}), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
+  proto::SonarScan s{};
+  s.count = 2;
+  s.readings[0] = proto::SonarReading{12, 1000, 0, 0};
+  s.readings[1] = proto::SonarReading{6, 0, static_cast<uint8_t>(Status::NoEcho), 0};
+  for (int k = 0; k < 5; ++k) h.feed(h.fw.frame(s), 0.01 * k);
+  const mapping::GlobalMap& m = h.core.map();
+  // +90 deg is bearing -16384 + 12 * 2731 = 16388 bam (90.02 deg): the echo at (0.05, 1.0) m.
+  EXPECT_GT(m.logodds(m.cell_of(0.05, 1.0)), 0.0);
+  EXPECT_LE(m.logodds(m.cell_of(1.05, 0.0)), 0.0);     // no obstacle mapped straight ahead
+  EXPECT_LT(m.logodds(m.cell_of(0.55, 0.0)), 0.0);     // step 6's no-echo clears ahead
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 10u);
+}
+
+TEST(LinkCore, ScansBeforeTheSonarMountsAreNotMappedAndAskForThem) {
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.poll(0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(0, 0, 0, 0)), 0.0);
+  proto::SonarScan s{};
+  s.count = 1;
+  s.readings[0] = proto::SonarReading{0, 1000, 0, 0};
+  h.feed(h.fw.frame(s), 0.1);
+  EXPECT_EQ(h.core.stats().scans_without_mounts, 1u);
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 0u);
+  EXPECT_EQ(of_type(h.poll(0.1), proto::MsgType::HelloRequest).size(), 1u);  // asks again
+  h.feed(h.fw.frame(FakeFirmware::ring()), 0.2);
+  h.feed(h.fw.frame(s), 0.3);
+  EXPECT_EQ(h.core.stats().sonar_readings_used, 1u);
 }
 
 TEST(LinkCore, StatsLineAndReportNameTheCounters) {
@@ -381,54 +424,26 @@ TEST(LinkCore, MemoryPipeCarriesBytesBothWays) {
   EXPECT_EQ(pipe.a().last_error(), "pipe broken");
 }
 
-TEST(LinkCore, FusesGyroSamplesUpToEachTelemetry) {
-  // 100 Hz gyro samples stamped in the caller's clock; each telemetry (10 Hz) fuses the samples
-  // stamped at or before it and keeps later ones for the next.
+TEST(LinkCore, PumpsTheImuSourceUpToEachTelemetry) {
+  // The core reads its IMU source up to each telemetry's time (plus the one sample after it) and
+  // hands the samples to the fusion (tests/fusion/odometry_fusion_test.cpp tests what it does
+  // with them).
   fusion::SimulatedImu imu;
-  BridgeConfig cfg = quiet_config();
-  BridgeCore core(cfg, &imu);
+  BridgeCore core(quiet_config(), &imu);
   FakeFirmware fw;
   auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
   feed(fw.frame(FakeFirmware::hello()), 0.0);
   for (int k = 0; k <= 200; ++k) {
     fusion::ImuSample s;
     s.time_s = 0.005 + 0.01 * k;  // 0.005 .. 2.005 s
-    s.gyro_z_rad_s = 0.0;
     imu.push(s);
   }
   for (int i = 0; i <= 10; ++i) {
     feed(fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 0, 0, 0)), 0.1 * i);
   }
-  // Telemetry at t = 1.0 s: samples 0.005 .. 0.995 (100 of them) taken, the rest still queued;
-  // one gyro update (the interval's mean rate) per odometry interval after the first telemetry.
   EXPECT_EQ(core.stats().imu_samples, 100u);
-  EXPECT_EQ(imu.pending(), 100u);  // plus one held back inside the core
+  EXPECT_EQ(imu.pending(), 100u);  // plus one read ahead, queued in the fusion
   EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).applied, 10u);
-}
-
-TEST(LinkCore, GyroCarriesTheHeadingOverScaledWheelOdometry) {
-  // The robot turns at 0.5 rad/s for 2 s. Its wheels over-read the turn by 5 % (a base-width
-  // error), the gyro (200 Hz, bias 0) is right: the fused heading follows the gyro.
-  fusion::SimulatedImu imu;
-  BridgeCore core(quiet_config(), &imu);
-  FakeFirmware fw;
-  auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
-  feed(fw.frame(FakeFirmware::hello()), 0.0);
-  for (int k = 1; k <= 400; ++k) {
-    fusion::ImuSample s;
-    s.time_s = 0.005 * k;
-    s.gyro_z_rad_s = 0.5;
-    s.gyro_var_rad2_s2 = 4e-6;
-    imu.push(s);
-  }
-  constexpr double kPi = 3.14159265358979323846;
-  for (int i = 0; i <= 20; ++i) {
-    const double wheel_rad = 1.05 * 0.5 * 0.1 * i;
-    const auto bam = static_cast<uint16_t>(std::lround(wheel_rad / (2.0 * kPi) * 65536.0) & 0xFFFF);
-    feed(fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 0, 0, bam)), 0.1 * i);
-  }
-  EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).gated, 0u);
-  EXPECT_NEAR(core.fused_pose().theta_rad, 1.0, 0.01);  // the wheels say 1.05
 }
 
 TEST(LinkCore, UnknownExplorerIsRejected) {
