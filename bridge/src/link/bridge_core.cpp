@@ -183,6 +183,9 @@ void BridgeCore::on_delta(const proto::GridDelta& d) {
 
 void BridgeCore::on_ack(const proto::Ack& a) {
   const Status result = static_cast<Status>(a.result);
+  for (PendingCommand* p : {&mode_cmd_, &path_cmd_}) {
+    if (p->pending && p->type == a.acked_type && p->seq == a.acked_seq) p->pending = false;
+  }
   if (a.acked_type == static_cast<uint8_t>(proto::MsgType::PoseCorrection)) {
     // From now on the firmware reports poses shifted by an applied correction.
     if (const auto shift = corrections_.on_ack(a.acked_seq, result == Status::Ok)) {
@@ -221,7 +224,7 @@ void BridgeCore::on_status_log(const proto::StatusLog& s) {
 void BridgeCore::send_mode(uint8_t mode) {
   proto::Mode m;
   m.mode = mode;
-  session_.send(m);
+  mode_cmd_ = PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Mode), session_.send(m), -1.0};
   mode_ = mode;
   mode_sent_ = true;
 }
@@ -236,7 +239,7 @@ void BridgeCore::send_waypoints() {
     g.y_mm = geo::mm_of_m(wps[0].y_m);
     g.heading_bam = geo::bam_of_rad(exploration_.final_heading_rad());
     g.flags = proto::kGoalHasHeading;
-    session_.send(g);
+    path_cmd_ = PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Goal), session_.send(g), -1.0};
     ++counters_.waypoint_messages;
     return;
   }
@@ -245,7 +248,7 @@ void BridgeCore::send_waypoints() {
   const size_t n = std::min(wps.size(), std::min(exploration_.max_waypoints(), proto::Waypoints::kMaxPoints));
   w.count = static_cast<uint8_t>(n);
   for (size_t i = 0; i < n; ++i) w.points[i] = proto::Waypoint{geo::mm_of_m(wps[i].x_m), geo::mm_of_m(wps[i].y_m)};
-  session_.send(w);
+  path_cmd_ = PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Waypoints), session_.send(w), -1.0};
   ++counters_.waypoint_messages;
 }
 
@@ -258,6 +261,26 @@ void BridgeCore::plan(double now_s) {
       break;
     case mapping::ExploreAction::SendWaypoints: send_waypoints(); break;
     case mapping::ExploreAction::None: break;
+  }
+}
+
+void BridgeCore::resend_unacked(double now_s) {
+  // A byte fault that destroys a Mode, Goal or Waypoints frame (or its Ack) would otherwise leave
+  // the firmware on an old command until the plan changes: with an unchanged plan, for good.
+  // Sending the current command again is harmless (a path or goal replaces the last one).
+  for (PendingCommand* p : {&mode_cmd_, &path_cmd_}) {
+    if (!p->pending) continue;
+    if (p->sent_s < 0.0) {
+      p->sent_s = now_s;
+      continue;
+    }
+    if (now_s - p->sent_s < cfg_.command_retry_s) continue;
+    ++counters_.commands_resent;
+    if (p == &mode_cmd_) {
+      send_mode(mode_);
+    } else {
+      send_waypoints();
+    }
   }
 }
 
@@ -279,6 +302,7 @@ void BridgeCore::poll(double now_s, std::vector<uint8_t>& tx_out) {
     }
     session_.ping_if_due(now_s);
     if (fusion_.started() && exploration_.due(now_s)) plan(now_s);
+    resend_unacked(now_s);
   }
   if (cfg_.stats_log_period_s > 0.0 && now_s >= next_stats_s_) {
     if (next_stats_s_ > 0.0) log(stats_line());

@@ -43,6 +43,7 @@ const LinkStats& BridgeCore::stats() const {
   s.strips_acked = c.strips_acked;
   s.strips_dropped_by_firmware = c.strips_dropped_by_firmware;
   s.commands_rejected = c.commands_rejected;
+  s.commands_resent = c.commands_resent;
   s.waypoint_messages = c.waypoint_messages;
   s.firmware_status_logs = c.firmware_status_logs;
   s.strips_duplicate = strips_.duplicates();

@@ -43,6 +43,7 @@ const std::vector<LinkStatField>& link_stat_fields() {
       {"pose_corrections_applied", &S::pose_corrections_applied, nullptr, nullptr, "", 1.0},
       {"pose_corrections_rejected", &S::pose_corrections_rejected, nullptr, nullptr, "", 1.0},
       {"commands_rejected", &S::commands_rejected, nullptr, nullptr, "", 1.0},
+      {"commands_resent", &S::commands_resent, nullptr, nullptr, "", 1.0},
       {"pings_sent", &S::pings_sent, nullptr, nullptr, "", 1.0},
       {"pongs", &S::pongs, nullptr, nullptr, "", 1.0},
       {"last_rtt_s", nullptr, &S::last_rtt_s, "rtt", "ms", 1000.0},

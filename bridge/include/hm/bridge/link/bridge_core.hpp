@@ -43,6 +43,7 @@ struct BridgeConfig {
   double ping_period_s = 0.25;          ///< keepalive (firmware stops after 1 s of silence)
   double hello_request_period_s = 2.0;  ///< HelloRequest while no valid Hello was accepted
   double plan_period_s = 1.0;           ///< explorer step period
+  double command_retry_s = 0.5;         ///< a Mode, Goal or Waypoints not Acked by then is sent again
   double explore_warmup_s = 2.0;        ///< no planning (nor "done") before this much telemetry
   double stats_log_period_s = 10.0;     ///< link statistics line; 0 = never
   size_t max_waypoints = 8;             ///< points per Waypoints message (halved on an Ack Full)
@@ -147,6 +148,15 @@ class BridgeCore final : private LinkHandler {
   void plan(double now_s);
   void send_mode(uint8_t mode);
   void send_waypoints();
+  void resend_unacked(double now_s);
+
+  /// A command the firmware Acks, sent and not Acked yet (sent_s < 0: stamped at the next poll).
+  struct PendingCommand {
+    bool pending = false;
+    uint8_t type = 0;
+    uint8_t seq = 0;
+    double sent_s = -1.0;
+  };
 
   /// Counters the facade itself keeps (the parts keep theirs).
   struct Counters {
@@ -160,6 +170,7 @@ class BridgeCore final : private LinkHandler {
     uint64_t strips_acked = 0;
     uint64_t strips_dropped_by_firmware = 0;
     uint64_t commands_rejected = 0;
+    uint64_t commands_resent = 0;
     uint64_t waypoint_messages = 0;
     uint64_t firmware_status_logs = 0;
     uint64_t scans_without_mounts = 0;
@@ -182,6 +193,8 @@ class BridgeCore final : private LinkHandler {
   bool mode_sent_ = false;
   bool snapshot_requested_ = false;
   bool have_mounts_ = false;
+  PendingCommand mode_cmd_;  ///< the last Mode
+  PendingCommand path_cmd_;  ///< the last Goal or Waypoints
   double next_stats_s_ = 0.0;
   double last_now_s_ = 0.0;  ///< time of the bytes being handled
 };

@@ -46,6 +46,7 @@ struct LinkStats {
   uint64_t pose_corrections_applied = 0;    ///< Acked Ok by the firmware
   uint64_t pose_corrections_rejected = 0;   ///< Acked with another status (snapshot expired)
   uint64_t commands_rejected = 0;           ///< other commands Acked with a failure
+  uint64_t commands_resent = 0;             ///< Mode / Goal / Waypoints sent again for want of an Ack
   uint64_t pings_sent = 0;
   uint64_t pongs = 0;
   double last_rtt_s = 0.0;                  ///< Ping -> Pong round trip
