@@ -299,8 +299,15 @@ ExploreStep FrontierExplorer::step(GlobalMap& map, const Pose2& pose) {
     summarise();
     if (!g.valid) {
       has_goal_ = false;
+      // A final sweep that made new space known was not a last look: the map around the robot
+      // was still filling in (sparse cones at the start, scans lost on a noisy link), so plan
+      // again after one more sweep instead of declaring done.
+      if (final_sweeps_done_ > 0 && known_cells_ - final_sweep_known_ >= watch_.min_gain_cells()) {
+        final_sweeps_done_ = 0;
+      }
       if (final_sweeps_done_ < cfg_.final_sweeps) {
         ++final_sweeps_done_;
+        final_sweep_known_ = known_cells_;
         ++summary_.sweeps;
         recovery_.start_sweep(pose, cfg_.sweep_turn_rad, kSweepPlans);
         if (recovery_.step(pose, cfg_.reach_m, kHeadingTol, rc)) return recovery_step(rc);

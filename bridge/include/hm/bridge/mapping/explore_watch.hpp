@@ -28,6 +28,8 @@ class ProgressWatch {
   void restart() { idle_ = 0; }
   /// Plans since the last progress.
   int32_t idle() const { return idle_; }
+  /// Newly known cells that count as progress.
+  int64_t min_gain_cells() const { return min_gain_; }
 
  private:
   struct Best {

@@ -108,7 +108,8 @@ struct FrontierExplorerConfig {
   double min_gain_m2 = 0.1;          ///< area newly known that counts as progress
   double sweep_turn_rad = 1.0471976; ///< 60 deg per sweep: more than the 45 deg between sonar
                                      ///< axes, so every direction passes a free cone
-  int32_t final_sweeps = 1;          ///< sweeps in place before declaring done
+  int32_t final_sweeps = 1;          ///< sweeps in place that found nothing new before declaring
+                                     ///< done (one that gained min_gain_m2 does not count)
   double back_off_m = 0.3;           ///< back-off distance along the trail
   int32_t wide_plans = 20;
   double reach_m = 0.1;              ///< a recovery's point is reached within this (firmware: 60 mm)
@@ -188,6 +189,7 @@ class FrontierExplorer : public Explorer {
   int32_t level_ = 0;
   int32_t wide_left_ = 0;
   int32_t final_sweeps_done_ = 0;
+  int64_t final_sweep_known_ = 0;   ///< known_cells_ when the last final sweep started
   int32_t fruitless_approaches_ = 0;
   bool approach_done_ = false;      ///< an approach ended; the next plan judges whether it paid
   struct RecentGoal {
