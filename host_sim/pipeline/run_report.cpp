@@ -1,6 +1,8 @@
 // The report and outputs of a run (see run_report.hpp).
 #include "hm/sim/run_report.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +94,19 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
     rep["true_pose"] = pose_json(truth);
     if (o.core != nullptr) rep["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
     rep["odometry_error_m"] = geo::distance_m(t.firmware_pose(), truth);
+    // The fused pose is the last Telemetry's (up to a Telemetry period and the link latency old,
+    // which a moving robot has driven on): scored against the truth of its own time too, with the
+    // firmware's odometry of that time beside it.
+    const std::vector<TrajectorySample>& tr = o.loop.trajectory;
+    if (o.core != nullptr && !tr.empty() && o.core->fused_time_s() > 0.0) {
+      const double stamp_s = o.core->fused_time_s();
+      auto it = std::lower_bound(tr.begin(), tr.end(), stamp_s,
+                                 [](const TrajectorySample& a, double v) { return a.t_s < v; });
+      if (it == tr.end() || (it != tr.begin() && stamp_s - std::prev(it)->t_s < it->t_s - stamp_s)) --it;
+      rep["estimate_stamp_s"] = stamp_s;
+      rep["estimate_error_at_stamp_m"] = geo::distance_m(o.core->fused_pose(), it->true_map);
+      rep["odometry_error_at_stamp_m"] = geo::distance_m(it->firmware, it->true_map);
+    }
   }
   t.add_report(rep, o.loop.wall_s);
   if (o.pty != nullptr) rep["bytes_dropped_unread"] = o.pty->bytes_dropped();

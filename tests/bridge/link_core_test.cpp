@@ -412,7 +412,9 @@ TEST(LinkCore, PumpsTheImuSourceUpToEachTelemetry) {
   }
   EXPECT_EQ(core.stats().imu_samples, 100u);
   EXPECT_EQ(imu.pending(), 100u);  // plus one read ahead, queued in the fusion
-  EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).applied, 10u);
+  // Ten quiet intervals (no count, motors off); a rest update needs the previous interval quiet
+  // too, so the first one only arms it.
+  EXPECT_EQ(core.ekf().counters(fusion::Meas::Gyro).applied, 9u);
 }
 
 TEST(LinkCore, UnknownExplorerIsRejected) {

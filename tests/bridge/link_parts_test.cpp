@@ -75,7 +75,7 @@ proto::Telemetry telemetry(uint32_t time_ms, int32_t x_mm, int32_t y_mm, uint16_
 }
 
 TEST(PoseCorrections, RateReregistrationAndAck) {
-  PoseCorrections pc(2.0);
+  PoseCorrections pc(2.0, 0.02);
   const proto::Telemetry t = telemetry(100, 1000, 0, 0);
   const geo::Pose2 fused{1.25, 0.0, 0.0};
   auto c = pc.due(t, fused, 0.0);
@@ -91,7 +91,7 @@ TEST(PoseCorrections, RateReregistrationAndAck) {
   EXPECT_EQ(pc.counters().applied, 1u);
   EXPECT_FALSE(pc.on_ack(7, true).has_value());  // acknowledged once
   // Rate 0: only after a board reset, once.
-  PoseCorrections off(0.0);
+  PoseCorrections off(0.0, 0.02);
   EXPECT_FALSE(off.due(t, fused, 10.0).has_value());
   off.on_board_reset();
   c = off.due(t, fused, 10.0);

@@ -69,12 +69,31 @@ TEST(EkfModel, MotionModelHandComputed) {
   EXPECT_NEAR(out(kOmega), kPi / 4.0, 1e-12);
 }
 
+TEST(EkfModel, RelativeIncrementComposesThePoseExactly) {
+  // pose (+) relative for relative poses that are no arc (lateral slip, sub-step curvature).
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> d(-0.3, 0.3), dth(-3.0, 3.0), ang(-kPi, kPi);
+  for (int trial = 0; trial < 200; ++trial) {
+    Vec6 s = Vec6::Zero();
+    s(kX) = 10.0 * d(rng);
+    s(kY) = 10.0 * d(rng);
+    s(kTheta) = ang(rng);
+    const double dx = d(rng), dy = d(rng), dt = dth(rng);
+    const Vec6 out = motion_model<6>(s, relative_increment(dx, dy, dt, 0.1));
+    const double c = std::cos(s(kTheta)), sn = std::sin(s(kTheta));
+    ASSERT_NEAR(out(kX), s(kX) + c * dx - sn * dy, 1e-12);
+    ASSERT_NEAR(out(kY), s(kY) + sn * dx + c * dy, 1e-12);
+    ASSERT_NEAR(wrap_angle_rad(out(kTheta) - s(kTheta) - dt), 0.0, 1e-12);
+  }
+}
+
 TEST(EkfJacobian, MotionModelMatchesFiniteDifferences) {
   std::mt19937 rng(1234);
   std::uniform_real_distribution<double> ds(-0.5, 0.5), dth(-0.6, 0.6), dt(0.005, 0.2);
   for (int trial = 0; trial < 500; ++trial) {
     const Vec6 s = random_state(rng);
-    const OdomIncrement u{ds(rng), dth(rng), dt(rng)};
+    // Every other trial with a lateral displacement (a relative pose, not an arc).
+    const OdomIncrement u{ds(rng), dth(rng), dt(rng), trial % 2 == 0 ? 0.0 : 0.2 * ds(rng)};
     Mat6 F;
     InputMat<6> G;
     motion_jacobians<6>(s, u, F, G);

@@ -101,6 +101,104 @@ TEST(EkfUpdate, GyroAtRestEstimatesBiasAndPredictGrowsCovarianceWithDistance) {
               c.dtheta_var_per_m * 1.0 + c.dtheta_var_floor_rad2, 1e-9);
 }
 
+TEST(EkfPredict, RelativeMovesThePoseByTheOdometrysRelativePose) {
+  // The odometry frame moved 0.1 m forward and 0.02 m left and turned 0.3 rad; the filter,
+  // facing 1 rad, moves by that vector turned by 1 rad (not along its mid-interval heading).
+  Ekf ekf = settled_filter(EkfConfig(), 1.0, 1e-4);
+  ASSERT_EQ(ekf.predict_relative(10.1, 0.1, 0.02, 0.3), Outcome::Applied);
+  EXPECT_NEAR(ekf.x_m(), 0.1 * std::cos(1.0) - 0.02 * std::sin(1.0), 1e-12);
+  EXPECT_NEAR(ekf.y_m(), 0.1 * std::sin(1.0) + 0.02 * std::cos(1.0), 1e-12);
+  EXPECT_NEAR(ekf.theta_rad(), 1.3, 1e-12);
+  EXPECT_EQ(ekf.predict_relative(10.1, 0.1, 0.0, 0.0), Outcome::Invalid);  // time must advance
+}
+
+TEST(EkfPredict, GyroTurnsByTheRateLessBiasAndPlacesTheWheelsDisplacement) {
+  Ekf ekf = settled_filter(EkfConfig(), 0.5, 1e-4);
+  Ekf::Vec s = ekf.state();
+  s(kBias) = 0.01;
+  ekf.reset(10.0, s, ekf.covariance());
+  // Wheels: an arc of 0.1 m chord turning 0.08 rad (chord at 0.04 rad in their start frame).
+  // Gyro: 0.51 rad/s for 0.1 s less the bias 0.01 = 0.05 rad of turn.
+  const double chord = 0.1;
+  ASSERT_EQ(ekf.predict_gyro(10.1, chord * std::cos(0.04), chord * std::sin(0.04), 0.08, 0.51, 1e-6),
+            Outcome::Applied);
+  EXPECT_NEAR(ekf.theta_rad(), 0.55, 1e-12);
+  EXPECT_NEAR(ekf.omega_rad_s(), 0.5, 1e-12);
+  // The chord lies at half the gyro's turn from the start heading: 0.5 + 0.025.
+  EXPECT_NEAR(ekf.x_m(), chord * std::cos(0.525), 1e-12);
+  EXPECT_NEAR(ekf.y_m(), chord * std::sin(0.525), 1e-12);
+  EXPECT_NEAR(ekf.v_m_s(), chord / 0.1, 1e-12);
+  EXPECT_NEAR(ekf.gyro_bias_rad_s(), 0.01, 1e-15);  // the wheels' 0.08 rad says nothing of it
+  EXPECT_EQ(ekf.predict_gyro(10.2, 0.0, 0.0, 0.0, 0.0, 0.0), Outcome::Invalid);  // variance 0
+}
+
+TEST(EkfPredict, GyroCovarianceFollowsTheChainRuleThroughTheBias) {
+  // P' = F P F^T + G U G^T + Q with F the finite-difference Jacobian of the whole step, the bias
+  // entering through dtheta = (gyro - b) dt, and U = diag(var ds, gyro var dt^2).
+  EkfConfig c;
+  Ekf ekf(c);
+  Ekf::Vec s;
+  s << 1.0, -2.0, 0.7, 0.3, 0.2, 0.02;
+  Ekf::Mat P0 = Ekf::Mat::Identity() * 1e-3;
+  P0(kTheta, kBias) = P0(kBias, kTheta) = -2e-4;
+  ekf.reset(5.0, s, P0);
+  const double dt = 0.1, dx = 0.08, dy = 0.01, dthw = 0.1, g = 0.9, gvar = 2e-5;
+  ASSERT_EQ(ekf.predict_gyro(5.0 + dt, dx, dy, dthw, g, gvar), Outcome::Applied);
+  auto step = [&](const Ekf::Vec& x, double gyro) {
+    OdomIncrement u = relative_increment(dx, dy, dthw, dt);
+    u.dtheta_rad = (gyro - x(kBias)) * dt;
+    return motion_model<6>(x, u);
+  };
+  Ekf::Mat F;
+  for (int i = 0; i < 6; ++i) {
+    Ekf::Vec sp = s, sm = s;
+    sp(i) += 1e-6;
+    sm(i) -= 1e-6;
+    Ekf::Vec d = step(sp, g) - step(sm, g);
+    d(kTheta) = wrap_angle_rad(d(kTheta));
+    F.col(i) = d / 2e-6;
+  }
+  Eigen::Matrix<double, 6, 1> Gg = (step(s, g + 1e-6) - step(s, g - 1e-6)) / 2e-6;
+  const OdomIncrement u0 = relative_increment(dx, dy, dthw, dt);
+  Ekf::Vec Gs = Ekf::Vec::Zero();  // d/d(ds): along the mid-interval heading, and v
+  const double mid = s(kTheta) + 0.5 * (g - s(kBias)) * dt;
+  Gs << std::cos(mid), std::sin(mid), 0.0, 1.0 / dt, 0.0, 0.0;
+  const double ds_var = c.ds_var_floor_m2 + c.ds_var_per_m * std::fabs(u0.ds_m) +
+                        c.ds_scale_var * u0.ds_m * u0.ds_m;
+  Ekf::Mat expected = F * P0 * F.transpose() + Gs * Gs.transpose() * ds_var +
+                      Gg * Gg.transpose() * gvar;
+  expected(kBias, kBias) += c.gyro_bias_rw_rad2_s3 * dt;
+  EXPECT_LT((ekf.covariance() - expected).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(F(kTheta, kBias), -dt, 1e-6);
+  EXPECT_NEAR(F(kOmega, kBias), -1.0, 1e-6);
+}
+
+TEST(EkfPredict, RestAfterAGyroDriveCorrectsTheHeadingForTheBias) {
+  // 60 s of driving with the gyro as heading input while its true bias is 0.004 rad/s and the
+  // filter believes 0 +- 0.01: the heading drifts by +0.24 rad. At rest the gyro shows its bias;
+  // the update learns it and, through cov(theta, b) = -t var(b), takes the drift back out.
+  EkfConfig c;
+  c.gyro_bias_rw_rad2_s3 = 0.0;
+  Ekf ekf(c);
+  Ekf::Mat P0 = Ekf::Mat::Zero();
+  P0.diagonal() << 1e-6, 1e-6, 1e-6, 1.0, 1.0, 1e-4;
+  ekf.reset(0.0, Ekf::Vec::Zero(), P0);
+  const double bias = 0.004;
+  double t = 0.0;
+  for (int k = 0; k < 600; ++k) {  // true heading stays 0
+    t += 0.1;
+    ekf.predict_gyro(t, 0.02, 0.0, 0.0, bias, 1e-8);
+  }
+  EXPECT_NEAR(ekf.theta_rad(), 0.24, 1e-9);
+  for (int k = 0; k < 20; ++k) {
+    t += 0.1;
+    ekf.predict_relative(t, 0.0, 0.0, 0.0);
+    EXPECT_EQ(ekf.update_gyro(t, bias, 1e-8), Outcome::Applied);
+  }
+  EXPECT_NEAR(ekf.gyro_bias_rad_s(), bias, 1e-5);
+  EXPECT_NEAR(ekf.theta_rad(), 0.0, 2e-3);
+}
+
 TEST(EkfUpdate, MagHeadingFromFieldComponents) {
   // North along map +y (pi/2). Robot facing north sees the field straight ahead.
   EXPECT_NEAR(mag_heading_rad(20.0, 0.0, kPi / 2.0), kPi / 2.0, 1e-12);

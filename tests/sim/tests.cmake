@@ -5,6 +5,11 @@ if(TARGET handymap-sim)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/runner_cli_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/runner_cli)
   set_tests_properties(sim.runner_cli PROPERTIES LABELS sim TIMEOUT 120)
+  # The noise-free robot: fused error within 1 cm of the odometry's, corrections off and on.
+  add_test(NAME sim.fusion_noise_free
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/fusion_noise_free_check.sh $<TARGET_FILE:handymap-sim>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/fusion_noise_free)
+  set_tests_properties(sim.fusion_noise_free PROPERTIES LABELS sim TIMEOUT 120)
   if(TARGET handymap-bridge)
     add_test(NAME sim.runner_pty_bridge
              COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/runner_pty_check.sh $<TARGET_FILE:handymap-sim>

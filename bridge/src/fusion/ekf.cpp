@@ -44,18 +44,53 @@ Outcome BasicEkf<N>::predict(double time_s, double ds_m, double dtheta_rad) {
   const double dt_s = time_s - t_s_;
   if (!finite_all({time_s, ds_m, dtheta_rad}) || !(dt_s > 0.0)) return Outcome::Invalid;
   const OdomIncrement u{ds_m, dtheta_rad, dt_s};
+  return propagate(time_s, u, odometry_dtheta_var_rad2(u.ds_m, u.dtheta_rad), 0.0);
+}
+
+template <int N>
+Outcome BasicEkf<N>::predict_relative(double time_s, double dx_m, double dy_m, double dtheta_rad) {
+  const double dt_s = time_s - t_s_;
+  if (!finite_all({time_s, dx_m, dy_m, dtheta_rad}) || !(dt_s > 0.0)) return Outcome::Invalid;
+  const OdomIncrement u = relative_increment(dx_m, dy_m, dtheta_rad, dt_s);
+  return propagate(time_s, u, odometry_dtheta_var_rad2(u.ds_m, u.dtheta_rad), 0.0);
+}
+
+template <int N>
+Outcome BasicEkf<N>::predict_gyro(double time_s, double dx_m, double dy_m, double wheel_dtheta_rad,
+                                  double gyro_z_rad_s, double gyro_var_rad2_s2) {
+  const double dt_s = time_s - t_s_;
+  if (!finite_all({time_s, dx_m, dy_m, wheel_dtheta_rad, gyro_z_rad_s}) || !(dt_s > 0.0) ||
+      !(gyro_var_rad2_s2 > 0.0))
+    return Outcome::Invalid;
+  // The wheels' displacement in the frame of their own mid-interval heading, then turned with
+  // the gyro's heading change: dtheta = (gyro - b) dt depends on the bias state.
+  OdomIncrement u = relative_increment(dx_m, dy_m, wheel_dtheta_rad, dt_s);
+  u.dtheta_rad = (gyro_z_rad_s - s_(kBias)) * dt_s;
+  return propagate(time_s, u, gyro_var_rad2_s2 * dt_s * dt_s, -dt_s);
+}
+
+template <int N>
+double BasicEkf<N>::odometry_dtheta_var_rad2(double ds_m, double dtheta_rad) const {
+  return config_.dtheta_var_floor_rad2 + config_.dtheta_var_per_m * std::fabs(ds_m) +
+         config_.dtheta_var_per_rad * std::fabs(dtheta_rad);
+}
+
+template <int N>
+Outcome BasicEkf<N>::propagate(double time_s, const OdomIncrement& u, double dtheta_var_rad2,
+                               double dtheta_dbias_s) {
   Mat F;
   InputMat<N> G;
   motion_jacobians<N>(s_, u, F, G);
-  const double ads = std::fabs(ds_m);
+  // dtheta = (gyro - b) dt: the chain rule adds G's dtheta column, times -dt, to F's bias column.
+  if (dtheta_dbias_s != 0.0) F.col(kBias) += G.col(1) * dtheta_dbias_s;
+  const double ads = std::fabs(u.ds_m);
   Eigen::Matrix2d U = Eigen::Matrix2d::Zero();
   U(0, 0) =
-      config_.ds_var_floor_m2 + config_.ds_var_per_m * ads + config_.ds_scale_var * ds_m * ds_m;
-  U(1, 1) = config_.dtheta_var_floor_rad2 + config_.dtheta_var_per_m * ads +
-            config_.dtheta_var_per_rad * std::fabs(dtheta_rad);
+      config_.ds_var_floor_m2 + config_.ds_var_per_m * ads + config_.ds_scale_var * u.ds_m * u.ds_m;
+  U(1, 1) = dtheta_var_rad2;
   s_ = motion_model<N>(s_, u);
   P_ = F * P_ * F.transpose() + G * U * G.transpose();
-  P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * dt_s;
+  P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * u.dt_s;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   t_s_ = time_s;
   return Outcome::Applied;

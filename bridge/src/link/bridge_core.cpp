@@ -25,7 +25,6 @@ fusion::OdometryFusionConfig fusion_config(const BridgeConfig& c) {
   f.gyro_var_rad2_s2 = c.gyro_var_rad2_s2;
   f.odom_quantum_rad = c.odom_quantum_rad;
   f.odom_quantum_m = c.odom_quantum_m;
-  f.still_gyro_rad_s = c.still_gyro_rad_s;
   return f;
 }
 
@@ -46,7 +45,7 @@ BridgeCore::BridgeCore(BridgeConfig cfg, fusion::ImuSource* imu)
       map_(cfg_.map),
       session_(session_config(cfg_), cfg_.log),
       fusion_(fusion_config(cfg_)),
-      corrections_(cfg_.pose_correction_hz),
+      corrections_(cfg_.pose_correction_hz, cfg_.odom_quantum_rad),
       exploration_(exploration_config(cfg_)) {}
 
 BridgeCore::~BridgeCore() = default;
@@ -92,6 +91,10 @@ void BridgeCore::on_sonar_mounts(const proto::SonarMounts& m) {
   have_mounts_ = true;
 }
 
+void BridgeCore::on_pong(uint32_t fw_time_ms, double sent_s, double now_s) {
+  fusion_.on_pong(fw_time_ms, sent_s, now_s);
+}
+
 void BridgeCore::board_reset() {
   ++counters_.board_resets;
   log("firmware: board reset detected (clock restarted); map and fused pose kept, "
@@ -126,7 +129,9 @@ void BridgeCore::on_telemetry(const proto::Telemetry& t, double now_s) {
   const double t_s = fusion_.sync_clock(t.time_ms, now_s);
   exploration_.on_odometry(now_s);
   pump_imu(t_s);
-  fusion_.on_odometry(t_s, fw);
+  fusion_.on_odometry(t_s, fw,
+                      fusion::WheelReport{t.enc_left_counts, t.enc_right_counts,
+                                          t.motor_left_permille == 0 && t.motor_right_permille == 0});
   const mapping::Pose2 fused = fusion_.pose();
   registration_.add_pose(t.time_ms, fw, fused);
   record_trajectory(t, t_s, fw, fused);

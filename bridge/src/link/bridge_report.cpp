@@ -55,6 +55,7 @@ const LinkStats& BridgeCore::stats() const {
   s.plans = exploration_.plans();
   s.imu_samples = fusion_.imu_samples();
   s.gyro_gated_intervals = fusion_.gyro_gated_intervals();
+  s.rest_intervals = fusion_.rest_intervals();
   return s;
 }
 

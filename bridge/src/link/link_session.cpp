@@ -94,6 +94,7 @@ void LinkSession::on_frame(const proto::Frame& f, double now_s, LinkHandler& han
         if (p.token != ping_token_) return;
         ++counters_.pongs;
         counters_.last_rtt_s = now_s - ping_sent_s_;
+        handler.on_pong(p.time_ms, ping_sent_s_, now_s);
       });
       break;
     case proto::MsgType::StatusLog:

@@ -50,6 +50,7 @@ const std::vector<LinkStatField>& link_stat_fields() {
       {"waypoint_messages", &S::waypoint_messages, nullptr, nullptr, "", 1.0},
       {"imu_samples", &S::imu_samples, nullptr, nullptr, "", 1.0},
       {"gyro_gated_intervals", &S::gyro_gated_intervals, nullptr, nullptr, "", 1.0},
+      {"rest_intervals", &S::rest_intervals, nullptr, nullptr, "", 1.0},
       {"firmware_status_logs", &S::firmware_status_logs, nullptr, nullptr, "", 1.0},
   };
   return kFields;

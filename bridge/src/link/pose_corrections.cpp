@@ -2,6 +2,8 @@
 /// Pose-correction timing and acknowledgement (pose_corrections.hpp).
 #include "hm/bridge/link/pose_corrections.hpp"
 
+#include <cmath>
+
 namespace hm::link {
 
 std::optional<proto::PoseCorrection> PoseCorrections::due(const proto::Telemetry& t, const geo::Pose2& fused,
@@ -13,6 +15,15 @@ std::optional<proto::PoseCorrection> PoseCorrections::due(const proto::Telemetry
   c.x_mm = geo::mm_of_m(fused.x_m);
   c.y_mm = geo::mm_of_m(fused.y_m);
   c.heading_bam = geo::bam_of_rad(fused.theta_rad);
+  // The firmware's heading flickers by about a count of one wheel as its encoders tick; a
+  // difference within that is its quantisation, not an error. Correcting it would only re-seed the
+  // flicker, and every heading correction misplaces the firmware's motion since the snapshot by
+  // its angle (the firmware shifts that motion, it does not turn it). The fused pose does not need
+  // it: the bridge places the firmware's motion with its own heading.
+  if (!reregister_ &&
+      std::fabs(geo::wrap_rad(fused.theta_rad - geo::rad_of_bam(t.heading_bam))) <= heading_quantum_rad_) {
+    c.heading_bam = t.heading_bam;
+  }
   return c;
 }
 

@@ -293,11 +293,14 @@ Status apply_pose_correction(const proto::PoseCorrection& c) {
     const PoseSnap& s = a.history[i];
     if (!s.used || s.time_ms != c.time_ms) continue;
     // Shift the current pose by the correction of the pose at c.time_ms (the motion since then
-    // is kept; its rotation by the heading change is neglected: corrections are small).
+    // is kept; its rotation by the heading change is neglected: corrections are small). The
+    // shift is taken from the pose as the Telemetry reported it (whole mm and bam16), so that
+    // the bridge, which only knows that pose, knows the shift exactly; the sub-mm remainder of
+    // the pose is kept.
     Pose now = a.odo.pose();
-    now.x_mm_q8 += c.x_mm * 256 - s.pose.x_mm_q8;
-    now.y_mm_q8 += c.y_mm * 256 - s.pose.y_mm_q8;
-    now.heading_bam32 += (static_cast<uint32_t>(c.heading_bam) << 16) - s.pose.heading_bam32;
+    now.x_mm_q8 += (c.x_mm - pose_x_mm(s.pose)) * 256;
+    now.y_mm_q8 += (c.y_mm - pose_y_mm(s.pose)) * 256;
+    now.heading_bam32 += static_cast<uint32_t>(static_cast<uint16_t>(c.heading_bam - heading_bam(s.pose))) << 16;
     a.odo.set_pose(now);
     map_after_pose_jump();
     // Later snapshots are now inconsistent with the corrected pose.

@@ -73,6 +73,27 @@ class BasicEkf {
   /// predict (or reset) and time_s. time_s must exceed time_s(). Returns Applied or Invalid.
   Outcome predict(double time_s, double ds_m, double dtheta_rad);
 
+  /// Predict from the relative pose of the odometry frame between the previous predict (or
+  /// reset) and time_s: displacement dx_m forward, dy_m left in the odometry's body frame at the
+  /// start of the interval, heading change dtheta_rad (|dtheta_rad| < pi). The pose moves by
+  /// exactly that relative pose (see relative_increment); the noise model is predict()'s with
+  /// ds the displacement along the mid-interval heading. Same contract as predict().
+  Outcome predict_relative(double time_s, double dx_m, double dy_m, double dtheta_rad);
+
+  /// Predict with the gyro as the heading input, for a robot that moves: the heading turns by
+  /// the gyro's mean rate gyro_z_rad_s over the interval less the bias state,
+  /// theta' = theta + (gyro - b) dt and omega' = gyro - b, with the rate's noise variance
+  /// gyro_var_rad2_s2 (of the mean, > 0). The wheels give only the displacement, as the relative
+  /// pose (dx_m, dy_m, wheel_dtheta_rad) of predict_relative, placed at the gyro's heading (turned
+  /// by half the difference of the two heading changes). Their heading is no evidence here,
+  /// neither of the heading nor of the bias: hobby wheels are quantised to about a degree per
+  /// count and drift systematically with every turn and metre, and a filter that took those
+  /// errors for white noise would walk the heading and the bias with them. The bias keeps its
+  /// value; its uncertainty flows into the heading (F(theta, b) = -dt), so that an update_gyro
+  /// at rest corrects the heading for the bias error since. ds noise as predict(); same contract.
+  Outcome predict_gyro(double time_s, double dx_m, double dy_m, double wheel_dtheta_rad,
+                       double gyro_z_rad_s, double gyro_var_rad2_s2);
+
   /// Predict from the two wheel distance increments (m, signed) of a differential drive with
   /// track width track_m (> 0). Same contract as predict().
   Outcome predict_wheels(double time_s, double d_left_m, double d_right_m, double track_m);
@@ -119,6 +140,9 @@ class BasicEkf {
   Outcome fuse(Meas kind, const Eigen::Matrix<double, M, 1>& innovation,
                const Eigen::Matrix<double, M, N>& H, const Eigen::Matrix<double, M, M>& R,
                double gate_chi2);
+  Outcome propagate(double time_s, const OdomIncrement& u, double dtheta_var_rad2,
+                    double dtheta_dbias_s);
+  double odometry_dtheta_var_rad2(double ds_m, double dtheta_rad) const;
   Outcome scalar_update(Meas kind, double innovation, const RowVec<N>& H, double var);
   bool lag_ok(Meas kind, double time_s, double& lag_s);
   Outcome count(Meas kind, Outcome o);

@@ -40,12 +40,25 @@ using PoseJac = Eigen::Matrix<double, meas_dim<N>(3), N>;
 /// The filter's name for geo::wrap_rad: wraps an angle (rad) into [-pi, pi).
 inline double wrap_angle_rad(double a_rad) { return geo::wrap_rad(a_rad); }
 
-/// Odometry increment over one encoder interval: the control input of the predict step.
+/// Odometry increment over one encoder interval: the control input of the predict step. The
+/// displacement is given in the frame of the mid-interval heading theta + dtheta / 2: ds_m along
+/// it, lateral_m across it (left positive). A constant-curvature arc has lateral_m = 0; the
+/// relative pose of two odometry poses generally does not (see relative_increment()).
 struct OdomIncrement {
-  double ds_m = 0.0;        ///< distance travelled by the axle centre, m (signed)
+  double ds_m = 0.0;        ///< displacement along the mid-interval heading, m (signed)
   double dtheta_rad = 0.0;  ///< heading change according to the wheels, rad (signed)
   double dt_s = 0.0;        ///< interval length, s (> 0)
+  double lateral_m = 0.0;   ///< displacement across the mid-interval heading, m (left positive)
 };
+
+/// The increment that moves a pose exactly by the relative pose (dx_m forward, dy_m left, in the
+/// frame at the start of the interval; heading change dtheta_rad) over dt_s: composing the
+/// result with motion_model reproduces pose (+) relative for any dtheta_rad.
+inline OdomIncrement relative_increment(double dx_m, double dy_m, double dtheta_rad, double dt_s) {
+  const double c = std::cos(0.5 * dtheta_rad);
+  const double s = std::sin(0.5 * dtheta_rad);
+  return OdomIncrement{c * dx_m + s * dy_m, dtheta_rad, dt_s, -s * dx_m + c * dy_m};
+}
 
 /// Axis of a landmark whose world coordinate is known (a tape line x = c or y = c).
 enum class Axis : uint8_t { X = 0, Y = 1 };
@@ -56,9 +69,11 @@ enum class Axis : uint8_t { X = 0, Y = 1 };
 template <int N>
 StateVec<N> motion_model(const StateVec<N>& s, const OdomIncrement& u) {
   const double mid_rad = s(kTheta) + 0.5 * u.dtheta_rad;
+  const double c = std::cos(mid_rad);
+  const double sn = std::sin(mid_rad);
   StateVec<N> out = s;
-  out(kX) = s(kX) + u.ds_m * std::cos(mid_rad);
-  out(kY) = s(kY) + u.ds_m * std::sin(mid_rad);
+  out(kX) = s(kX) + u.ds_m * c - u.lateral_m * sn;
+  out(kY) = s(kY) + u.ds_m * sn + u.lateral_m * c;
   out(kTheta) = wrap_angle_rad(s(kTheta) + u.dtheta_rad);
   out(kV) = u.ds_m / u.dt_s;
   out(kOmega) = u.dtheta_rad / u.dt_s;
@@ -73,17 +88,19 @@ void motion_jacobians(const StateVec<N>& s, const OdomIncrement& u, StateMat<N>&
   const double mid_rad = s(kTheta) + 0.5 * u.dtheta_rad;
   const double c = std::cos(mid_rad);
   const double sn = std::sin(mid_rad);
+  const double dx_dtheta = -u.ds_m * sn - u.lateral_m * c;  // d(x')/d(theta)
+  const double dy_dtheta = u.ds_m * c - u.lateral_m * sn;   // d(y')/d(theta)
   F = StateMat<N>::Identity(kStateSize, kStateSize);
-  F(kX, kTheta) = -u.ds_m * sn;
-  F(kY, kTheta) = u.ds_m * c;
+  F(kX, kTheta) = dx_dtheta;
+  F(kY, kTheta) = dy_dtheta;
   F(kV, kV) = 0.0;
   F(kOmega, kOmega) = 0.0;
   G = InputMat<N>::Zero(kStateSize, 2);
   G(kX, 0) = c;
   G(kY, 0) = sn;
   G(kV, 0) = 1.0 / u.dt_s;
-  G(kX, 1) = -0.5 * u.ds_m * sn;
-  G(kY, 1) = 0.5 * u.ds_m * c;
+  G(kX, 1) = 0.5 * dx_dtheta;
+  G(kY, 1) = 0.5 * dy_dtheta;
   G(kTheta, 1) = 1.0;
   G(kOmega, 1) = 1.0 / u.dt_s;
 }
@@ -164,18 +181,24 @@ PoseVec<N> pose_model(const StateVec<N>& s, double lag_s, PoseJac<N>& H) {
 //
 // State s = [x, y, theta, v, omega, b]. The predict step takes the encoder increment
 // u = [ds, dtheta] over dt as a control input, integrated at the mid-interval heading
-// phi = theta + dtheta/2 (exact for a constant-curvature arc to second order):
-//   x' = x + ds cos(phi),  y' = y + ds sin(phi),  theta' = theta + dtheta,
+// phi = theta + dtheta/2 (exact for a constant-curvature arc to second order), plus the
+// displacement l across phi (zero for an arc; the exact relative pose of two odometry poses):
+//   x' = x + ds cos(phi) - l sin(phi),  y' = y + ds sin(phi) + l cos(phi),  theta' = theta + dtheta,
 //   v' = ds/dt,  omega' = dtheta/dt,  b' = b.
+// relative_increment: a relative pose (dx, dy, dtheta) in the start frame is the displacement
+// R(theta) (dx, dy); in the frame of phi it is R(-dtheta/2) (dx, dy) = (ds, l), so
+// x' = x + R(phi) (ds, l) = x + R(theta) (dx, dy) exactly. l is data, not a noise input: the noise
+// of dtheta turns (ds, l) about phi (d(phi)/d(dtheta) = 1/2), the noise of ds stretches it.
 // v and omega are the interval's average rates: they carry no memory of the previous interval
 // (rows of F are zero on the diagonal), so all their uncertainty comes from the input noise
 // U = diag(var_ds, var_dtheta) through G. Because the same dtheta noise enters theta' and
 // omega', P holds cov(theta', omega') = var_dtheta/dt: a gyro reading that corrects omega also
 // corrects theta by dt times the rate innovation, i.e. it replaces the wheel heading increment
 // by the gyro's one in proportion to their variances. That is how the gyro steers heading.
-//   F = df/ds = I except F(x,theta) = -ds sin(phi), F(y,theta) = ds cos(phi), F(v,v) = F(w,w) = 0.
+//   F = df/ds = I except F(x,theta) = -ds sin(phi) - l cos(phi), F(y,theta) = ds cos(phi) - l sin(phi),
+//   F(v,v) = F(w,w) = 0.
 //   G = df/du: d/dds = [cos(phi), sin(phi), 0, 1/dt, 0, 0]^T,
-//              d/ddtheta = [-ds sin(phi)/2, ds cos(phi)/2, 1, 0, 1/dt, 0]^T
+//              d/ddtheta = [F(x,theta)/2, F(y,theta)/2, 1, 0, 1/dt, 0]^T
 //   (phi depends on dtheta with d(phi)/d(dtheta) = 1/2).
 //   P' = F P F^T + G U G^T + Q,  Q = diag(0,0,0,0,0, q_b dt) (bias random walk).
 //

@@ -53,7 +53,6 @@ struct BridgeConfig {
   double gyro_var_rad2_s2 = 4e-4;       ///< used when an IMU sample carries no variance
   double odom_quantum_rad = 0.02;       ///< heading change of one encoder count (rad)
   double odom_quantum_m = 0.0015;       ///< axle travel of one encoder count (m)
-  double still_gyro_rad_s = 0.03;       ///< |gyro - bias| below this with no counts = at rest
   /// Sonar mounts by sensor index, overriding the firmware's SonarMounts message (empty: use the
   /// firmware's; readings are not mapped until it arrives).
   std::vector<mapping::SonarMount> sonar_mounts;
@@ -104,6 +103,8 @@ class BridgeCore final : private LinkHandler {
   const std::string& exploration_reason() const { return exploration_.reason(); }
   /// Current fused pose (map frame = the firmware's initial frame).
   mapping::Pose2 fused_pose() const { return fusion_.pose(); }
+  /// The time fused_pose() refers to (the last Telemetry's pose time, caller clock, s; 0 before).
+  double fused_time_s() const { return fusion_.time_s(); }
   /// The filter (for its counters and covariance).
   const fusion::Ekf& ekf() const { return fusion_.ekf(); }
   /// Trajectory since start: one point per Telemetry after at least 1 cm or 1 degree of fused
@@ -138,6 +139,7 @@ class BridgeCore final : private LinkHandler {
   void on_ack(const proto::Ack& a) override;
   void on_status_log(const proto::StatusLog& s) override;
   void on_sonar_mounts(const proto::SonarMounts& m) override;
+  void on_pong(uint32_t fw_time_ms, double sent_s, double now_s) override;
 
   void log(const std::string& line) const;
   void board_reset();

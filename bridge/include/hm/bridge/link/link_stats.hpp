@@ -53,6 +53,7 @@ struct LinkStats {
   uint64_t waypoint_messages = 0;
   uint64_t imu_samples = 0;
   uint64_t gyro_gated_intervals = 0;  ///< odometry intervals whose gyro mean failed the gate
+  uint64_t rest_intervals = 0;        ///< odometry intervals fused as at rest (bias learnt)
   uint64_t firmware_status_logs = 0;
 };
 

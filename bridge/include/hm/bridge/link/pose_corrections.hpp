@@ -35,7 +35,10 @@ class PoseCorrections {
   /// PoseCorrections kept awaiting their Ack.
   static constexpr size_t kMaxPending = 8;
   /// rate_hz: corrections per second of the caller's clock; 0 = only re-registrations.
-  explicit PoseCorrections(double rate_hz) : rate_hz_(rate_hz) {}
+  /// heading_quantum_rad: the firmware's heading quantum (one count of one wheel); a fused heading
+  /// within it of the firmware's is not corrected (except when re-registering).
+  PoseCorrections(double rate_hz, double heading_quantum_rad)
+      : rate_hz_(rate_hz), heading_quantum_rad_(heading_quantum_rad) {}
 
   /// The correction to send now for odometry t (the firmware's pose) whose fused pose is fused,
   /// received at now_s; nullopt when none is due.
@@ -56,6 +59,7 @@ class PoseCorrections {
     PoseShift shift;
   };
   double rate_hz_;
+  double heading_quantum_rad_;
   bool reregister_ = false;
   double next_s_ = 0.0;
   std::deque<Pending> pending_;
