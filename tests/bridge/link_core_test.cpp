@@ -41,6 +41,19 @@ struct Harness {
   std::vector<uint8_t> all_tx;
 };
 
+/// The firmware's Ack of a command frame the bridge sent (result Ok).
+proto::Ack ack_of(const RxFrame& f) {
+  proto::Ack a{};
+  a.acked_type = static_cast<uint8_t>(f.type);
+  a.acked_seq = f.seq;
+  a.result = static_cast<uint8_t>(Status::Ok);
+  return a;
+}
+
+bool is_command(const RxFrame& f) {
+  return f.type == proto::MsgType::Goal || f.type == proto::MsgType::Waypoints || f.type == proto::MsgType::Mode;
+}
+
 std::string hex8(uint32_t v) {
   char b[16];
   std::snprintf(b, sizeof(b), "%08x", v);
@@ -74,7 +87,9 @@ TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
   // the robot stands) with a final heading, which the firmware only takes as a Goal.
   Harness h(quiet_config("frontier"));
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
-  h.poll(0.0);
+  for (const RxFrame& f : h.poll(0.0)) {
+    if (is_command(f)) h.feed(h.fw.frame(ack_of(f)), 0.0);
+  }
   std::vector<RxFrame> goals;
   std::vector<RxFrame> waypoints;
   for (int i = 1; i <= 60; ++i) {
@@ -83,8 +98,10 @@ TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
     for (const RxFrame& f : h.poll(t)) {
       if (f.type == proto::MsgType::Goal) goals.push_back(f);
       if (f.type == proto::MsgType::Waypoints) waypoints.push_back(f);
+      if (is_command(f)) h.feed(h.fw.frame(ack_of(f)), t);
     }
   }
+  EXPECT_EQ(h.core.stats().commands_resent, 0u);  // every command was Acked
   ASSERT_GE(h.core.stats().plans, 2u);
   ASSERT_FALSE(goals.empty());
   for (const RxFrame& w : waypoints) {
@@ -98,6 +115,26 @@ TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
   // The same sweep is not re-sent every plan (that would restart the turn).
   EXPECT_LT(goals.size(), size_t(h.core.stats().plans));
   EXPECT_TRUE(h.core.report_json().contains("exploration"));
+}
+
+TEST(LinkCore, UnackedCommandIsSentAgain) {
+  // A Mode or path lost on the link (no Ack) goes out again after command_retry_s, and only the
+  // unacked one; an Ack stops the retries.
+  BridgeConfig cfg = quiet_config("frontier");
+  cfg.command_retry_s = 0.5;
+  Harness h(cfg);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  std::vector<RxFrame> modes = of_type(h.poll(0.0), proto::MsgType::Mode);
+  ASSERT_EQ(modes.size(), 1u);
+  EXPECT_TRUE(of_type(h.poll(0.3), proto::MsgType::Mode).empty());  // not yet
+  modes = of_type(h.poll(0.6), proto::MsgType::Mode);
+  ASSERT_EQ(modes.size(), 1u);  // resent
+  EXPECT_EQ(modes[0].as<proto::Mode>().mode, static_cast<uint8_t>(proto::RobotMode::Goal));
+  EXPECT_EQ(h.core.stats().commands_resent, 1u);
+  h.feed(h.fw.frame(ack_of(modes[0])), 0.6);
+  EXPECT_TRUE(of_type(h.poll(1.2), proto::MsgType::Mode).empty());
+  EXPECT_TRUE(of_type(h.poll(2.0), proto::MsgType::Mode).empty());
+  EXPECT_EQ(h.core.stats().commands_resent, 1u);
 }
 
 TEST(LinkCore, RefusesOtherProtocolVersionByName) {

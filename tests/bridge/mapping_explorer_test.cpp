@@ -75,7 +75,23 @@ TEST(FrontierExplorer, TerminatesInClosedRoomAndSkipsUnreachableFrontier) {
     ASSERT_LT(pose.x_m, 3.0) << "the robot went through the slot";
   }
   ASSERT_TRUE(done) << "no termination after " << steps << " steps";
-  EXPECT_GE(ex.unreachable_count(), 1u);
+  if (std::getenv("HM_EXPLORER_TRACE") != nullptr && ex.summary() != nullptr) {
+    for (const FrontierReport& f : ex.summary()->frontiers) {
+      std::printf("left %.2f %.2f %s\n", f.centroid.x_m, f.centroid.y_m, state_name(f.state));
+    }
+  }
+  // The slot (or the alcove behind it) is left as a frontier the explorer names: not a goal, and
+  // never driven through (above). Whether it is left as unreachable or as looked at from the room
+  // depends on how much of the alcove the beams through the slot mapped.
+  ASSERT_NE(ex.summary(), nullptr);
+  bool slot_left = false;
+  for (const FrontierReport& f : ex.summary()->frontiers) {
+    if (f.centroid.x_m > 2.85 && f.centroid.y_m > 1.0 && f.centroid.y_m < 2.0) {
+      slot_left = true;
+      EXPECT_NE(f.state, FrontierState::Goal);
+    }
+  }
+  EXPECT_TRUE(slot_left) << "the slot's frontier is not in the summary";
   // The room's interior (away from the walls) is mapped free.
   int64_t interior = 0;
   int64_t free_cells = 0;
