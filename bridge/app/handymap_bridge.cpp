@@ -2,10 +2,13 @@
 // BridgeCore (handshake, fusion, mapping, exploration) and exports the map on exit, on
 // SIGINT/SIGTERM (then exits 130/143) and on demand (SIGUSR1); each export also writes
 // report.html (the map, trajectories and report as one offline page). With --http PORT the live
-// view is served on 127.0.0.1 while it runs (and --http-linger S seconds after).
+// view is served on 127.0.0.1 while it runs (and --http-linger S seconds after); --http-bind ADDR
+// serves it on another address (0.0.0.0: every interface, to watch from a laptop), where every
+// data request needs the access token (--http-token, or one generated and printed with the URL).
 //
 // Exit codes: 0 done / --max-s reached; 2 bad arguments (CLI11 parse errors use CLI11's codes);
-// 3 serial port error; 4 IMU error; 5 export failure; 6 the --http port cannot be opened;
+// 3 serial port error; 4 IMU error; 5 export failure; 6 the live view cannot be opened (port in
+// use, address not on this machine);
 // 130 SIGINT; 143 SIGTERM (a signal during --http-linger only ends the linger).
 #include <unistd.h>
 
@@ -23,6 +26,7 @@
 #include "hm/bridge/link/bridge_core.hpp"
 #include "hm/bridge/link/transport.hpp"
 #include "hm/bridge/live/bridge_hooks.hpp"
+#include "hm/bridge/live/http_access.hpp"
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/live/report_html.hpp"
 
@@ -89,6 +93,8 @@ int main(int argc, char** argv) {
   double cell_mm = 50.0;
   bool keep_running = false;
   int http_port = -1;
+  std::string http_bind = hm::live::kDefaultBindAddress;
+  std::string http_token;
   double http_linger_s = 0.0;
   app.add_flag("--list-ports", list_ports, "list serial ports with descriptions and exit");
   app.add_option("--port", port, "serial port, e.g. /dev/ttyACM0 (or the simulator's pty link)");
@@ -108,8 +114,16 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--keep-running", keep_running, "keep running after exploration is done");
   auto* http = app.add_option("--http", http_port,
-                              "serve the live view on http://127.0.0.1:PORT/ while running (0 = any free port)")
+                              "serve the live view on http://ADDR:PORT/ while running (ADDR from --http-bind; "
+                              "0 = any free port)")
                    ->check(CLI::Range(0, 65535));
+  auto* http_bind_opt = app.add_option("--http-bind", http_bind,
+                                       "address of the live view: 127.0.0.1 serves this machine only; 0.0.0.0 "
+                                       "every interface (to watch from a laptop), with an access token")
+                            ->capture_default_str();
+  auto* http_token_opt = app.add_option("--http-token", http_token,
+                                        "access token of the live view on --http-bind (16+ of A-Z a-z 0-9 - . _ ~; "
+                                        "default: generated and printed with the URL)");
   app.add_option("--http-linger", http_linger_s,
                  "keep serving the final map this many s after the run (negative = until Ctrl-C)")
       ->needs(http)
@@ -134,6 +148,14 @@ int main(int argc, char** argv) {
   const std::string baud_error = hm::link::check_baud(baud);
   if (!baud_error.empty()) {
     log_line(baud_error);
+    return 2;
+  }
+
+  const hm::live::HttpOptions http_options{http_port, http_bind_opt->count() > 0, http_bind,
+                                           http_token_opt->count() > 0, http_token};
+  const std::string http_error = hm::live::check_http_options(http_options);
+  if (!http_error.empty()) {
+    log_line(http_error);
     return 2;
   }
 
@@ -165,17 +187,15 @@ int main(int argc, char** argv) {
   std::unique_ptr<hm::live::LiveSession> live;
   if (http_port >= 0) {
     hm::live::LiveServerConfig lc;
-    lc.host = "127.0.0.1";
+    lc.host = http_bind;
     lc.port = http_port;
-    live = std::make_unique<hm::live::LiveSession>(lc);
+    lc.token = http_token;
     std::string error;
-    if (!live->server.start(&error)) {
-      log_line("--http " + std::to_string(http_port) + ": live view: " + error +
-               " (port in use? --http 0 picks a free port)");
+    live = hm::live::start_live_session(lc, stdout, "handymap-bridge", &error);
+    if (!live) {
+      log_line("--http " + std::to_string(http_port) + ": live view: " + error);
       return 6;
     }
-    std::printf("handymap-bridge: live view at %s\n", live->server.url().c_str());
-    std::fflush(stdout);
   }
 
   hm::link::ReconnectingSerial serial(port, baud);

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "hm/bridge/live/bridge_hooks.hpp"
+#include "hm/bridge/live/http_access.hpp"
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/sim/run_outputs.hpp"
 #include "hm/sim/run_report.hpp"
@@ -75,21 +76,20 @@ void record_run_meta(const RunPlan& p, FirmwareTarget& t) {
   }
 }
 
-/// Starts the live view on 127.0.0.1:port (0 = any free port) and prints "<program>: live view at
-/// URL" to out. Returns null after printing why to err when the port cannot be opened.
-std::unique_ptr<live::LiveSession> open_live_view(int port, const char* prog, std::FILE* out, std::FILE* err) {
+/// Starts the live view on s.http_bind:s.http_port (0 = any free port; a token where one is
+/// needed) and prints "<program>: live view at URL" to out. Returns null after printing why to err
+/// when it cannot be opened.
+std::unique_ptr<live::LiveSession> open_live_view(const RunSettings& s, const char* prog, std::FILE* out,
+                                                  std::FILE* err) {
   live::LiveServerConfig cfg;
-  cfg.host = "127.0.0.1";
-  cfg.port = port;
-  auto session = std::make_unique<live::LiveSession>(cfg);
+  cfg.host = s.http_bind.empty() ? live::kDefaultBindAddress : s.http_bind;
+  cfg.port = s.http_port;
+  cfg.token = s.http_token;
   std::string error;
-  if (!session->server.start(&error)) {
-    std::fprintf(err, "%s: --http %d: live view: %s (port in use? --http 0 picks a free port)\n", prog, port,
-                 error.c_str());
-    return nullptr;
+  std::unique_ptr<live::LiveSession> session = live::start_live_session(cfg, out, prog, &error);
+  if (!session) {
+    std::fprintf(err, "%s: --http %d: live view: %s\n", prog, s.http_port, error.c_str());
   }
-  std::fprintf(out, "%s: live view at %s\n", prog, session->server.url().c_str());
-  std::fflush(out);
   return session;
 }
 
@@ -151,22 +151,12 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
   std::optional<mapping::TruthGrid> truth;
   if (plan.world != nullptr) truth = truth_in_map_frame(*plan.world, target.frame().origin_world);
 
-  // The live view: published from this loop, which owns the BridgeCore (publish_due() limits it to
-  // a few copies per wall-clock second; the server threads never touch core).
+  // The live view, opened before the run so that a busy port fails at once.
   std::unique_ptr<live::LiveSession> live;
   if (core != nullptr && s.http_port >= 0) {
-    live = open_live_view(s.http_port, prog, out, err);
+    live = open_live_view(s, prog, out, err);
     if (!live) return kExitRuntime;
   }
-  auto publish_live = [&](bool force) {
-    if (!live || (!force && !live->view.publish_due())) return;
-    if (const SimRobot* rb = target.robot()) {
-      const Pose2 truth_pose = target.frame().to_map(rb->body.pose());
-      live::publish_bridge(*live, *core, &truth_pose, true);
-    } else {
-      live::publish_bridge(*live, *core, nullptr, true);
-    }
-  };
 
   LoopOptions lo;
   lo.max_sim_s = plan.replay ? lo.max_sim_s : s.max_sim_s;  // a replay runs to the log's end
@@ -174,6 +164,30 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
   lo.realtime_factor = s.pty ? 1.0 : s.realtime_factor;
   LoopResult result;
   const RunOutcome o{s, plan, target, result, core, peers.pty.get(), peers.faults.get(), truth ? &*truth : nullptr};
+  // Published from this loop, which owns the BridgeCore (publish_due() limits it to a few copies
+  // per wall-clock second; the server threads never touch core), with the simulator's figures;
+  // the map is scored against the truth at most once per wall-clock second.
+  double next_score_wall_s = 0.0;
+  nlohmann::ordered_json scores;
+  auto publish_live = [&](bool force) {
+    if (!live || (!force && !live->view.publish_due())) return;
+    const bool score = force || wall_now_s() >= next_score_wall_s;
+    nlohmann::ordered_json figures = live_figures(o, score);
+    if (score) {
+      next_score_wall_s = wall_now_s() + 1.0;
+      scores = figures;
+    }
+    for (auto it = scores.begin(); it != scores.end(); ++it) {
+      if (!figures.contains(it.key())) figures[it.key()] = it.value();
+    }
+    const Pose2* truth_pose = nullptr;
+    Pose2 tp;
+    if (const SimRobot* rb = target.robot()) {
+      tp = target.frame().to_map(rb->body.pose());
+      truth_pose = &tp;
+    }
+    live::publish_bridge(*live, *core, truth_pose, true, figures, target.now_s());
+  };
   LoopHooks hooks;
   double done_at_s = -1.0;
   if (core != nullptr) {
@@ -201,8 +215,11 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
   nlohmann::ordered_json full = core != nullptr ? core->report_json() : nlohmann::ordered_json::object();
   for (auto it = rep.begin(); it != rep.end(); ++it) full[it.key()] = it.value();
   if (live) {
-    publish_live(true);
-    live->view.publish_stats(full);  // the final table carries the accuracy figures
+    // The final table is the whole report (the run's keys over the bridge's), and the series'
+    // last point carries its coverage, accuracy and pose error.
+    const SimRobot* rb = target.robot();
+    const Pose2 tp = rb != nullptr ? target.frame().to_map(rb->body.pose()) : Pose2{};
+    live::publish_bridge(*live, *core, rb != nullptr ? &tp : nullptr, true, rep, target.now_s());
   }
   if (!s.out_dir.empty()) {
     if (const int rc = write_run_outputs(o, rep, err); rc != kExitOk) return rc;

@@ -100,6 +100,18 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
   return rep;
 }
 
+nlohmann::ordered_json live_figures(const RunOutcome& o, bool score) {
+  nlohmann::ordered_json j;
+  j["sim_time_s"] = o.target.now_s();
+  if (o.core != nullptr && o.truth != nullptr && score) add_map_scores(*o.core, *o.truth, j);
+  if (const SimRobot* rb = o.target.robot()) {
+    const Pose2 truth = o.target.frame().to_map(rb->body.pose());
+    if (o.core != nullptr) j["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
+    j["odometry_error_m"] = geo::distance_m(o.target.firmware_pose(), truth);
+  }
+  return j;
+}
+
 int write_run_outputs(const RunOutcome& o, const nlohmann::ordered_json& rep, std::FILE* err) {
   const std::string& dir = o.settings.out_dir;
   const char* prog = o.plan.program.c_str();

@@ -1,10 +1,11 @@
 // handymap-sim: the HandyMap firmware in a simulated world with the bridge in-process (or over a
 // pseudo-terminal), writing the map, the trajectories, the raw sensor stream and a report.
 // With --http PORT the live view (the bridge's map, both trajectories, frontiers, statistics) is
-// served on 127.0.0.1 during the run; --realtime-factor slows the run down enough to watch it.
+// served on 127.0.0.1 during the run (--http-bind ADDR: on another address, with an access
+// token); --realtime-factor slows the run down enough to watch it.
 // Exit codes: 0 ok, 1 runtime error (bad input file, firmware watchdog, replay divergence, I/O,
-// the --http port cannot be opened), 2 usage error (unknown flag, bad value, robot preset this
-// firmware build cannot run, --http with --pty or --demo).
+// the live view cannot be opened), 2 usage error (unknown flag, bad value, robot preset this
+// firmware build cannot run, --http with --pty or --demo, a bad --http-bind or --http-token).
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -26,8 +27,15 @@ int main(int argc, char** argv) {
   auto* demo = app.add_option("--demo", s.demo, "square: the lab's odometry square; landmark: tape-line correction")
                    ->check(CLI::IsMember({"square", "landmark"}));
   auto* http = app.add_option("--http", s.http_port,
-                               "serve the live view on http://127.0.0.1:PORT/ during the run (0 = any free port)")
+                               "serve the live view on http://ADDR:PORT/ during the run (ADDR from --http-bind, "
+                               "default 127.0.0.1; 0 = any free port)")
                    ->check(CLI::Range(0, 65535));
+  app.add_option("--http-bind", s.http_bind,
+                 "address of the live view: 127.0.0.1 serves this machine only; any other (0.0.0.0 = every "
+                 "interface) needs an access token");
+  app.add_option("--http-token", s.http_token,
+                 "access token of the live view on --http-bind (16+ of A-Z a-z 0-9 - . _ ~; default: generated "
+                 "and printed with the URL)");
   app.add_option("--http-linger", s.http_linger_s,
                  "keep serving the final map this many wall-clock s after the run (negative = until Ctrl-C)")
       ->needs(http)

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 
+#include "hm/bridge/live/http_access.hpp"
 #include "hm/sim/sim_error.hpp"
 
 namespace hm::sim {
@@ -14,7 +15,8 @@ namespace {
 
 constexpr const char* kProgram = "handymap-sim";
 
-/// The options only handymap-sim has (--http, --realtime-factor) against the mode. Returns kExitOk
+/// The options only handymap-sim has (--http, --http-bind, --http-token, --realtime-factor) against
+/// the mode and each other. Returns kExitOk
 /// or kExitUsage after saying why on @p err.
 int check_sim_settings(const SimSettings& s, std::FILE* err) {
   if (s.http_port >= 0 && (s.pty || !s.demo.empty())) {
@@ -24,6 +26,11 @@ int check_sim_settings(const SimSettings& s, std::FILE* err) {
   }
   if (s.http_port < -1 || s.http_port > 65535) {
     std::fprintf(err, "handymap-sim: --http %d: the port must be 0..65535 (0 = any free port)\n", s.http_port);
+    return kExitUsage;
+  }
+  const live::HttpOptions http{s.http_port, !s.http_bind.empty(), s.http_bind, !s.http_token.empty(), s.http_token};
+  if (const std::string e = live::check_http_options(http); !e.empty()) {
+    std::fprintf(err, "handymap-sim: %s\n", e.c_str());
     return kExitUsage;
   }
   if (s.realtime_factor < 0.0 || !std::isfinite(s.realtime_factor)) {

@@ -1,12 +1,8 @@
 // LiveServer over real loopback sockets: the page and its assets, the error contract (404 / 405 /
 // 400 / 503, garbage on the wire), the snapshot endpoint, the event stream (snapshot first, then
 // deltas), and the promise that a slow or vanished client costs the producer nothing.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <httplib.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -19,6 +15,7 @@
 #include "hm/bridge/live/live_server.hpp"
 #include "hm/bridge/live/live_view.hpp"
 #include "hm/bridge/mapping/global_map.hpp"
+#include "live_test_util.hpp"
 
 namespace {
 
@@ -27,46 +24,7 @@ using hm::live::LiveServerConfig;
 using hm::live::LiveView;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-/// A raw TCP connection to 127.0.0.1:port (for requests no HTTP client would send).
-class RawSocket {
- public:
-  explicit RawSocket(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ok_ = fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  }
-  ~RawSocket() { close(); }
-  RawSocket(const RawSocket&) = delete;
-  RawSocket& operator=(const RawSocket&) = delete;
-  bool ok() const { return ok_; }
-  void send_text(const std::string& s) { ASSERT_EQ(::send(fd_, s.data(), s.size(), 0), ssize_t(s.size())); }
-  /// Reads until text contains needle or timeout; returns what was read.
-  std::string read_until(const std::string& needle, std::chrono::milliseconds timeout) {
-    std::string got;
-    timeval tv{0, 100000};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    const auto end = Clock::now() + timeout;
-    char buf[4096];
-    while (Clock::now() < end && got.find(needle) == std::string::npos) {
-      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n == 0) break;
-      if (n > 0) got.append(buf, size_t(n));
-    }
-    return got;
-  }
-  void close() {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
- private:
-  int fd_ = -1;
-  bool ok_ = false;
-};
+using hm::live::testing::RawSocket;
 
 struct Fixture {
   LiveView view;
@@ -248,7 +206,7 @@ TEST(LiveServer, BusyPortIsReportedAndStopIsPrompt) {
   LiveServer second(other, cfg);
   std::string error;
   EXPECT_FALSE(second.start(&error));
-  EXPECT_EQ(error, "cannot listen on 127.0.0.1:" + std::to_string(cfg.port));
+  EXPECT_EQ(error, "cannot listen on 127.0.0.1:" + std::to_string(cfg.port) + ": address already in use");
   EXPECT_EQ(second.port(), 0);
 
   RawSocket s(f.server.port());  // an open stream must not hold stop() up

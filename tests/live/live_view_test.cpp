@@ -290,6 +290,48 @@ TEST(LiveView, FrontiersPathAndStatsAreReplaced) {
   EXPECT_TRUE(json::parse(view.snapshot_json())["path"].empty());
 }
 
+TEST(LiveView, TimeSeriesIsBoundedAndTheDeltasRebuildIt) {
+  LiveViewConfig cfg;
+  cfg.max_series_points = 16;
+  cfg.series_min_step_s = 1.0;
+  LiveView view(cfg);
+  GlobalMap map;
+  map.add_logodds({0, 0}, 3.0);
+  view.publish_map(map);
+  view.tick();
+  auto sub = view.subscribe();
+  std::vector<json> client = json::parse(*sub->next(std::chrono::milliseconds(0)))["series"];
+  EXPECT_TRUE(client.empty());
+  size_t replaced = 0;
+  for (int i = 0; i <= 400; ++i) {  // 100 s at 4 samples per second
+    const double t_s = 0.25 * i;
+    view.publish_sample(t_s, {{"coverage", t_s / 100.0}, {"link_errors", i / 40}});
+    ASSERT_TRUE(view.tick());
+    const json d = json::parse(*sub->next(std::chrono::milliseconds(0)));
+    ASSERT_TRUE(d.contains("series_tail"));
+    const size_t from = d["series_tail"]["from"];
+    ASSERT_LE(from, client.size());
+    replaced += from < client.size() ? 1U : 0U;
+    client.resize(from);
+    for (const json& p : d["series_tail"]["points"]) client.push_back(p);
+    ASSERT_LE(client.size(), cfg.max_series_points);
+  }
+  EXPECT_GT(replaced, 300U);  // most samples only move the last point
+  const json snap = json::parse(view.snapshot_json());
+  EXPECT_EQ(json(client), snap["series"]);
+  ASSERT_GE(client.size(), 8U);
+  EXPECT_EQ(client.front()["t"], 0.0);
+  EXPECT_EQ(client.back()["t"], 100.0);  // the last point follows the latest sample
+  EXPECT_EQ(client.back()["coverage"], 1.0);
+  EXPECT_EQ(client.back()["link_errors"], 10);
+  EXPECT_EQ(client.back()["known_cells"], 1);
+  for (size_t i = 1; i < client.size(); ++i) EXPECT_GT(client[i]["t"].get<double>(), client[i - 1]["t"].get<double>());
+  // another clock (an earlier time) starts the series over
+  view.publish_sample(3.0, json::object());
+  view.tick();
+  EXPECT_EQ(json::parse(view.snapshot_json())["series"].size(), 1U);
+}
+
 TEST(LiveView, PublishDueLimitsTheRate) {
   LiveViewConfig cfg;
   cfg.publish_rate_hz = 20.0;

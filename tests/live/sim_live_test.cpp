@@ -205,7 +205,7 @@ TEST(SimLive, ServesTheRunThenTheFinalReportDuringTheLinger) {
         moved_m = std::max(moved_m, std::hypot(x - pose_first_x, y - pose_first_y));
       }
       saw_truth = saw_truth || st["truth"].is_object();
-      if (st["stats"].contains("coverage")) {
+      if (st["stats"].contains("stop_reason")) {  // only the final report has it
         final_state = st;
         break;
       }
@@ -235,6 +235,12 @@ TEST(SimLive, ServesTheRunThenTheFinalReportDuringTheLinger) {
             std::string::npos);
   const json report = json::parse(read_file(out + "/report.json"));
   EXPECT_DOUBLE_EQ(final_state["stats"]["coverage"].get<double>(), report["coverage"].get<double>());
+  // the time series ran on simulated time, its last point is the report's
+  ASSERT_GT(final_state["series"].size(), 3u);
+  const json& last = final_state["series"].back();
+  EXPECT_DOUBLE_EQ(last["coverage"].get<double>(), report["coverage"].get<double>());
+  EXPECT_NEAR(last["t"].get<double>(), report["sim_time_s"].get<double>(), 1e-3);
+  EXPECT_DOUBLE_EQ(last["pose_error_m"].get<double>(), report["estimate_error_m"].get<double>());
   EXPECT_FALSE(cli.Get("/api/health")) << "the server outlived the run";
   fs::remove_all(out);
 }

@@ -205,6 +205,16 @@ void BridgeCore::on_ack(const proto::Ack& a) {
 
 void BridgeCore::on_status_log(const proto::StatusLog& s) {
   ++counters_.firmware_status_logs;
+  FirmwareHealth& f = health_;
+  // The firmware's overrun counter restarts at each boot and wraps modulo 65536: sum differences,
+  // from 0 after a Boot log or a counter that went backwards (a Boot log lost on the link).
+  if (static_cast<proto::EventId>(s.event_id) == proto::EventId::Boot) f.last_overruns = 0;
+  const auto step = static_cast<uint16_t>(s.loop_overruns - f.last_overruns);
+  f.loop_overruns += step < 0x8000U ? step : s.loop_overruns;
+  f.last_overruns = s.loop_overruns;
+  f.worst_tick_us = std::max(f.worst_tick_us, s.worst_tick_us);
+  f.min_free_stack_bytes = f.reported ? std::min(f.min_free_stack_bytes, s.free_stack_bytes) : s.free_stack_bytes;
+  f.reported = true;
   switch (static_cast<proto::EventId>(s.event_id)) {
     case proto::EventId::StripDropped:
       ++counters_.strips_dropped_by_firmware;

@@ -85,6 +85,15 @@ nlohmann::ordered_json BridgeCore::report_json() const {
   const mapping::Pose2 p = fused_pose();
   j["fused_pose"] = {p.x_m, p.y_m, p.theta_rad};
   j["link"] = link_stats_json(stats());
+  const FirmwareHealth& f = health_;
+  j["firmware_health"] = {{"resets", counters_.board_resets},
+                          {"status_logs", counters_.firmware_status_logs},
+                          {"loop_overruns", f.loop_overruns},
+                          {"worst_tick_us", f.worst_tick_us},
+                          {"min_free_stack_bytes", f.reported ? nlohmann::ordered_json(f.min_free_stack_bytes)
+                                                              : nlohmann::ordered_json(nullptr)},
+                          {"reset_cause_flags", h.reset_cause_flags},
+                          {"last_assert_id", h.last_assert_id}};
   const fusion::Ekf& ekf = fusion_.ekf();
   const fusion::MeasCounters& g = ekf.counters(fusion::Meas::Gyro);
   j["ekf"] = {{"gyro_applied", g.applied},

@@ -120,7 +120,11 @@ class BridgeCore final : private LinkHandler {
   const std::vector<mapping::Point2>& planned_path() const { return exploration_.waypoints(); }
   /// One-line summary of stats() for the log.
   std::string stats_line() const;
-  /// Link statistics, handshake, exploration and EKF figures as JSON (the report's "bridge" part).
+  /// Link statistics, handshake, exploration, firmware health and EKF figures as JSON (the
+  /// report's "bridge" part). "firmware_health": resets (board resets seen), status_logs,
+  /// loop_overruns (summed over boots), worst_tick_us (longest control tick reported),
+  /// min_free_stack_bytes (lowest painted-stack reserve reported; null before the first
+  /// StatusLog), and the last Hello's reset_cause_flags and last_assert_id.
   nlohmann::ordered_json report_json() const;
   /// Writes the run's files into dir (export_bridge(); this facade's one I/O call, kept for its
   /// callers). Returns the first failure.
@@ -164,6 +168,14 @@ class BridgeCore final : private LinkHandler {
     uint64_t firmware_status_logs = 0;
     uint64_t scans_without_mounts = 0;
   };
+  /// What the firmware's StatusLogs said about its health.
+  struct FirmwareHealth {
+    uint64_t loop_overruns = 0;            ///< summed over boots
+    uint16_t last_overruns = 0;            ///< the last StatusLog's counter (wraps at 65536)
+    uint16_t worst_tick_us = 0;            ///< longest control tick reported
+    uint16_t min_free_stack_bytes = 0;     ///< lowest reported (valid when reported)
+    bool reported = false;                 ///< a StatusLog arrived
+  };
 
   BridgeConfig cfg_;
   fusion::ImuSource* imu_;
@@ -175,6 +187,7 @@ class BridgeCore final : private LinkHandler {
   PoseCorrections corrections_;
   mapping::ExplorationControl exploration_;
   Counters counters_;
+  FirmwareHealth health_;
   mutable LinkStats stats_;
   std::vector<TrajectoryPoint> trajectory_;
   double distance_m_ = 0.0;

@@ -5,6 +5,8 @@
 #pragma once
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "hm/bridge/link/bridge_core.hpp"
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/mapping/explorer.hpp"
@@ -15,10 +17,16 @@ namespace hm::live {
 /// LiveViewConfig::publish_rate_hz times per wall-clock second) or when force is set (use it once
 /// after the run): the map (both layers), the fused trajectory points recorded since the last call,
 /// the fused pose and, in simulation, truth (map frame; null = none), the frontier explorer's
-/// frontiers, the planned path (the waypoints sent to the firmware), and BridgeCore::report_json() as the statistics table. Must be called from the
+/// frontiers, the planned path (the waypoints sent to the firmware), BridgeCore::report_json()
+/// with figures' keys merged in (the simulator's coverage, accuracy, estimate_error_m, ...) as the
+/// statistics table, and a time-series sample at t_s (< 0 = wall clock; see
+/// LiveView::publish_sample()): link_errors (CRC errors + frames lost + resyncs) and, when figures
+/// has them, coverage, accuracy and pose_error_m (= estimate_error_m). Must be called from the
 /// thread that owns core (BridgeCore is not thread-safe); costs one clock read when not due.
 inline void publish_bridge(LiveSession& live, const link::BridgeCore& core,
-                           const mapping::Pose2* truth = nullptr, bool force = false) {
+                           const mapping::Pose2* truth = nullptr, bool force = false,
+                           const nlohmann::ordered_json& figures = nlohmann::ordered_json::object(),
+                           double t_s = -1.0) {
   if (!force && !live.view.publish_due()) {
     return;
   }
@@ -39,7 +47,18 @@ inline void publish_bridge(LiveSession& live, const link::BridgeCore& core,
     live.view.publish_frontiers(fe->frontiers());
   }
   live.view.publish_path(core.planned_path());
-  live.view.publish_stats(core.report_json());
+  nlohmann::ordered_json report = core.report_json();
+  for (auto it = figures.begin(); it != figures.end(); ++it) {
+    report[it.key()] = it.value();
+  }
+  live.view.publish_stats(report);
+  const link::LinkStats& st = core.stats();
+  nlohmann::ordered_json sample = {{"link_errors", st.crc_errors + st.frames_lost + st.resyncs}};
+  for (const char* key : {"coverage", "accuracy"}) {
+    if (figures.contains(key)) sample[key] = figures[key];
+  }
+  if (figures.contains("estimate_error_m")) sample["pose_error_m"] = figures["estimate_error_m"];
+  live.view.publish_sample(t_s, sample);
 }
 
 }  // namespace hm::live

@@ -8,10 +8,18 @@
 ///   GET /api/health                          {"ok":true,"seq":S,"clients":N}
 ///   GET /favicon.ico                         204 (no icon; keeps the browser console clean)
 /// Unknown paths get 404, other methods on known paths 405 (with Allow: GET, HEAD), a query on
-/// these endpoints 400 (none takes parameters), more event clients than max_event_clients 503.
-/// An exception in a handler becomes a 500; the server thread survives it.
+/// these endpoints 400 (none takes parameters but the token), more event clients than
+/// max_event_clients 503. An exception in a handler becomes a 500; the server thread survives it.
+///
+/// Access: with a token configured (LiveServerConfig::token, required by the programs on any
+/// address but 127.0.0.1, see http_access.hpp) every /api/ request must carry it, as the header
+/// "Authorization: Bearer TOKEN" or the query "?token=TOKEN" (EventSource cannot send headers);
+/// otherwise it gets 401 with "WWW-Authenticate: Bearer" and a JSON error saying whether the token
+/// was missing or wrong. The page's files (/, app.js, style.css) are the same for everyone and are
+/// served without it, so that the page can ask for the token. No endpoint changes anything.
 #pragma once
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -34,6 +42,11 @@ struct LiveServerConfig {
   int max_event_clients = 8;       ///< concurrent /api/events streams; more get 503
   double tick_rate_hz = 4.0;       ///< LiveView::tick() calls per second (deltas per second)
   int worker_threads = 12;         ///< HTTP worker threads (> max_event_clients)
+  std::string token;               ///< "" = no access token; else required on /api/ (see above)
+  // Per connection (one request each): what a hostile client can cost (live_server.cpp).
+  std::size_t max_request_bytes = 32 * 1024;  ///< bytes read of one request; more: 400 or closed
+  double request_deadline_s = 10.0;  ///< the request must have arrived by then from the accept, s
+  std::size_t max_pending_connections = 64;  ///< waiting for a worker; more get 503 at once
 };
 
 /// HTTP server thread plus the tick thread. Not copyable; stop() (or the destructor) joins both.
@@ -46,15 +59,19 @@ class LiveServer {
   LiveServer& operator=(const LiveServer&) = delete;
 
   /// Binds host:port and starts serving in background threads. Returns false with *error (may be
-  /// null) set to e.g. "cannot listen on 127.0.0.1:8080" when the address cannot be bound, or when
+  /// null) set to e.g. "cannot listen on 127.0.0.1:8080: address already in use" (or "...: no
+  /// interface of this machine has this address") when the address cannot be bound, or when
   /// already started.
   bool start(std::string* error = nullptr);
   /// Shuts the view's subscriptions down, stops the server and joins its threads (idempotent).
   void stop();
   /// Bound port (the real one when cfg.port was 0); 0 before start().
   int port() const { return port_; }
-  /// "http://HOST:PORT/" of the running server ("" before start()).
+  /// "http://HOST:PORT/" of the running server, with "?token=TOKEN" when it has one ("" before
+  /// start()). A wildcard bind is given as the loopback address (127.0.0.1 or [::1]).
   std::string url() const;
+  /// The same URL on another host (e.g. one of interface_addresses()).
+  std::string url_at(const std::string& host) const;
 
  private:
   void setup_routes();

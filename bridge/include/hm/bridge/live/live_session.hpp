@@ -1,6 +1,6 @@
 /// @file
 /// LiveSession: a LiveView and its LiveServer together, for a program's `--http PORT` flag
-/// (handymap-bridge, handymap-sim, handymap-live-demo).
+/// (handymap-bridge, handymap-sim).
 #pragma once
 #include <cstddef>
 #include <cstdio>
@@ -22,10 +22,13 @@ struct LiveSession {
   explicit LiveSession(const LiveServerConfig& cfg) : server(view, cfg) {}
 };
 
-/// Starts serving the live view on host:port (port 0 = any free port) and prints
-/// "<program>: live view at http://HOST:PORT/" to out (may be null). Returns null when the server
-/// cannot start, after printing "<program>: cannot listen on HOST:PORT" to out.
-std::unique_ptr<LiveSession> start_live_session(int port, std::FILE* out, const std::string& program,
-                                                const std::string& host = "127.0.0.1");
+/// Starts serving the live view as cfg says (port 0 = any free port), first generating a token
+/// when cfg.host needs one (bind_needs_token()) and cfg.token is empty, and prints
+/// "<program>: live view at URL" to out (may be null); for a wildcard bind (0.0.0.0, ::) it also
+/// prints "<program>: from another machine: URL" for each of this machine's addresses. Returns
+/// null with *error set (e.g. "cannot listen on 127.0.0.1:8080: address already in use (--http 0
+/// picks a free port)") when the token cannot be made or the server cannot start.
+std::unique_ptr<LiveSession> start_live_session(LiveServerConfig cfg, std::FILE* out, const std::string& program,
+                                                std::string* error);
 
 }  // namespace hm::live

@@ -16,15 +16,20 @@
 ///   snapshot: {"type":"snapshot","seq":S,"t_s":..,"map":{"res_m","ox","oy","w","h","cells"},
 ///              "pose":{..}|null,"truth":{..}|null,"traj":[[x,y],..],"truth_traj":[[x,y],..],
 ///              "frontiers":{"cells":[x,y,..],"centroids":[[cx,cy,n],..]},"path":[[x,y],..],
-///              "stats":{..}}
+///              "stats":{..},"series":[{"t":..,"known_cells":..,<sample values>},..]}
 ///             map.cells = base64 of w*h bytes, row-major, row 0 = lowest y; each byte =
 ///             class (bits 0-1: 0 unknown, 1 free, 2 occupied) | HIMM code << 2 (bits 2-5:
 ///             0 never observed, k+1 = count k).
 ///   delta:    {"type":"delta","seq":S,"t_s":..,"geom":{"ox","oy","w","h"},"cells":[x,y,v,..],
 ///              "pose":..,"truth":..,"traj_add":[[x,y],..],"truth_traj_add":[[x,y],..],
-///              and "frontiers"/"path"/"stats" only when they were republished}
+///              and "frontiers"/"path"/"stats" only when they were republished, "series_tail":
+///              {"from":I,"points":[..]} when the time series changed: keep its first I points and
+///              append these}
 ///             The snapshot with seq S already contains every delta <= S; a client applies delta
 ///             S+1 next and treats any other number as a gap (refetch a snapshot).
+///   series:   the page's time plots, one point per series_min_step_s of the producer's clock
+///             (at most max_series_points: when full, every other point is dropped and the step
+///             doubles); its last point always follows the latest sample.
 #pragma once
 #include <atomic>
 #include <chrono>
@@ -53,6 +58,8 @@ struct LiveViewConfig {
   std::size_t max_delta_cells = 50000;   ///< a larger map change is sent as a resync (snapshot)
   std::size_t max_trajectory_points = 50000;  ///< per trajectory; later points are not kept
   double trajectory_min_step_m = 0.01;   ///< a pose closer than this to the last point is not added
+  std::size_t max_series_points = 720;   ///< time-series points kept (thinned by 2 when full)
+  double series_min_step_s = 0.5;        ///< initial spacing of the time-series points, s
 };
 
 class LiveView;
@@ -107,6 +114,12 @@ class LiveView {
   void publish_path(const std::vector<mapping::Point2>& waypoints);
   /// Replaces the statistics table (a flat or nested JSON object; shown as key/value rows).
   void publish_stats(const nlohmann::ordered_json& stats);
+  /// Sets the next time-series sample: t_s on the producer's clock (simulated s in handymap-sim;
+  /// < 0 = wall s since this view was made) and named numbers (an object, e.g. coverage,
+  /// link_errors, pose_error_m; absent = not measured). tick() adds "t" and "known_cells" (of the
+  /// published map) and appends the point, or replaces the last one when less than the current
+  /// step has passed since the one before; a t_s earlier than the last point restarts the series.
+  void publish_sample(double t_s, const nlohmann::ordered_json& values);
 
   // ---- consumer side ----
   /// Moves what was published since the last tick into the state and, when anything changed,
@@ -151,10 +164,13 @@ class LiveView {
     std::optional<FrontierCopy> frontiers;
     std::optional<std::vector<mapping::Point2>> path;
     std::optional<nlohmann::ordered_json> stats;
+    std::optional<std::pair<double, nlohmann::ordered_json>> sample;
   };
 
   std::string snapshot_locked() const;
   double elapsed_s() const;
+  /// Adds sample (t_s, values) to series_ (state_mutex_ held); returns the first index changed.
+  std::size_t add_series_point(double t_s, nlohmann::ordered_json values);
 
   const LiveViewConfig cfg_;
   const std::chrono::steady_clock::time_point start_;
@@ -185,6 +201,8 @@ class LiveView {
   FrontierCopy frontiers_;
   std::vector<mapping::Point2> path_;
   nlohmann::ordered_json stats_ = nlohmann::ordered_json::object();
+  std::vector<nlohmann::ordered_json> series_;  ///< points {"t", "known_cells", values...}
+  double series_step_s_ = 0.0;                  ///< current spacing (set in the constructor)
   std::vector<std::weak_ptr<Subscription>> subscribers_;
 };
 

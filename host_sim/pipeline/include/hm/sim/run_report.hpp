@@ -34,6 +34,12 @@ struct RunOutcome {
 /// estimate_error_m and odometry_error_m; then the target's section, link_faults and notes.
 nlohmann::ordered_json build_report(const RunOutcome& o);
 
+/// The figures of a run in progress that the live view shows beside the bridge's report, under the
+/// same keys as build_report(): sim_time_s and, with a robot, estimate_error_m and
+/// odometry_error_m; with @p score also the map scores (coverage, accuracy, occupied_recall, ...),
+/// which cost a pass over the truth grid.
+nlohmann::ordered_json live_figures(const RunOutcome& o, bool score);
+
 /// Writes trajectory.csv, sensors.csv (when the target recorded inputs) and, with the bridge, its
 /// map export and report.json merged with @p rep, plus report.html; without it report.json and a
 /// report.html saying the map is in handymap-bridge. Returns kExitOk, or kExitRuntime after printing
