@@ -1,11 +1,12 @@
-# bridge/web/embed.cmake: embeds the live view's page (index.html, app.js, style.css) into the
+# bridge/web/embed.cmake: embeds the live view's page (index.html, app.js, panels.js, style.css) into the
 # library that serves it, so the bridge binary needs no install folder. Generated at configure time
 # into <build>/bridge/live_gen/hm_live_assets.inc; editing a page file re-runs the configure step.
 function(hm_live_embed_web tgt)
   set(_web ${CMAKE_CURRENT_SOURCE_DIR}/web)
   set(_gen ${CMAKE_CURRENT_BINARY_DIR}/live_gen)
   set(_text "// Generated from bridge/web/ by bridge/web/embed.cmake. Do not edit.\n")
-  foreach(_pair "index.html=kHmWebIndexHtml" "app.js=kHmWebAppJs" "style.css=kHmWebStyleCss")
+  foreach(_pair "index.html=kHmWebIndexHtml" "app.js=kHmWebAppJs" "panels.js=kHmWebPanelsJs"
+         "style.css=kHmWebStyleCss")
     string(REPLACE "=" ";" _pair "${_pair}")
     list(GET _pair 0 _file)
     list(GET _pair 1 _var)

@@ -124,7 +124,7 @@ TEST(HttpAccess, DataNeedsTheTokenThePageDoesNot) {
   EXPECT_EQ(s.server.url(), "http://127.0.0.2:" + std::to_string(port) + "/?token=" + kToken);
   httplib::Client c("127.0.0.2", port);
   c.set_read_timeout(5, 0);
-  for (const char* page : {"/", "/index.html", "/app.js", "/style.css"}) {
+  for (const char* page : {"/", "/index.html", "/app.js", "/panels.js", "/style.css"}) {
     auto r = c.Get(page);
     ASSERT_TRUE(r) << page;
     EXPECT_EQ(r->status, 200) << page;

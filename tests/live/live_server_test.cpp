@@ -57,6 +57,7 @@ TEST(LiveServer, ServesThePageAndItsAssets) {
   for (const Case& k : {Case{"/", "text/html", "HandyMap live view"},
                         Case{"/index.html", "text/html", "<canvas"},
                         Case{"/app.js", "text/javascript", "EventSource"},
+                        Case{"/panels.js", "text/javascript", "hmPanels"},
                         Case{"/style.css", "text/css", "#map"}}) {
     auto r = c.Get(k.path);
     ASSERT_TRUE(r) << k.path;

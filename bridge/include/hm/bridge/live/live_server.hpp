@@ -1,6 +1,7 @@
 /// @file
 /// LiveServer: the HTTP side of the live view (cpp-httplib), serving one LiveView.
-///   GET /, /index.html, /app.js, /style.css  the page (embedded at build time, or from web_dir)
+///   GET /, /index.html, /app.js, /panels.js, /style.css
+///                                            the page (embedded at build time, or from web_dir)
 ///   GET /api/state                           the full snapshot (LiveView::snapshot_json())
 ///   GET /api/events                          Server-Sent Events: "snapshot" first, then "delta"
 ///                                            messages as LiveView::tick() produces them, and a
@@ -15,7 +16,7 @@
 /// address but 127.0.0.1, see http_access.hpp) every /api/ request must carry it, as the header
 /// "Authorization: Bearer TOKEN" or the query "?token=TOKEN" (EventSource cannot send headers);
 /// otherwise it gets 401 with "WWW-Authenticate: Bearer" and a JSON error saying whether the token
-/// was missing or wrong. The page's files (/, app.js, style.css) are the same for everyone and are
+/// was missing or wrong. The page's files (/, app.js, panels.js, style.css) are the same for everyone and are
 /// served without it, so that the page can ask for the token. No endpoint changes anything.
 #pragma once
 #include <atomic>
@@ -37,8 +38,8 @@ namespace hm::live {
 struct LiveServerConfig {
   std::string host = "127.0.0.1";  ///< bind address (loopback by default; "0.0.0.0" = all)
   int port = 8080;                 ///< TCP port, 0 = any free port (see LiveServer::port())
-  std::string web_dir;             ///< "" = embedded page; else serve index.html, app.js and
-                                   ///< style.css from this folder (development)
+  std::string web_dir;             ///< "" = embedded page; else serve index.html, app.js,
+                                   ///< panels.js and style.css from this folder (development)
   int max_event_clients = 8;       ///< concurrent /api/events streams; more get 503
   double tick_rate_hz = 4.0;       ///< LiveView::tick() calls per second (deltas per second)
   int worker_threads = 12;         ///< HTTP worker threads (> max_event_clients)
@@ -86,8 +87,8 @@ class LiveServer {
   int port_ = 0;
 };
 
-/// The built-in page's files: content of name ("index.html", "app.js", "style.css"), or null for
-/// another name. content_type (may be null) receives the MIME type.
+/// The built-in page's files: content of name ("index.html", "app.js", "panels.js", "style.css"),
+/// or null for another name. content_type (may be null) receives the MIME type.
 const std::string* embedded_asset(const std::string& name, std::string* content_type);
 
 }  // namespace hm::live

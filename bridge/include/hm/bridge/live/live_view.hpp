@@ -171,6 +171,8 @@ class LiveView {
   double elapsed_s() const;
   /// Adds sample (t_s, values) to series_ (state_mutex_ held); returns the first index changed.
   std::size_t add_series_point(double t_s, nlohmann::ordered_json values);
+  /// {"from": from, "points": series_[from..]} (state_mutex_ held).
+  nlohmann::ordered_json series_tail(std::size_t from) const;
 
   const LiveViewConfig cfg_;
   const std::chrono::steady_clock::time_point start_;
