@@ -2,8 +2,11 @@
 # --http on the command lines of handymap-sim and handymap-bridge: --http 0 prints the URL and
 # serves the simulated run (map, true pose) and, during --http-linger, the final report; a port
 # that is already taken is a clear error with the documented exit code (handymap-sim 1,
-# handymap-bridge 6) before anything runs; SIGTERM ends the linger at once.
-# Usage: http_cli_check.sh SIM BRIDGE SOURCE_DIR TMP   (needs curl)
+# handymap-bridge 6) before anything runs; SIGTERM ends the linger at once. --http-bind: a bad
+# address or token and a --http-bind / --http-token without what it needs are usage errors (exit 2)
+# of both programs; on another loopback address (127.0.0.2) handymap-sim prints its URL with a
+# generated token and handymap-bridge with the given one, and /api/ answers 401 without it.
+# Usage: http_cli_check.sh SIM BRIDGE SOURCE_DIR TMP   (needs curl and python3, for a pty)
 set -u
 sim=$1; bridge=$2; src=$3; tmp=$4
 rm -rf "$tmp"; mkdir -p "$tmp"
@@ -77,5 +80,76 @@ ms=$(( ($(date +%s%N) - t0) / 1000000 ))
 [ "$rc" = 0 ] || { echo "FAIL: handymap-sim exit $rc after SIGTERM during the linger"; fail=1; }
 [ "$ms" -lt 3000 ] || { echo "FAIL: SIGTERM took $ms ms to end the linger"; fail=1; }
 curl -sf "${url}api/health" >/dev/null && { echo "FAIL: still serving after exit"; fail=1; }
+# --http-bind and --http-token: usage errors, the same for both programs.
+given="given-token-0123456789abcdef"
+usage_case() {  # usage_case WANT_IN_STDERR ARGS...
+  local want=$1; shift
+  for prog in "$sim" "$bridge"; do
+    local name; name=$(basename "$prog")
+    if [ "$name" = "${bridge##*/}" ]; then "$prog" --port "$tmp/no-such-tty" "$@" >"$tmp/u.out" 2>"$tmp/u.err"
+    else "$prog" --world "$world" --max-sim-s 1 "$@" --out "$tmp/u" >"$tmp/u.out" 2>"$tmp/u.err"; fi
+    local rc=$?
+    [ "$rc" = 2 ] || { echo "FAIL: $name $*: exit $rc, want 2"; fail=1; }
+    grep -qF -- "$want" "$tmp/u.err" "$tmp/u.out" || { echo "FAIL: $name $*: no '$want' in:"; cat "$tmp/u.err"; fail=1; }
+  done
+}
+usage_case "--http-bind pi.local: not a numeric IP address" --http 0 --http-bind pi.local
+usage_case "--http-bind needs --http PORT" --http-bind 0.0.0.0
+usage_case "--http-token needs --http-bind ADDR" --http 0 --http-token "$given"
+usage_case "--http-token: 16 to 256 characters" --http 0 --http-bind 127.0.0.2 --http-token short
+
+# handymap-sim on 127.0.0.2: a generated token (32 hex digits) printed with the URL; 401 without it.
+"$sim" --world "$world" --max-sim-s 5 --progress-s 0 --http 0 --http-bind 127.0.0.2 --http-linger 30 \
+  --out "$tmp/t" >"$tmp/t.out" 2>"$tmp/t.err" &
+t_pid=$!
+turl=""
+for _ in $(seq 100); do
+  turl=$(grep -oE 'live view at http://127\.0\.0\.2:[0-9]+/\?token=[0-9a-f]{32}$' "$tmp/t.out" | grep -oE 'http://.*')
+  [ -n "$turl" ] && break
+  sleep 0.1
+done
+if [ -z "$turl" ]; then
+  echo "FAIL: handymap-sim --http-bind 127.0.0.2 printed no URL with a generated token:"; cat "$tmp/t.out" "$tmp/t.err"; fail=1
+else
+  base=${turl%%\?*}; tok=${turl##*token=}
+  code=$(curl -s -o /dev/null -w '%{http_code}' "${base}api/state")
+  [ "$code" = 401 ] || { echo "FAIL: handymap-sim on 127.0.0.2: /api/state without the token: $code, want 401"; fail=1; }
+  code=$(curl -s -o /dev/null -w '%{http_code}' -H "Authorization: Bearer $tok" "${base}api/state")
+  [ "$code" = 200 ] || { echo "FAIL: handymap-sim on 127.0.0.2: /api/state with the token: $code, want 200"; fail=1; }
+  code=$(curl -s -o /dev/null -w '%{http_code}' "${base}")
+  [ "$code" = 200 ] || { echo "FAIL: handymap-sim on 127.0.0.2: the page: $code, want 200"; fail=1; }
+fi
+kill -TERM "$t_pid" 2>/dev/null; wait "$t_pid" 2>/dev/null
+
+# handymap-bridge on 127.0.0.2 with --http-token, on a pseudo-terminal nobody answers.
+python3 -c 'import os, pty, sys, time
+m, s = pty.openpty()
+print(os.ttyname(s), flush=True)
+time.sleep(30)' >"$tmp/pty.out" &
+pty_pid=$!
+tty=""
+for _ in $(seq 50); do tty=$(head -n1 "$tmp/pty.out"); [ -n "$tty" ] && break; sleep 0.1; done
+"$bridge" --port "$tty" --max-s 20 --http 0 --http-bind 127.0.0.2 --http-token "$given" --out "$tmp/br" \
+  >"$tmp/br.out" 2>"$tmp/br.err" &
+br_pid=$!
+burl=""
+for _ in $(seq 100); do
+  burl=$(grep -oE "live view at http://127\.0\.0\.2:[0-9]+/\?token=$given\$" "$tmp/br.out" | grep -oE 'http://.*')
+  [ -n "$burl" ] && break
+  sleep 0.1
+done
+if [ -z "$burl" ]; then
+  echo "FAIL: handymap-bridge --http-bind 127.0.0.2 --http-token printed no URL with its token:"
+  cat "$tmp/br.out" "$tmp/br.err"; fail=1
+else
+  base=${burl%%\?*}
+  code=$(curl -s -o /dev/null -w '%{http_code}' "${base}api/health")
+  [ "$code" = 401 ] || { echo "FAIL: handymap-bridge on 127.0.0.2: /api/health without the token: $code, want 401"; fail=1; }
+  code=$(curl -s -o /dev/null -w '%{http_code}' "${base}api/health?token=$given")
+  [ "$code" = 200 ] || { echo "FAIL: handymap-bridge on 127.0.0.2: /api/health with the token: $code, want 200"; fail=1; }
+fi
+kill -TERM "$br_pid" 2>/dev/null; wait "$br_pid" 2>/dev/null
+kill "$pty_pid" 2>/dev/null; wait "$pty_pid" 2>/dev/null
+
 if [ "$fail" != 0 ]; then echo "--- first run stderr"; cat "$tmp/a.err"; fi
 exit $fail
