@@ -5,9 +5,13 @@
 #                     to <build>/artifacts/live.png and live-counts.png; skipped (exit 77) only
 #                     when /usr/bin/chromium is absent
 #   live_browser_sim_e2e  the same page on a short real simulated exploration (handymap-sim: the
-#                     firmware, the lab arena and the in-process bridge, paced at 8x real time):
-#                     known cells, robot motion, then the final report (coverage) on the page;
-#                     screenshots live-sim.png, live-sim-counts.png, live-sim-final.png
+#                     firmware, the lab arena and the in-process bridge, paced at 8x real time),
+#                     served on another loopback address (--http-bind 127.0.0.2, so the token path
+#                     runs without leaving this machine) with the generated token: refused without
+#                     it, the page asks for it once; known cells, robot motion, then the final
+#                     report: headline panels, link/firmware counts and the plots' last points
+#                     against report.json; screenshots live-sim-token.png, live-sim.png,
+#                     live-sim-counts.png, live-sim-final.png
 #   live.sim_http_cli handymap-sim / handymap-bridge --http: a busy port is a clear error with the
 #                     documented exit code, --http 0 serves the map during the run and the linger
 if(TARGET hm_live AND NOT TARGET hm_live_tests)
@@ -23,11 +27,12 @@ endif()
 if(TARGET handymap-sim)
   add_test(NAME live_browser_sim_e2e
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run_browser_test.sh --shot live-sim --final-stat coverage
+            --token-required --report ${CMAKE_BINARY_DIR}/test-tmp/live_sim/report.json
             ${CMAKE_BINARY_DIR}/artifacts
             $<TARGET_FILE:handymap-sim> --world ${CMAKE_SOURCE_DIR}/host_sim/worlds/lab_arena.yaml
-            --max-sim-s 120 --realtime-factor 8 --progress-s 0 --http 0 --http-linger 60
-            --out ${CMAKE_BINARY_DIR}/test-tmp/live_sim)
-  set_tests_properties(live_browser_sim_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 90
+            --max-sim-s 120 --realtime-factor 8 --progress-s 0 --http 0 --http-bind 127.0.0.2
+            --http-linger 60 --out ${CMAKE_BINARY_DIR}/test-tmp/live_sim)
+  set_tests_properties(live_browser_sim_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 150
                        LABELS "live;browser;sim")
   if(TARGET handymap-bridge)
     add_test(NAME live.sim_http_cli
