@@ -8,10 +8,11 @@
 // layer). With --token-required the printed URL must carry a token: every /api/ request without it
 // or with a wrong one must get 401, and the page, opened without the token, must ask for it once
 // (NAME-token.png), then work once it is typed in. With --final-stat KEY it then waits for the run
-// to end (the statistics table gains KEY, e.g. "coverage", which handymap-sim publishes only with
-// its final report) and saves NAME-final.png with the link panel's counts opened. With --report
-// PATH (the run's report.json, written after the final publication) the headline panels, the link
-// and firmware counts and the last point of each time plot must show report.json's figures.
+// to end (the statistics table gains KEY, e.g. "stop_reason", which handymap-sim publishes only
+// with its final report; coverage is live, since the panels show it) and saves NAME-final.png with
+// the link panel's counts opened. With --report PATH (the run's report.json, written after the
+// final publication) the headline panels, the link and firmware counts and the last point of each
+// time plot must show report.json's figures.
 // Fails (exit 1) on a timeout, a page error or a bad API answer. The server gets SIGTERM at the end
 // and is waited for (at most 10 s).
 import { spawn } from 'node:child_process';
@@ -252,7 +253,8 @@ async function main() {
     const fin = await page.evaluate(k => ({ v: window.hmState.stats[k], known: window.hmState.knownCells,
                                             connected: window.hmState.connected, gaps: window.hmState.gaps }),
                                     finalStat);
-    if (!(fin.known >= st.known)) fail.push(`final map has ${fin.known} known cells, fewer than ${st.known}`);
+    // (a few cells may go back to unknown when their evidence cancels out, but the map must not shrink)
+    if (!(fin.known >= 0.98 * st.known)) fail.push(`final map has ${fin.known} known cells, far fewer than ${st.known}`);
     if (!fin.connected) fail.push('event stream not connected after the run');
     await page.click('#pLink summary');  // the link's counts are one click away
     final = `; final report on the page: ${finalStat} = ${fin.v}, ${fin.known} known cells`;

@@ -61,7 +61,7 @@ grep -q "cannot listen on 127.0.0.1:$port" "$tmp/c.err" ||
 final=""
 for _ in $(seq 150); do
   final=$(curl -sf "${url}api/state")
-  echo "$final" | grep -q '"coverage":' && break
+  echo "$final" | grep -q '"stop_reason":' && break
   final=""
   sleep 0.2
 done

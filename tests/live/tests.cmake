@@ -5,7 +5,7 @@
 #                     to <build>/artifacts/live.png and live-counts.png; skipped (exit 77) only
 #                     when /usr/bin/chromium is absent
 #   live_browser_sim_e2e  the same page on a short real simulated exploration (handymap-sim: the
-#                     firmware, the lab arena and the in-process bridge, paced at 8x real time),
+#                     firmware, the lab arena and the in-process bridge, paced at 5x real time),
 #                     served on another loopback address (--http-bind 127.0.0.2, so the token path
 #                     runs without leaving this machine) with the generated token: refused without
 #                     it, the page asks for it once; known cells, robot motion, then the final
@@ -26,11 +26,11 @@ if(TARGET handymap-live-demo)
 endif()
 if(TARGET handymap-sim)
   add_test(NAME live_browser_sim_e2e
-    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run_browser_test.sh --shot live-sim --final-stat coverage
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run_browser_test.sh --shot live-sim --final-stat stop_reason
             --token-required --report ${CMAKE_BINARY_DIR}/test-tmp/live_sim/report.json
             ${CMAKE_BINARY_DIR}/artifacts
             $<TARGET_FILE:handymap-sim> --world ${CMAKE_SOURCE_DIR}/host_sim/worlds/lab_arena.yaml
-            --max-sim-s 120 --realtime-factor 8 --progress-s 0 --http 0 --http-bind 127.0.0.2
+            --max-sim-s 120 --realtime-factor 5 --progress-s 0 --http 0 --http-bind 127.0.0.2
             --http-linger 60 --out ${CMAKE_BINARY_DIR}/test-tmp/live_sim)
   set_tests_properties(live_browser_sim_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 150
                        LABELS "live;browser;sim")

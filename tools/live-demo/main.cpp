@@ -284,6 +284,8 @@ int main(int argc, char** argv) {
           {"sonar_readings", readings}, {"echoes", echoes}, {"plans", plans}, {"bumps", bumps},
           {"distance_m", distance_m}, {"frontiers", explorer.frontiers().size()},
           {"explorer", reason}, {"live_clients", view.subscriber_count()}});
+      // the page's time plots: known cells (added by the view) and the estimate's error
+      view.publish_sample(t_s, {{"pose_error_m", std::hypot(truth.x_m - est.x_m, truth.y_m - est.y_m)}});
     }
     // pace: simulated time runs speed times faster than the wall clock
     const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
