@@ -200,9 +200,9 @@ window.hmPanels = function (st) {
       return;
     }
     const t0 = pts[0].t, t1 = Math.max(pts[pts.length - 1].t, t0 + 1e-9);
-    let vmax = 0;
-    for (const p of pts) vmax = Math.max(vmax, p[key]);
-    if (vmax <= 0) vmax = 1;
+    let top = 0;  // the largest value (labelled); the scale's top is 1 when all are 0
+    for (const p of pts) top = Math.max(top, p[key]);
+    const vmax = top > 0 ? top : 1;
     const L = 4, R = W - 4, T = 14, B = H - 12;
     const x = t => L + (t - t0) / (t1 - t0) * (R - L);
     const y = v => B - v / vmax * (B - T);
@@ -210,7 +210,7 @@ window.hmPanels = function (st) {
     svg.appendChild(svgEl('line', { x1: L, x2: R, y1: T, y2: T, class: 'grid' }));
     svg.appendChild(svgEl('polyline', {
       class: 'line', points: pts.map(p => x(p.t).toFixed(1) + ',' + y(p[key]).toFixed(1)).join(' ') }));
-    svg.appendChild(svgEl('text', { x: L, y: 10, class: 'axis' }, 'max ' + format(vmax)));
+    svg.appendChild(svgEl('text', { x: L, y: 10, class: 'axis' }, 'max ' + format(top)));
     svg.appendChild(svgEl('text', { x: R, y: 10, class: 'axis', 'text-anchor': 'end' },
                           'now ' + format(pts[pts.length - 1][key])));
     svg.appendChild(svgEl('text', { x: L, y: H - 2, class: 'axis' }, t0.toFixed(0) + ' s'));
