@@ -13,7 +13,9 @@
 #                     against report.json; screenshots live-sim-token.png, live-sim.png,
 #                     live-sim-counts.png, live-sim-final.png
 #   live.sim_http_cli handymap-sim / handymap-bridge --http: a busy port is a clear error with the
-#                     documented exit code, --http 0 serves the map during the run and the linger
+#                     documented exit code, --http 0 serves the map during the run and the linger;
+#                     --http-bind/--http-token usage errors, and both programs on 127.0.0.2 with a
+#                     token (generated / given) that /api/ requires
 if(TARGET hm_live AND NOT TARGET hm_live_tests)
   hm_test_suite(live hm_live hm_link hm_sim)  # hm_sim: the handymap-sim live-view/report cases
 endif()
