@@ -36,6 +36,14 @@ void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& trut
   rep["observable_free_cells"] = a.observable_free;
   rep["observable_occupied_cells"] = a.observable_occupied;
   rep["estimated_occupied_cells"] = a.estimated_occupied;
+  // The firmware's HIMM map as the bridge assembled it (counts.pgm), by the same metric.
+  const mapping::AccuracyResult c = mapping::score_counts(core.map(), truth, mapping::Point2{0.0, 0.0});
+  rep["counts_layer"] = {{"coverage", c.coverage},
+                         {"accuracy", c.accuracy},
+                         {"occupied_recall", c.occupied_recall},
+                         {"occupied_precision", c.occupied_precision},
+                         {"walls_as_free", c.walls_as_free},
+                         {"estimated_occupied_cells", c.estimated_occupied}};
 }
 
 /// The map of a pty run lives in handymap-bridge (its export has its own report.html): no image
@@ -180,3 +188,5 @@ std::string progress_line(const RunOutcome& o, double busy_wall_s) {
 //   runs and in handymap-avrsim's; a key is absent (not zero) where its source is (no bridge: no
 //   map scores; no robot, as in a replay: no true pose).
 // - estimate_error_m and odometry_error_m are position errors in the map frame, m.
+// - coverage ... walls_as_free score the bridge's log-odds layer (map.pgm); counts_layer holds the
+//   same scores for the firmware's HIMM counts layer (counts.pgm, classes in global_map.hpp).

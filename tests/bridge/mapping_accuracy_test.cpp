@@ -128,6 +128,56 @@ TEST(Accuracy, UnreachableRoomPartIsNotObservable) {
   EXPECT_EQ(r.observable_occupied, 28);  // columns x=0 and x=5 (2 * 10), rows 0 and 9 at x=1..4 (8)
 }
 
+// The counts layer's classes: code 0 never observed, code k = HIMM count k - 1; Free at count 0,
+// Occupied from count 3 (one echo's +3), Unknown for the contested counts 1 and 2.
+TEST(Accuracy, CountsLayerClassesFollowTheHimmRule) {
+  const GlobalMap m;
+  EXPECT_EQ(m.class_of_count_code(0), CellClass::Unknown);
+  EXPECT_EQ(m.class_of_count_code(1), CellClass::Free);
+  EXPECT_EQ(m.class_of_count_code(2), CellClass::Unknown);
+  EXPECT_EQ(m.class_of_count_code(3), CellClass::Unknown);
+  for (uint8_t code = 4; code <= 15; ++code) {
+    EXPECT_EQ(m.class_of_count_code(code), CellClass::Occupied) << int(code);
+  }
+  MapConfig strict;
+  strict.counts_occupied = 7;
+  strict.counts_free_below = 2;
+  const GlobalMap s(strict);
+  EXPECT_EQ(s.class_of_count_code(2), CellClass::Free);
+  EXPECT_EQ(s.class_of_count_code(7), CellClass::Unknown);
+  EXPECT_EQ(s.class_of_count_code(8), CellClass::Occupied);
+  EXPECT_EQ(s.count_class(Cell{100, 100}), CellClass::Unknown) << "outside the allocation";
+}
+
+// The room's HIMM counts as the bridge holds them, scored with the log-odds layer's metric: an
+// erased wall cell (count 0), a contested wall cell (count 2), a phantom obstacle at the ceiling,
+// a contested free cell (count 1).
+TEST(Accuracy, CountsLayerIsScoredWithTheSameMetric) {
+  const TruthGrid t = room();
+  MapConfig cfg;
+  cfg.resolution_m = 0.1;
+  GlobalMap m(cfg);
+  for (int32_t y = 0; y < 10; ++y) {
+    for (int32_t x = 0; x < 10; ++x) {
+      m.set_count_code(Cell{x, y}, t.cells[size_t(y * 10 + x)] == O ? 4 : 1);
+    }
+  }
+  m.set_count_code(Cell{5, 0}, 1);
+  m.set_count_code(Cell{0, 5}, 3);
+  m.set_count_code(Cell{5, 5}, 15);
+  m.set_count_code(Cell{3, 3}, 2);
+  const AccuracyResult r = score_counts(m, t, kStart);
+  EXPECT_DOUBLE_EQ(r.coverage, 63.0 / 64.0);
+  EXPECT_DOUBLE_EQ(r.accuracy, 96.0 / 98.0);
+  EXPECT_DOUBLE_EQ(r.occupied_recall, 1.0);  // both altered wall cells have occupied neighbours
+  EXPECT_DOUBLE_EQ(r.occupied_precision, 34.0 / 35.0);
+  EXPECT_DOUBLE_EQ(r.walls_as_free, 1.0 / 36.0);
+  EXPECT_EQ(r.estimated_occupied, 35);
+  const AccuracyResult logodds = score_map(m, t, kStart);
+  EXPECT_EQ(logodds.estimated_occupied, 0) << "the log-odds layer is untouched";
+  EXPECT_DOUBLE_EQ(logodds.coverage, 0.0);
+}
+
 TEST(Accuracy, StartInWallGivesZeros) {
   const TruthGrid t = room();
   const Estimate e{t.cells, 10, 10};

@@ -130,4 +130,9 @@ AccuracyResult score_map(const GlobalMap& map, const TruthGrid& truth, Point2 st
   return score_map(map.class_view(), map.resolution_m(), truth, start);
 }
 
+AccuracyResult score_counts(const GlobalMap& map, const TruthGrid& truth, Point2 start) {
+  std::vector<uint8_t> classes;
+  return score_map(map.counts_class_view(classes), map.resolution_m(), truth, start);
+}
+
 }  // namespace hm::mapping

@@ -134,6 +134,24 @@ void GlobalMap::apply_strip(const CountStrip& strip) {
   }
 }
 
+CellClass GlobalMap::class_of_count_code(uint8_t code) const {
+  if (code == 0) {
+    return CellClass::Unknown;
+  }
+  const int32_t count = int32_t(code) - 1;
+  if (count >= cfg_.counts_occupied) {
+    return CellClass::Occupied;
+  }
+  return count < cfg_.counts_free_below ? CellClass::Free : CellClass::Unknown;
+}
+
+ClassGridView GlobalMap::counts_class_view(std::vector<uint8_t>& storage) const {
+  storage.resize(counts_.size());
+  std::transform(counts_.begin(), counts_.end(), storage.begin(),
+                 [this](uint8_t code) { return static_cast<uint8_t>(class_of_count_code(code)); });
+  return ClassGridView{storage.data(), width_, height_, origin_x_, origin_y_};
+}
+
 void GlobalMap::set_logodds_local(int64_t i, Cell c, double value) {
   const double v = std::clamp(value, cfg_.logodds_min, cfg_.logodds_max);
   logodds_[size_t(i)] = static_cast<float>(v);

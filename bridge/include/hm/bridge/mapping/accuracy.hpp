@@ -52,7 +52,10 @@ struct AccuracyResult {
 AccuracyResult score_map(const ClassGridView& estimate, double estimate_resolution_m,
                          const TruthGrid& truth, Point2 start);
 
-/// Same, for a GlobalMap's class layer.
+/// Same, for a GlobalMap's class layer (the log-odds layer).
 AccuracyResult score_map(const GlobalMap& map, const TruthGrid& truth, Point2 start);
+
+/// Same, for a GlobalMap's HIMM counts layer (the firmware's map, GlobalMap::counts_class_view()).
+AccuracyResult score_counts(const GlobalMap& map, const TruthGrid& truth, Point2 start);
 
 }  // namespace hm::mapping

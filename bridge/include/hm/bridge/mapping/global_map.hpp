@@ -6,7 +6,9 @@
 ///   2. a Bayesian log-odds layer built from raw sonar readings and fused poses (sonar_model.hpp).
 /// Occupied / free / unknown come from the log-odds layer: Occupied when the log-odds is at least
 /// logit(occupied_prob), Free when at most logit(free_prob), Unknown otherwise (defaults 0.65 and
-/// 0.196, the map_server defaults, so the exported YAML states the same thresholds).
+/// 0.196, the map_server defaults, so the exported YAML states the same thresholds). The counts
+/// layer has its own classes (count_class(), thresholds from the HIMM rule, derived at the end of
+/// this file), for scoring the firmware's map beside the bridge's.
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -26,6 +28,10 @@ struct MapConfig {
   double logodds_max = 4.0;
   double occupied_prob = 0.65;    ///< classification thresholds (probabilities)
   double free_prob = 0.196;
+  /// Classes of the HIMM counts layer (count_class()): Occupied from count counts_occupied up,
+  /// Free below count counts_free_below, Unknown between (and for never observed cells).
+  uint8_t counts_occupied = 3;
+  uint8_t counts_free_below = 1;
   SonarModelParams sonar;
 };
 
@@ -74,6 +80,15 @@ class GlobalMap {
   /// Writes a firmware strip. Code 0 ("never observed by the firmware") leaves the cell as it is,
   /// so an evicted strip never erases what an earlier strip delivered.
   void apply_strip(const CountStrip& strip);
+  /// Class of a counts-layer code: Unknown for code 0 and for counts in
+  /// [counts_free_below, counts_occupied), Occupied from config().counts_occupied up, Free below
+  /// config().counts_free_below.
+  CellClass class_of_count_code(uint8_t code) const;
+  /// Class of cell c in the counts layer (class_of_count_code(count_code(c))).
+  CellClass count_class(Cell c) const { return class_of_count_code(count_code(c)); }
+  /// The counts layer's classes, one byte per allocated cell, written to @p storage (resized), and
+  /// a view of them like class_view() (valid while @p storage is neither changed nor destroyed).
+  ClassGridView counts_class_view(std::vector<uint8_t>& storage) const;
 
   // ---- log-odds layer ----
   /// Integrates one sonar reading with the sonar model (config().sonar, sonar_model.hpp) against
@@ -178,3 +193,14 @@ class GlobalMap {
 };
 
 }  // namespace hm::mapping
+
+// Counts-layer classes. HIMM has no probability to threshold: a count is +3 per echo and -1 per
+// beam that passed the cell (firmware counts 0..14, ceiling 10 on the Uno), so the thresholds
+// follow from that rule and from how the firmware itself reads a count, as the certainty c of its
+// VFH (magnitude c^2 (a - b d)).
+// - Free below 1 (count 0): every echo the cell ever had has been cancelled by passes, three per
+//   echo; the VFH gives the cell no weight.
+// - Occupied from 3: at least one echo's +3 still stands after the passes (a cell seen once by an
+//   echo and never passed holds exactly 3); the VFH weighs it at least 9 times a count of 1.
+// - Counts 1 and 2 are Unknown: one echo, one or two passes from cancelled; contested evidence, as
+//   in the band between the log-odds layer's thresholds.
