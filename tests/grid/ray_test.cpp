@@ -40,31 +40,43 @@ std::vector<Cell> reference_line(int x0, int y0, int x1, int y1, int ox, int oy)
 
 hm::Status no_sink(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
 
-// Fills the window with random codes and returns them.
-std::map<Cell, uint8_t> randomize(hm::GridView& g, std::mt19937& rng) {
+// Fills the window with random codes and returns them. A cell is confidently occupied (at or
+// above the clearing stop) with probability stops_per_256 / 256, else it holds a code below it.
+std::map<Cell, uint8_t> randomize(hm::GridView& g, std::mt19937& rng, unsigned stops_per_256) {
   std::map<Cell, uint8_t> m;
+  const unsigned below = hm::kCodeClearStop < 16 ? hm::kCodeClearStop : 16;
   for (int y = g.origin_y(); y < g.origin_y() + H; ++y)
     for (int x = g.origin_x(); x < g.origin_x() + W; ++x) {
-      const uint8_t c = uint8_t(rng() % 16);
+      const bool stop = below < 16 && rng() % 256 < stops_per_256;
+      const uint8_t c = uint8_t(stop ? below + rng() % (16 - below) : rng() % below);
       g.set_code(int16_t(x), int16_t(y), c);
       m[{x, y}] = c;
     }
   return m;
 }
 
-void check_ray(hm::GridView& g, std::mt19937& rng, int x0, int y0, int x1, int y1, hm::RayEnd end) {
-  auto before = randomize(g, rng);
+// The ray against the reference: line cells decremented in order up to the first one at or above
+// the clearing stop, which a Hit ray decrements too and a Free ray leaves alone, and nothing
+// behind it; the end cell of a Hit ray that got there (not clipped, not stopped) incremented.
+void check_ray(hm::GridView& g, std::mt19937& rng, int x0, int y0, int x1, int y1, hm::RayEnd end,
+               unsigned stops_per_256 = 8) {
+  auto before = randomize(g, rng, stops_per_256);
   uint16_t cells = 0;
   ASSERT_EQ(hm::ray_update(g, int16_t(x0), int16_t(y0), int16_t(x1), int16_t(y1), end, &cells), hm::Status::Ok);
   const auto line = reference_line(x0, y0, x1, y1, g.origin_x(), g.origin_y());
   const bool reached = !line.empty() && line.back() == Cell{x1, y1};
   auto expect = before;
+  size_t written = 0;
   for (size_t i = 0; i < line.size(); ++i) {
     const bool hit = end == hm::RayEnd::Hit && reached && i + 1 == line.size();
     uint8_t& c = expect[line[i]];
+    const bool stop = !hit && hm::himm_stops_clear(c);
+    if (stop && end == hm::RayEnd::Free) break;
     c = hit ? hm::himm_inc(c) : hm::himm_dec(c);
+    ++written;
+    if (stop) break;
   }
-  EXPECT_EQ(cells, line.size()) << x0 << "," << y0 << " -> " << x1 << "," << y1;
+  EXPECT_EQ(cells, written) << x0 << "," << y0 << " -> " << x1 << "," << y1;
   for (const auto& [cell, code] : expect) {
     ASSERT_EQ(g.code_at(int16_t(cell.first), int16_t(cell.second)), code)
         << "cell " << cell.first << "," << cell.second << " ray " << x0 << "," << y0 << " -> " << x1 << "," << y1
@@ -97,8 +109,50 @@ TEST(SonarRay, RandomRaysAcrossTorusWrapsAndClipping) {
     const int x0 = g.origin_x() + int(rng() % W), y0 = g.origin_y() + int(rng() % H);
     const int len = int(rng() % 90);
     const int x1 = x0 + int(rng() % unsigned(2 * len + 1)) - len, y1 = y0 + int(rng() % unsigned(2 * len + 1)) - len;
-    check_ray(g, rng, x0, y0, x1, y1, (i & 1) ? hm::RayEnd::Hit : hm::RayEnd::Free);
+    // Every third ray over a map without confident cells: full-length walks through the wraps.
+    check_ray(g, rng, x0, y0, x1, y1, (i & 1) ? hm::RayEnd::Hit : hm::RayEnd::Free, i % 3 == 0 ? 0 : 8);
     if (HasFatalFailure()) return;
+  }
+}
+
+// A line of cells along one of the four walkers' directions with both nibble phases: the ray
+// decrements the cells before the first confidently occupied one and nothing behind it (the hit
+// cell is not incremented); the stop cell itself loses one count to a Hit ray (an echo from
+// farther away) and nothing to a Free ray (no echo); one count below the stop does not stop it. Host: the C twin; the
+// AVR assembly gives the same bits in tests/target (stage "rays") and the golden grid trace.
+TEST(SonarRay, ClearingStopsAtAConfidentlyOccupiedCell) {
+  if (hm::kGridClearStop == 0) GTEST_SKIP() << "clearing stop off in this configuration";
+  struct Case {
+    int dx, dy;  // ray from the window centre, 12 major steps
+  };
+  const Case cases[] = {{12, 5}, {-12, 5}, {12, -5}, {-12, -5}, {5, 12}, {-5, 12}, {5, -12}, {-5, -12}};
+  const uint8_t stop = hm::kCodeClearStop;
+  const uint8_t weak = uint8_t(stop - 1);
+  for (const Case& c : cases) {
+    for (int at = 1; at <= 6; ++at) {  // odd and even steps: both nibble phases on x-major rays
+      for (auto end : {hm::RayEnd::Hit, hm::RayEnd::Free}) {
+        TestGrid grid(0, 0);
+        hm::GridView& g = grid.view();
+        const int x0 = 20, y0 = 15;
+        const auto line = reference_line(x0, y0, x0 + c.dx, y0 + c.dy, 0, 0);
+        ASSERT_EQ(line.size(), 13u);
+        for (const Cell& k : line) g.set_code(int16_t(k.first), int16_t(k.second), hm::code_from_count(2));
+        // A weaker cell before the stop cell is passed like any other.
+        g.set_code(int16_t(line[size_t(at - 1)].first), int16_t(line[size_t(at - 1)].second), weak);
+        g.set_code(int16_t(line[size_t(at)].first), int16_t(line[size_t(at)].second), stop);
+        uint16_t cells = 0;
+        ASSERT_EQ(hm::ray_update(g, int16_t(x0), int16_t(y0), int16_t(x0 + c.dx), int16_t(y0 + c.dy), end, &cells),
+                  hm::Status::Ok);
+        const size_t decremented = end == hm::RayEnd::Hit ? size_t(at) + 1 : size_t(at);
+        EXPECT_EQ(cells, decremented) << c.dx << "," << c.dy << " stop at " << at;
+        for (size_t i = 0; i < line.size(); ++i) {
+          const uint8_t was = i == size_t(at) ? stop : i + 1 == size_t(at) ? weak : hm::code_from_count(2);
+          const uint8_t want = i < decremented ? hm::himm_dec(was) : was;
+          EXPECT_EQ(g.code_at(int16_t(line[i].first), int16_t(line[i].second)), want)
+              << "ray " << c.dx << "," << c.dy << " stop at " << at << " cell " << i;
+        }
+      }
+    }
   }
 }
 
@@ -219,6 +273,49 @@ TEST(SonarUpdate, NoEchoClearsOnlyUpToTheFreeRange) {
   const uint32_t h = g.hash();
   hm::sonar_update(g, hm::make_pose_frame(hm::PoseMm{25, 1025, 0}), m, {0, hm::Status::NoEcho}, none, s.stats);
   EXPECT_NE(g.hash(), h) << "free range 0 still marks the sensor's own cell free";
+}
+
+// A no-echo reading clears up to the free range, but not a confidently occupied cell: the wall
+// cell keeps its count and what lies behind it stays unobserved.
+TEST(SonarUpdate, NoEchoClearingStopsAtAConfidentlyOccupiedCell) {
+  if (hm::kGridClearStop == 0) GTEST_SKIP() << "clearing stop off in this configuration";
+  for (uint8_t count : {uint8_t(hm::kGridClearStop - 1), hm::kGridClearStop, hm::kGridCeiling}) {
+    Scene s;
+    hm::GridView& g = s.grid.view();
+    const int16_t wall_x = 10;  // 525 mm from the sensor at x = 25 mm, well inside the free range
+    g.set_code(wall_x, 0, hm::code_from_count(count));
+    const hm::PoseFrame f = hm::make_pose_frame(hm::PoseMm{25, 25, 0});
+    ASSERT_EQ(hm::sonar_update(g, f, hm::make_sonar_mount(0, 0, 0), {0, hm::Status::NoEcho}, hm::kDefaultSonarModel,
+                               s.stats),
+              hm::Status::Ok);
+    const bool stops = count >= hm::kGridClearStop;
+    for (int16_t x = 0; x < wall_x; ++x) EXPECT_EQ(g.code_at(x, 0), hm::kCodeFree) << "cleared before the wall";
+    EXPECT_EQ(g.code_at(wall_x, 0), stops ? hm::code_from_count(count) : hm::himm_dec(hm::code_from_count(count)))
+        << int(count);
+    const int16_t last = int16_t((25 + hm::kHimmFreeRangeMm) / hm::kGridCellMm);
+    EXPECT_EQ(g.code_at(int16_t(wall_x + 1), 0), stops ? hm::kCodeUnknown : hm::kCodeFree) << int(count);
+    EXPECT_EQ(g.code_at(last, 0), stops ? hm::kCodeUnknown : hm::kCodeFree) << int(count);
+    EXPECT_EQ(s.stats.cells, stops ? uint32_t(wall_x) : uint32_t(last + 1)) << int(count);
+  }
+}
+
+// An echo from behind a confidently occupied cell (a beam passing a known wall to a farther echo):
+// the cells before it are decremented, the wall cell loses one count and still blocks, the cells
+// behind it and the echo's cell are left alone.
+TEST(SonarUpdate, EchoBehindAConfidentlyOccupiedCellIsNotMarked) {
+  if (hm::kGridClearStop == 0) GTEST_SKIP() << "clearing stop off in this configuration";
+  Scene s;
+  hm::GridView& g = s.grid.view();
+  g.set_code(10, 0, hm::code_from_count(hm::kGridClearStop));
+  ASSERT_EQ(hm::sonar_update(g, hm::make_pose_frame(hm::PoseMm{25, 25, 0}), hm::make_sonar_mount(0, 0, 0),
+                             {1000, hm::Status::Ok}, hm::kDefaultSonarModel, s.stats),
+            hm::Status::Ok);
+  for (int16_t x = 0; x < 10; ++x) EXPECT_EQ(g.code_at(x, 0), hm::kCodeFree) << "cleared before the wall";
+  EXPECT_EQ(g.code_at(10, 0), hm::code_from_count(uint8_t(hm::kGridClearStop - 1))) << "one count off the wall";
+  EXPECT_EQ(g.code_at(11, 0), hm::kCodeUnknown);
+  EXPECT_EQ(g.code_at(20, 0), hm::kCodeUnknown) << "the echo's cell (1025 mm) is behind the stop";
+  EXPECT_EQ(s.stats.hits, 1);
+  EXPECT_EQ(s.stats.cells, 11u);
 }
 
 TEST(SonarUpdate, ConeRaysSpreadAcrossTheBeam) {

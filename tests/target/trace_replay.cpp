@@ -20,6 +20,7 @@
 #include "hm/core/grid.hpp"
 #include "hm/core/grid_trace.hpp"
 #include "hm/core/kinematics.hpp"
+#include "hm/core/sonar_ray.hpp"
 
 // golden_trace_data.cpp, generated from tests/golden/grid_trace.bin at build time.
 extern const uint8_t kGoldenTrace[];
@@ -353,6 +354,56 @@ void stage_grid_odometry(Fnv64& h) {
   h.add_u16(failed_plans);
 }
 
+/// A window for the ray stage (40 x 30, as in tests/grid/ray_test.cpp).
+hm::Grid<40, 30> g_ray_grid;
+
+hm::Status take_strip(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
+
+/// One random nibble code: at or above the clearing stop with probability 1/32, else below it.
+uint8_t ray_code(Rng& rng) {
+  const uint32_t v = rng.next_u32();
+  const uint8_t below = hm::kCodeClearStop < 16 ? hm::kCodeClearStop : 16;
+  if (below < 16 && (v & 31u) == 0) return static_cast<uint8_t>(below + (v >> 8) % (16u - below));
+  return static_cast<uint8_t>((v >> 8) % below);
+}
+
+/// Sonar rays straight through hm::ray_update: the four Bresenham walkers (hand-written assembly
+/// on the AVR, the C twin elsewhere) from random cells of random windows (torus rotated by
+/// scrolling), lengths 0..90 cells so that some are clipped at the window edge, Hit and Free ends,
+/// over random codes with a few cells at or above the clearing stop. Hashes every ray's status
+/// and cell count and, after each batch of 64 rays, the window origin and every cell byte.
+void stage_rays(Fnv64& h) {
+  Rng rng{0x0BADCAFEu};
+  hm::GridView& g = g_ray_grid.view();
+  for (uint8_t batch = 0; batch < 12; ++batch) {
+    const int16_t nx = static_cast<int16_t>(g.origin_x() + static_cast<int16_t>(rng.next_u32() % 61u) - 30);
+    const int16_t ny = static_cast<int16_t>(g.origin_y() + static_cast<int16_t>(rng.next_u32() % 61u) - 30);
+    g.scroll_to(nx, ny, take_strip, nullptr);
+    for (uint8_t py = 0; py < g.height(); ++py) {
+      uint8_t* row = g.row(py);
+      for (uint8_t b = 0; b < g.stride(); ++b) {
+        const uint8_t lo = ray_code(rng);
+        row[b] = static_cast<uint8_t>(lo | (ray_code(rng) << 4));
+      }
+    }
+    for (uint8_t i = 0; i < 64; ++i) {
+      const int16_t x0 = static_cast<int16_t>(g.origin_x() + static_cast<int16_t>(rng.next_u32() % g.width()));
+      const int16_t y0 = static_cast<int16_t>(g.origin_y() + static_cast<int16_t>(rng.next_u32() % g.height()));
+      const int16_t len = static_cast<int16_t>(rng.next_u32() % 91u);
+      const uint16_t span = static_cast<uint16_t>(2 * len + 1);
+      const int16_t x1 = static_cast<int16_t>(x0 + static_cast<int16_t>(rng.next_u32() % span) - len);
+      const int16_t y1 = static_cast<int16_t>(y0 + static_cast<int16_t>(rng.next_u32() % span) - len);
+      uint16_t cells = 0;
+      const hm::Status st = hm::ray_update(g, x0, y0, x1, y1, (i & 1u) ? hm::RayEnd::Hit : hm::RayEnd::Free, &cells);
+      h.add_u8(static_cast<uint8_t>(st));
+      h.add_u16(cells);
+    }
+    h.add_i16(g.origin_x());
+    h.add_i16(g.origin_y());
+    for (uint16_t i = 0; i < hm::Grid<40, 30>::kBytes; ++i) h.add_u8(g_ray_grid.raw()[i]);
+  }
+}
+
 struct Stage {
   const char* name;
   void (*run)(Fnv64& h);
@@ -363,6 +414,7 @@ const Stage kStages[] = {
     {"isqrt", stage_isqrt},       {"mul_q15", stage_mul_q15},
     {"rounding", stage_rounding}, {"odometry", stage_odometry},
     {"grid", stage_grid},         {"grid_odometry", stage_grid_odometry},
+    {"rays", stage_rays},
 };
 
 void write_str(const char* s) {

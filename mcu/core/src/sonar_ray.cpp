@@ -107,14 +107,45 @@ struct Walk {
   int16_t minor_bytes;  // x-major: pointer step of a minor step (+-stride)
   int16_t major_bytes;  // y-major: pointer step of a major step (+-stride)
   int16_t minor_wrap;   // pointer correction at a minor wrap
+  uint8_t dec_stop;     // 1: a clearing stop cell takes its decrement (echo rays), 0: left alone
 };
 
 // The four loops below decrement up to n (>= 1) cells and return how many they did NOT walk.
 // They stop early right after the minor step that brings minor_left to 0 (the caller handles
-// the wrap or the exit). x-major: a major step moves one nibble, a minor step one row;
-// y-major: the other way round (the _fwd/_back suffix is always the x direction). On the AVR they are hand-scheduled (12-16 cycles per cell,
-// +5-7 per minor step); elsewhere plain C with the same contract.
+// the wrap or the exit), and at a cell at or above the clearing stop (himm_stops_clear), which
+// they decrement when dec_stop is set (an echo's ray) and leave alone otherwise (no echo): then
+// minor_left = 0 and minor_exit = true, so the caller ends the ray as if it had left the window.
+// x-major: a major step moves one nibble, a minor step one row; y-major: the other way round (the
+// _fwd/_back suffix is always the x direction). On the AVR they are hand-scheduled (14-16 cycles
+// per cell, +5-7 per minor step); elsewhere plain C with the same contract.
+
+/// Ends the walk at a clearing stop: the caller sees a window exit.
+inline uint8_t stop_walk(Walk& w, uint8_t n) {
+  w.minor_left = 0;
+  w.minor_exit = true;
+  return n;
+}
+
 #if defined(__AVR__)
+
+// Clearing-stop test of the cell just loaded into ZL, before its table lookup and store (two
+// cycles when it does not stop). Low nibble: CPI's half-carry is the borrow of (ZL & 15) - code,
+// so H clear means code >= stop. High nibble: a plain unsigned compare of the byte with stop << 4.
+#if HM_CFG_GRID_CLEAR_STOP
+#define HM_RAY_STOP_LO "cpi %A[z], %[klo]  \n\tbrhc 7f            \n\t"
+#define HM_RAY_STOP_HI "cpi %A[z], %[khi]  \n\tbrsh 7f            \n\t"
+#else
+#define HM_RAY_STOP_LO ""
+#define HM_RAY_STOP_HI ""
+#endif
+constexpr uint8_t kStopLo = kGridClearStop != 0 ? kCodeClearStop : 0;
+constexpr uint8_t kStopHi = static_cast<uint8_t>(kStopLo << 4);
+// The stop exit: with dec_stop the stop cell is decremented and counted as walked (ZH still holds
+// its phase, X its byte), else left alone; minor_left = 0 and s = 1 tell the C side. Placed after
+// an unconditional jump, so only the stop branches reach it.
+#define HM_RAY_STOP_EXIT                                                                        \
+  "7: sbrs %[e], 0     \n\trjmp 17f           \n\tlpm %[t], Z        \n\tst X, %[t]         \n\t" \
+  "dec %[n]           \n\t17: clr %[ml]       \n\tinc %[s]           \n\trjmp 9f            \n\t"
 
 inline uint16_t table_z(uint8_t odd) {
   return static_cast<uint16_t>(reinterpret_cast<uintptr_t>(&kDec) + (odd ? 256u : 0u));
@@ -125,11 +156,13 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
   uint16_t z = table_z(w.odd);
   uint8_t r = w.r;
   uint8_t ml = w.minor_left;
-  uint8_t t;
+  uint8_t t, stop;
   asm volatile(
+      "clr %[s]           \n\t"
       "sbrc %B[z], 0      \n\t"
       "rjmp 3f            \n\t"
       "1: ld %A[z], X     \n\t"
+      HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "inc %B[z]          \n\t"
@@ -138,6 +171,7 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
       "2: dec %[n]        \n\t"
       "breq 9f            \n\t"
       "3: ld %A[z], X     \n\t"
+      HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X+, %[t]        \n\t"
       "dec %B[z]          \n\t"
@@ -146,6 +180,7 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
       "4: dec %[n]        \n\t"
       "brne 1b            \n\t"
       "rjmp 9f            \n\t"
+      HM_RAY_STOP_EXIT
       "5: add %[r], %[dM] \n\t"
       "add %A[p], %A[mb]  \n\t"
       "adc %B[p], %B[mb]  \n\t"
@@ -160,14 +195,16 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
       "brne 4b            \n\t"
       "dec %[n]           \n\t"
       "9:                 \n\t"
-      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t)
-      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.minor_bytes)
+      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t),
+        [s] "=&r"(stop)
+      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.minor_bytes), [e] "r"(w.dec_stop),
+        [klo] "n"(kStopLo), [khi] "n"(kStopHi)
       : "memory");
   w.p = p;
   w.odd = static_cast<uint8_t>((z >> 8) & 1u);
   w.r = r;
   w.minor_left = ml;
-  return n;
+  return stop ? stop_walk(w, n) : n;
 }
 
 uint8_t walk_x_back(Walk& w, uint8_t n) {
@@ -175,13 +212,15 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
   uint16_t z = table_z(w.odd);
   uint8_t r = w.r;
   uint8_t ml = w.minor_left;
-  uint8_t t;
+  uint8_t t, stop;
   asm volatile(
+      "clr %[s]           \n\t"
       "sbrs %B[z], 0      \n\t"
       "rjmp 1f            \n\t"
       "adiw %A[p], 1      \n\t"
       "rjmp 3f            \n\t"
       "1: ld %A[z], X     \n\t"
+      HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "inc %B[z]          \n\t"
@@ -190,6 +229,7 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
       "2: dec %[n]        \n\t"
       "breq 9f            \n\t"
       "3: ld %A[z], -X    \n\t"
+      HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "dec %B[z]          \n\t"
@@ -198,6 +238,7 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
       "4: dec %[n]        \n\t"
       "brne 1b            \n\t"
       "rjmp 9f            \n\t"
+      HM_RAY_STOP_EXIT
       "5: add %[r], %[dM] \n\t"
       "add %A[p], %A[mb]  \n\t"
       "adc %B[p], %B[mb]  \n\t"
@@ -212,14 +253,16 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
       "brne 4b            \n\t"
       "dec %[n]           \n\t"
       "9:                 \n\t"
-      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t)
-      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.minor_bytes)
+      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t),
+        [s] "=&r"(stop)
+      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.minor_bytes), [e] "r"(w.dec_stop),
+        [klo] "n"(kStopLo), [khi] "n"(kStopHi)
       : "memory");
   w.odd = static_cast<uint8_t>((z >> 8) & 1u);
   w.p = w.odd ? p - 1 : p;  // the next high nibble is one byte down (loaded with -X)
   w.r = r;
   w.minor_left = ml;
-  return n;
+  return stop ? stop_walk(w, n) : n;
 }
 
 uint8_t walk_y_fwd(Walk& w, uint8_t n) {
@@ -227,11 +270,13 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
   uint16_t z = table_z(w.odd);
   uint8_t r = w.r;
   uint8_t ml = w.minor_left;
-  uint8_t t;
+  uint8_t t, stop;
   asm volatile(
+      "clr %[s]           \n\t"
       "sbrc %B[z], 0      \n\t"
       "rjmp 3f            \n\t"
       "1: ld %A[z], X     \n\t"
+      HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -249,6 +294,7 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
       "brne 3f            \n\t"
       "rjmp 9f            \n\t"
       "3: ld %A[z], X     \n\t"
+      HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -258,6 +304,7 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
       "dec %[n]           \n\t"
       "brne 3b            \n\t"
       "rjmp 9f            \n\t"
+      HM_RAY_STOP_EXIT
       "4: add %[r], %[dM] \n\t"
       "dec %B[z]          \n\t"
       "adiw %A[p], 1      \n\t"
@@ -268,14 +315,16 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
       "rjmp 9f            \n\t"
       "8: dec %[n]        \n\t"
       "9:                 \n\t"
-      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t)
-      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.major_bytes)
+      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t),
+        [s] "=&r"(stop)
+      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.major_bytes), [e] "r"(w.dec_stop),
+        [klo] "n"(kStopLo), [khi] "n"(kStopHi)
       : "memory");
   w.p = p;
   w.odd = static_cast<uint8_t>((z >> 8) & 1u);
   w.r = r;
   w.minor_left = ml;
-  return n;
+  return stop ? stop_walk(w, n) : n;
 }
 
 uint8_t walk_y_back(Walk& w, uint8_t n) {
@@ -283,11 +332,13 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
   uint16_t z = table_z(w.odd);
   uint8_t r = w.r;
   uint8_t ml = w.minor_left;
-  uint8_t t;
+  uint8_t t, stop;
   asm volatile(
+      "clr %[s]           \n\t"
       "sbrc %B[z], 0      \n\t"
       "rjmp 3f            \n\t"
       "1: ld %A[z], X     \n\t"
+      HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -306,6 +357,7 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
       "brne 3f            \n\t"
       "rjmp 9f            \n\t"
       "3: ld %A[z], X     \n\t"
+      HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -315,6 +367,7 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
       "dec %[n]           \n\t"
       "brne 3b            \n\t"
       "rjmp 9f            \n\t"
+      HM_RAY_STOP_EXIT
       "4: add %[r], %[dM] \n\t"
       "dec %B[z]          \n\t"
       "dec %[ml]          \n\t"
@@ -324,19 +377,26 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
       "rjmp 9f            \n\t"
       "8: dec %[n]        \n\t"
       "9:                 \n\t"
-      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t)
-      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.major_bytes)
+      : [p] "+x"(p), [z] "+z"(z), [n] "+r"(n), [r] "+r"(r), [ml] "+r"(ml), [t] "=&r"(t),
+        [s] "=&r"(stop)
+      : [dm] "r"(w.d_minor), [dM] "r"(w.d_major), [mb] "r"(w.major_bytes), [e] "r"(w.dec_stop),
+        [klo] "n"(kStopLo), [khi] "n"(kStopHi)
       : "memory");
   w.p = p;
   w.odd = static_cast<uint8_t>((z >> 8) & 1u);
   w.r = r;
   w.minor_left = ml;
-  return n;
+  return stop ? stop_walk(w, n) : n;
 }
 
 #else  // portable C with the same contract
 
 inline void dec_cell(uint8_t* p, uint8_t odd) { *p = odd ? kDec.hi.v[*p] : kDec.lo.v[*p]; }
+
+// True when the cell is at or above the clearing stop.
+inline bool stops_clear(const uint8_t* p, uint8_t odd) {
+  return himm_stops_clear(static_cast<uint8_t>(odd ? *p >> 4 : *p & 0x0Fu));
+}
 
 // Bresenham minor test: true (and the remainder updated) when this step also moves the minor axis.
 inline bool minor_step(Walk& w) {
@@ -348,6 +408,13 @@ inline bool minor_step(Walk& w) {
 template <bool kForward>
 uint8_t walk_x(Walk& w, uint8_t n) {
   while (n != 0) {
+    if (stops_clear(w.p, w.odd)) {
+      if (w.dec_stop) {
+        dec_cell(w.p, w.odd);
+        --n;
+      }
+      return stop_walk(w, n);
+    }
     dec_cell(w.p, w.odd);
     --n;
     if (kForward) {
@@ -367,6 +434,13 @@ uint8_t walk_x(Walk& w, uint8_t n) {
 template <bool kForward>
 uint8_t walk_y(Walk& w, uint8_t n) {
   while (n != 0) {
+    if (stops_clear(w.p, w.odd)) {
+      if (w.dec_stop) {
+        dec_cell(w.p, w.odd);
+        --n;
+      }
+      return stop_walk(w, n);
+    }
     dec_cell(w.p, w.odd);
     --n;
     w.p += w.major_bytes;
@@ -417,23 +491,31 @@ namespace {
 // The walk behind ray_update, inlined into sonar_update too (saves a call per reading).
 __attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, int16_t y0, int16_t x1,
                                                       int16_t y1, RayEnd end, uint16_t* cells_out) {
-  if (cells_out != nullptr) *cells_out = 0;
-  const int32_t dx = static_cast<int32_t>(x1) - x0;
-  const int32_t dy = static_cast<int32_t>(y1) - y0;
-  if (dx > 255 || dx < -255 || dy > 255 || dy < -255) return Status::Invalid;
-  if (!g.contains(x0, y0)) return Status::OutOfWindow;
-  const bool x_fwd = dx >= 0;
-  const bool y_fwd = dy >= 0;
-  const uint8_t adx = static_cast<uint8_t>(x_fwd ? dx : -dx);
-  const uint8_t ady = static_cast<uint8_t>(y_fwd ? dy : -dy);
+  // |x1 - x0| and |y1 - y0| exactly, in 16-bit unsigned arithmetic (no overflow, no 32-bit math).
+  const bool x_fwd = x1 >= x0;
+  const bool y_fwd = y1 >= y0;
+  const uint16_t adx16 = static_cast<uint16_t>(x_fwd ? static_cast<uint16_t>(x1) - static_cast<uint16_t>(x0)
+                                                     : static_cast<uint16_t>(x0) - static_cast<uint16_t>(x1));
+  const uint16_t ady16 = static_cast<uint16_t>(y_fwd ? static_cast<uint16_t>(y1) - static_cast<uint16_t>(y0)
+                                                     : static_cast<uint16_t>(y0) - static_cast<uint16_t>(y1));
+  const bool too_long = adx16 > 255 || ady16 > 255;
+  if (too_long || !g.contains(x0, y0)) {
+    if (cells_out != nullptr) *cells_out = 0;
+    return too_long ? Status::Invalid : Status::OutOfWindow;
+  }
+  const uint8_t adx = static_cast<uint8_t>(adx16);
+  const uint8_t ady = static_cast<uint8_t>(ady16);
   const bool x_major = adx >= ady;
   const uint8_t w_cells = g.width();
   const uint8_t h_cells = g.height();
+  // Window-relative and physical start cell (8-bit from here on: the window is < 255 cells).
+  const uint8_t rx = static_cast<uint8_t>(x0 - g.origin_x());
+  const uint8_t ry = static_cast<uint8_t>(y0 - g.origin_y());
   const uint8_t px = g.phys_x(x0);
   const uint8_t py = g.phys_y(y0);
   // Cells left in the window along each axis, counting the start cell.
-  const uint8_t x_room = static_cast<uint8_t>(x_fwd ? g.origin_x() + w_cells - x0 : x0 - g.origin_x() + 1);
-  const uint8_t y_room = static_cast<uint8_t>(y_fwd ? g.origin_y() + h_cells - y0 : y0 - g.origin_y() + 1);
+  const uint8_t x_room = static_cast<uint8_t>(x_fwd ? w_cells - rx : rx + 1);
+  const uint8_t y_room = static_cast<uint8_t>(y_fwd ? h_cells - ry : ry + 1);
   // Cells until the physical storage wraps, counting the start cell.
   const uint8_t x_phys = static_cast<uint8_t>(x_fwd ? w_cells - px : px + 1);
   const uint8_t y_phys = static_cast<uint8_t>(y_fwd ? h_cells - py : py + 1);
@@ -441,16 +523,18 @@ __attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, i
   const int16_t plane = static_cast<int16_t>(stride * h_cells);
 
   Walk w;
+  // A no-echo reading says nothing against the obstacle it stops at (the issue-14 rule, as in the
+  // bridge's log-odds layer); an echo from farther away takes one count from it.
+  w.dec_stop = static_cast<uint8_t>(end == RayEnd::Hit);
   w.p = g.row(py) + (px >> 1);
   w.odd = static_cast<uint8_t>(px & 1u);
   w.d_major = x_major ? adx : ady;
   w.d_minor = x_major ? ady : adx;
   w.r = static_cast<uint8_t>(w.d_major - 1 - (w.d_major >> 1));
-  const uint16_t n_line = static_cast<uint16_t>(w.d_major + 1u);
+  // The line has d_major + 1 cells; it reaches its end cell when they fit the room (<= 254).
   const uint8_t major_room = x_major ? x_room : y_room;
-  const uint16_t n_walk = n_line < major_room ? n_line : major_room;
-  const bool reaches_end = n_walk == n_line;
-  uint16_t todo = (end == RayEnd::Hit && reaches_end) ? static_cast<uint16_t>(n_walk - 1u) : n_walk;
+  const bool reaches_end = w.d_major < major_room;
+  uint8_t todo = reaches_end ? (end == RayEnd::Hit ? w.d_major : static_cast<uint8_t>(w.d_major + 1u)) : major_room;
   uint8_t seg_left = x_major ? x_phys : y_phys;
   int16_t major_wrap;
   w.major_bytes = 0;
@@ -468,13 +552,13 @@ __attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, i
   }
   uint8_t (*const walk)(Walk&, uint8_t) =
       x_major ? (x_fwd ? walk_x_fwd : walk_x_back) : (x_fwd ? walk_y_fwd : walk_y_back);
-  uint16_t done = 0;
+  uint8_t done = 0;
   bool inside = true;
   while (todo != 0 && inside) {
-    const uint8_t seg = static_cast<uint8_t>(todo < seg_left ? todo : seg_left);
+    const uint8_t seg = todo < seg_left ? todo : seg_left;
     const uint8_t walked = static_cast<uint8_t>(seg - walk(w, seg));
-    todo = static_cast<uint16_t>(todo - walked);
-    done = static_cast<uint16_t>(done + walked);
+    todo = static_cast<uint8_t>(todo - walked);
+    done = static_cast<uint8_t>(done + walked);
     seg_left = static_cast<uint8_t>(seg_left - walked);
     if (seg_left == 0) {
       w.p += major_wrap;
@@ -491,11 +575,12 @@ __attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, i
     }
   }
   if (inside && end == RayEnd::Hit && reaches_end) {
-    uint8_t* p = w.p;
-    const uint8_t lo = static_cast<uint8_t>(*p & 0x0Fu);
-    const uint8_t hi = static_cast<uint8_t>(*p >> 4);
-    *p = w.odd ? static_cast<uint8_t>(static_cast<uint8_t>(himm_inc(hi) << 4) | lo)
-               : static_cast<uint8_t>(static_cast<uint8_t>(hi << 4) | himm_inc(lo));
+    // The hit cell's nibble brought to the low half (a SWAP on the AVR), incremented, put back.
+    uint8_t b = *w.p;
+    if (w.odd) b = static_cast<uint8_t>((b << 4) | (b >> 4));
+    b = static_cast<uint8_t>((b & 0xF0u) | himm_inc(static_cast<uint8_t>(b & 0x0Fu)));
+    if (w.odd) b = static_cast<uint8_t>((b << 4) | (b >> 4));
+    *w.p = b;
     ++done;
 #if HM_CFG_GRID_GRO
     g.grow(x1, y1);
@@ -606,8 +691,16 @@ Status sonar_update(GridView& g, const PoseFrame& frame, const SonarMount& mount
 // - No per-cell wrap or bounds test: the physical torus wrap (at most once per axis inside the
 //   window) and the window exit are events counted down per major segment / per minor step;
 //   the loops return on a minor event and the C driver applies the pointer correction.
-// - Per cell 12-14 cycles plus 5-7 per minor step; per ray ~600 cycles of setup; an 80-cell ray
-//   averages 24.1 cycles per cell over 360 directions, setup included (target 25).
+// - Clearing stop: two cycles per cell, CPI on the loaded byte and a branch that is not taken:
+//   the low nibble's test reads CPI's half-carry (borrow out of bit 3), the high nibble's the
+//   carry, so any stop count needs one compare and no extra table or register. The stop branch
+//   leaves through a shared exit that flags the C driver, which ends the ray like a window exit.
+// - Setup in 8/16-bit arithmetic (the |dx|, |dy| <= 255 check without 32-bit math, 8-bit cell
+//   counts, the hit cell's nibble through SWAP): ~90 cycles less per ray than before (a 2-cell ray
+//   589 against 677), which pays for the stop test on rays of up to ~45 cells.
+// - Per cell 14-16 cycles plus 5-7 per minor step; an 80-cell ray averages 24.8 cycles per cell
+//   over 360 directions, setup included (target 25; 24.1 before the clearing stop). The stop exit
+//   (decrement the stop cell or not, Walk::dec_stop) runs at most once per ray.
 // - Per reading: heading cos/sin come once per pose (PoseFrame), the mount's once at start-up
 //   (SonarMount), so a reading costs 10 Q15 multiplies (FMUL-based on the AVR) and 4 exact
 //   reciprocal-multiply cell conversions; no division, no trig call, no 32-bit shift loop.

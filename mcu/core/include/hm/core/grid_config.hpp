@@ -32,6 +32,14 @@
 #ifndef HM_CFG_GRID_DEC
 #define HM_CFG_GRID_DEC 1
 #endif
+/// Clearing stops at a confidently occupied cell: a pass-through ray (an echo's cells before the
+/// hit, or a no-echo clear) decrements the cells before the first one whose count is at least
+/// this and nothing behind it (not the echo's cell either); the stop cell itself loses one count
+/// to an echo's ray and nothing to a no-echo. 0 = off (published HIMM: the whole beam is
+/// decremented). 7 = more than two echoes' worth of +3 (rationale: himm.hpp).
+#ifndef HM_CFG_GRID_CLEAR_STOP
+#define HM_CFG_GRID_CLEAR_STOP 7
+#endif
 /// Decay period in ticks (0 = off): every N calls of GridView::tick() each count drops by one.
 #ifndef HM_CFG_GRID_DECAY_TICKS
 #define HM_CFG_GRID_DECAY_TICKS 0
@@ -105,6 +113,7 @@ constexpr uint16_t kGridCellMm = HM_CFG_GRID_CELL_MM;     ///< cell edge, mm
 constexpr uint8_t kGridCeiling = HM_CFG_GRID_CEILING;     ///< highest certainty count
 constexpr uint8_t kGridInc = HM_CFG_GRID_INC;             ///< hit increment
 constexpr uint8_t kGridDec = HM_CFG_GRID_DEC;             ///< pass-through decrement
+constexpr uint8_t kGridClearStop = HM_CFG_GRID_CLEAR_STOP;  ///< count that ends a clearing ray (0 = off)
 constexpr uint16_t kGridDecayTicks = HM_CFG_GRID_DECAY_TICKS;
 constexpr uint8_t kGridGroShift = HM_CFG_GRID_GRO_SHIFT;
 
@@ -133,6 +142,7 @@ static_assert(kRayRelMaxMm < 65536u,
 static_assert(kGridCeiling >= 1 && kGridCeiling <= 14, "ceiling must fit a nibble next to code 0");
 static_assert(kGridInc >= 1 && kGridInc <= kGridCeiling, "increment in 1..ceiling");
 static_assert(kGridDec >= 1 && kGridDec <= kGridCeiling, "decrement in 1..ceiling");
+static_assert(kGridClearStop <= kGridCeiling, "clearing stop: 0 (off) or a count in 1..ceiling");
 static_assert(kGridGroShift <= 7, "GRO shift 0..7");
 static_assert(kGridW % 2 == 0 && kGridW >= 4 && kGridW <= kGridMaxEdge, "grid width: even, 4..254");
 static_assert(kGridH % 2 == 0 && kGridH >= 4 && kGridH <= kGridMaxEdge, "grid height: even, 4..254");

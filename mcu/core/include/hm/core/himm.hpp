@@ -36,6 +36,13 @@ constexpr uint8_t himm_inc(uint8_t code, uint8_t inc = kGridInc) {
                                   ? kCodeMax
                                   : (code == kCodeUnknown ? kCodeFree : code) + inc);
 }
+/// Code at and above which a cell ends a clearing ray (kGridClearStop's count); above kCodeMax
+/// (no cell reaches it) when the stop is off.
+constexpr uint8_t kCodeClearStop =
+    static_cast<uint8_t>(kGridClearStop == 0 ? kCodeMax + 1 : code_from_count(kGridClearStop));
+/// True when a pass-through ray goes no further than this cell (confidently occupied): an echo's
+/// ray decrements it, a no-echo ray leaves it alone.
+constexpr bool himm_stops_clear(uint8_t code) { return code >= kCodeClearStop; }
 /// Code after one decay step: a positive count drops by one; free and unknown stay.
 constexpr uint8_t himm_decay(uint8_t code) {
   return static_cast<uint8_t>(code <= kCodeFree ? code : code - 1);
@@ -59,6 +66,26 @@ constexpr uint8_t himm_gro(uint8_t code, uint16_t neighbour_sum_cv, uint8_t shif
 // bit-plane would cost 1/8 byte per cell more and a second memory access in the ray loop.
 // Decay moves evidence of occupancy toward "free", never toward "unknown": a decayed free cell
 // is still one the robot has seen, which is what frontier search needs.
+// Clearing stop (HM_CFG_GRID_CLEAR_STOP, default count 7). Published HIMM decrements every cell
+// between the sensor and the echo, so a wall that a beam meets at a grazing angle, or misses
+// (specular reflection, no echo), is erased by rays that cannot have passed it. Here a ray
+// decrements the cells before the first one whose count is >= the stop and nothing behind it,
+// not the echo's cell either (an echo from behind a known obstacle is not evidence for a cell it
+// hides). The stop cell itself follows the bridge's log-odds layer (sonar_model.cpp):
+// - a no-echo reading leaves it alone: a timeout is what every specular wall in the cone gives,
+//   so it is no evidence against the wall;
+// - an echo's ray takes its -1: an echo from farther away along the axis is weak evidence that
+//   the cell is not there, and a wrong "occupied" (odometry drift, cross-talk) wears down instead
+//   of blocking forever (decay is off). Leaving it alone for echoes too (tried) gave the same
+//   walls-as-free and recall within 0.01 on replayed sensor logs, occupied precision 0.03-0.04
+//   lower, and one quality-gate run (round_room, thesis robot, seed 1) ended its exploration at
+//   22 s with coverage 0.87.
+// Why 7: Borenstein & Koren give no such threshold (CVmax = 15 and I+ = 3 are "chosen
+// arbitrarily" / by experiment), so it follows from the count rule. With +3 / -1 a cell needs
+// three echoes (3, 6, 9) to pass 6, so one or two stray echoes in a cell (cross-talk, multipath)
+// do not block, while a wall face seen three times blocks and keeps blocking through two echo
+// rays that contradict it (9 - 2 = 7). It is also the middle of the 0..14 range and reachable
+// under the Uno's ceiling of 10.
 // GRO: Murphy (Intro to AI Robotics, 11.5) describes a 3x3 mask that adds the neighbours'
 // certainty to a hit cell so clustered hits grow faster; the mask weight here is 1/2^shift for
 // each neighbour (default 1/2) and 1 for the centre, applied after the +I increment.
