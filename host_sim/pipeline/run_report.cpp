@@ -39,7 +39,8 @@ void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& trut
   rep["observable_occupied_cells"] = a.observable_occupied;
   rep["estimated_occupied_cells"] = a.estimated_occupied;
   // The firmware's HIMM map as the bridge assembled it (counts.pgm), by the same metric.
-  const mapping::AccuracyResult c = mapping::score_counts(core.map(), truth, mapping::Point2{0.0, 0.0});
+  const mapping::AccuracyResult c =
+      mapping::score_counts(core.map(), truth, mapping::Point2{0.0, 0.0});
   rep["counts_layer"] = {{"coverage", c.coverage},
                          {"accuracy", c.accuracy},
                          {"occupied_recall", c.occupied_recall},
