@@ -3,6 +3,12 @@
 // and draws it on a canvas. The stream starts with a full snapshot, then sends deltas numbered
 // seq + 1, seq + 2, ...; a missing number means a gap, and the page reconnects for a new snapshot.
 // The state is exposed as window.hmState (the browser test reads it).
+// Access: on an address other than 127.0.0.1 the server wants an access token on every /api/
+// request. The page takes it from its URL (?token=..., then removed from the address bar) or asks
+// for it once, keeps it in sessionStorage (this tab only), and sends it as "Authorization: Bearer"
+// and, for the event stream (EventSource sends no headers), as ?token=.
+// The right column (headline panels, time plots, the full report folded away) is drawn by
+// panels.js from the same state.
 'use strict';
 
 (function () {
@@ -17,8 +23,10 @@
     res: 0.05, ox: 0, oy: 0, w: 0, h: 0, cells: new Uint8Array(0),
     knownCells: 0, countedCells: 0, poseUpdates: 0,
     pose: null, truth: null, traj: [], truthTraj: [],
-    frontierCells: [], frontierCount: 0, path: [], stats: {},
+    frontierCells: [], frontierCount: 0, path: [], stats: {}, series: [],
     bounds: null,  // [minx, miny, maxx, maxy] of known cells (global cells)
+    tokenPrompts: 0, accessDenied: false,
+    link: { state: 'unknown', reason: '' }, firmware: { state: 'unknown', reason: '' },
   };
   window.hmState = st;
 
@@ -96,7 +104,8 @@
     st.traj = m.traj || []; st.truthTraj = m.truth_traj || [];
     setFrontiers(m.frontiers || {});
     st.path = m.path || []; st.stats = m.stats || {};
-    renderTables();
+    st.series = m.series || [];
+    onStats();
   }
 
   function applyDelta(m) {
@@ -118,7 +127,11 @@
     if (m.frontiers) setFrontiers(m.frontiers);
     if (m.path) st.path = m.path;
     if (m.stats) st.stats = m.stats;
-    renderTables();
+    if (m.series_tail) {
+      st.series.length = Math.min(st.series.length, m.series_tail.from);
+      for (const p of m.series_tail.points) st.series.push(p);
+    }
+    onStats();
   }
 
   function onMessage(ev) {
@@ -144,11 +157,77 @@
     statusEl.className = 'status ' + (on ? 'on' : 'off');
   }
 
+  // ---- access token ----
+  const TOKEN_KEY = 'hmLiveToken';
+  const tokenForm = document.getElementById('tokenForm');
+  const tokenInput = document.getElementById('tokenInput');
+  let token = null;
+
+  function takeTokenFromUrl() {
+    const u = new URL(window.location.href);
+    const t = u.searchParams.get('token');
+    if (t) {
+      sessionStorage.setItem(TOKEN_KEY, t);
+      u.searchParams.delete('token');
+      history.replaceState(null, '', u.pathname + u.search + u.hash);  // not left on screen
+    }
+    token = sessionStorage.getItem(TOKEN_KEY);
+  }
+
+  function authHeaders() { return token ? { Authorization: 'Bearer ' + token } : {}; }
+
+  function askForToken(why) {
+    st.tokenPrompts++;
+    st.accessDenied = true;
+    document.getElementById('tokenWhy').textContent = why;
+    tokenForm.hidden = false;
+    setStatus(false, 'access token needed');
+    tokenInput.focus();
+  }
+
+  tokenForm.addEventListener('submit', ev => {
+    ev.preventDefault();
+    const t = tokenInput.value.trim();
+    if (!t) return;
+    token = t;
+    sessionStorage.setItem(TOKEN_KEY, t);
+    tokenInput.value = '';
+    tokenForm.hidden = true;
+    start();
+  });
+
+  // One plain request decides whether the stream may be opened: 401 asks for the token.
+  async function start() {
+    let r;
+    try {
+      r = await fetch('api/health', { headers: authHeaders(), cache: 'no-store' });
+    } catch (e) {
+      setStatus(false, 'server unreachable, retrying…');
+      setTimeout(start, 2000);
+      return;
+    }
+    if (r.status === 401) {
+      if (token) sessionStorage.removeItem(TOKEN_KEY);
+      askForToken(token ? 'The access token was refused; enter it again.'
+                        : 'This live view needs its access token.');
+      token = null;
+      return;
+    }
+    st.accessDenied = false;
+    connect();
+  }
+
   function connect() {
-    source = new EventSource('api/events');
+    source = new EventSource('api/events' + (token ? '?token=' + encodeURIComponent(token) : ''));
     source.onopen = () => setStatus(true, 'live');
     source.onmessage = onMessage;
-    source.onerror = () => setStatus(false, 'disconnected, retrying…');
+    source.onerror = () => {
+      setStatus(false, 'disconnected, retrying…');
+      if (source.readyState === EventSource.CLOSED) {  // refused (401, 503): ask again
+        source.close();
+        setTimeout(start, 1000);
+      }
+    };
   }
 
   function reconnect() {
@@ -157,45 +236,9 @@
     setTimeout(connect, 200);
   }
 
-  // ---- tables ----
-  function flatten(obj, prefix, rows) {
-    for (const k of Object.keys(obj)) {
-      const v = obj[k], key = prefix ? prefix + '.' + k : k;
-      if (v !== null && typeof v === 'object' && !Array.isArray(v)) flatten(v, key, rows);
-      else rows.push([key, Array.isArray(v) ? '[' + v.length + ']' : fmt(v)]);
-    }
-    return rows;
-  }
-
-  function fmt(v) {
-    if (typeof v === 'number') return Number.isInteger(v) ? String(v) : v.toFixed(3);
-    return String(v);
-  }
-
-  function fillTable(id, rows) {
-    const body = document.querySelector('#' + id + ' tbody');
-    const same = body.rows.length === rows.length &&
-                 Array.from(body.rows).every(tr => tr.cells.length === 2);
-    if (!same) body.innerHTML = rows.map(() => '<tr><td></td><td></td></tr>').join('');
-    rows.forEach((r, i) => {
-      body.rows[i].cells[0].textContent = r[0];
-      body.rows[i].cells[1].textContent = r[1];
-    });
-  }
-
-  function renderTables() {
-    const p = st.pose;
-    fillTable('summary', [
-      ['sequence', st.seq], ['known cells', st.knownCells], ['HIMM cells', st.countedCells],
-      ['map (cells)', st.w + ' x ' + st.h], ['resolution (m)', st.res],
-      ['pose x, y (m)', p ? p.x.toFixed(2) + ', ' + p.y.toFixed(2) : '-'],
-      ['heading (deg)', p ? (p.th * 180 / Math.PI).toFixed(1) : '-'],
-      ['frontiers', st.frontierCount], ['path points', st.path.length],
-      ['snapshots / gaps', st.snapshots + ' / ' + st.gaps],
-    ].map(r => [r[0], String(r[1])]));
-    const rows = flatten(st.stats, '', []);
-    fillTable('stats', rows.length ? rows : [['(no statistics yet)', '']]);
-  }
+  // ---- panels, plots and the full report (panels.js) ----
+  const panels = window.hmPanels(st);
+  const onStats = panels.onStats;
 
   // ---- drawing ----
   const off = document.createElement('canvas');
@@ -322,10 +365,12 @@
   for (const id of ['showTraj', 'showFrontiers', 'showPath', 'follow']) {
     document.getElementById(id).addEventListener('change', () => { dirty = true; });
   }
-  window.addEventListener('resize', () => { dirty = true; });
+  window.addEventListener('resize', () => { dirty = true; panels.renderPlots(); });
   window.hmSetLayer = name => { layer = name; dirty = true; };
+  setInterval(panels.renderPanels, 1000);  // the link's staleness moves on without messages
 
-  renderTables();
-  connect();
+  takeTokenFromUrl();
+  panels.renderTables();
+  start();
   requestAnimationFrame(frame);
 })();
