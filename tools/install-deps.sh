@@ -8,6 +8,8 @@ PKGS=(
   build-essential cmake ninja-build pkg-config git python3
   # required libraries
   libeigen3-dev libserialport-dev libgtest-dev googletest
+  # pose-graph optimisation for loop closure (bridge/mapping/pose_graph)
+  libceres-dev
   # AVR toolchain and emulator
   gcc-avr binutils-avr avr-libc simavr libsimavr-dev libelf-dev
   # Cortex-M determinism target

@@ -1,6 +1,7 @@
 // The report and outputs of a run (see run_report.hpp).
 #include "hm/sim/run_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +26,34 @@ nlohmann::ordered_json fault_json(const FaultPeer& f, double rate) {
 }
 
 double ratio(double num, double den) { return den > 0.0 ? num / den : 0.0; }
+
+/// Absolute trajectory error of the estimate against the truth over the samples that have both
+/// (every 0.1 simulated s): RMS and largest position error (m) and heading error (deg).
+void add_trajectory_error(const std::vector<TrajectorySample>& samples, nlohmann::ordered_json& rep) {
+  double sum_pos_m2 = 0.0, max_pos_m = 0.0, sum_head_rad2 = 0.0, max_head_rad = 0.0, max_at_s = 0.0;
+  size_t n = 0;
+  for (const TrajectorySample& s : samples) {
+    if (!s.has_estimate) continue;
+    const double e_m = geo::distance_m(s.estimate, s.true_map);
+    const double h_rad = std::fabs(geo::wrap_rad(s.estimate.theta_rad - s.true_map.theta_rad));
+    sum_pos_m2 += e_m * e_m;
+    sum_head_rad2 += h_rad * h_rad;
+    if (e_m > max_pos_m) {
+      max_pos_m = e_m;
+      max_at_s = s.t_s;
+    }
+    max_head_rad = std::max(max_head_rad, h_rad);
+    ++n;
+  }
+  if (n == 0) return;
+  const double inv_n = 1.0 / static_cast<double>(n);
+  rep["ate_rms_m"] = std::sqrt(sum_pos_m2 * inv_n);
+  rep["max_estimate_error_m"] = max_pos_m;
+  rep["max_estimate_error_at_s"] = max_at_s;
+  rep["heading_rms_deg"] = std::sqrt(sum_head_rad2 * inv_n) * geo::kRadToDeg;
+  rep["heading_max_deg"] = max_head_rad * geo::kRadToDeg;
+  rep["ate_samples"] = n;
+}
 
 void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& truth, nlohmann::ordered_json& rep) {
   const mapping::AccuracyResult a = mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});
@@ -90,7 +119,12 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
   if (rb != nullptr) {
     const Pose2 truth = o.target.frame().to_map(rb->body.pose());
     rep["true_pose"] = pose_json(truth);
-    if (o.core != nullptr) rep["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
+    if (o.core != nullptr) {
+      rep["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
+      rep["heading_error_deg"] =
+          std::fabs(geo::wrap_rad(o.core->fused_pose().theta_rad - truth.theta_rad)) * geo::kRadToDeg;
+      add_trajectory_error(o.loop.trajectory, rep);
+    }
     rep["odometry_error_m"] = geo::distance_m(t.firmware_pose(), truth);
   }
   t.add_report(rep, o.loop.wall_s);
@@ -179,4 +213,8 @@ std::string progress_line(const RunOutcome& o, double busy_wall_s) {
 // - One report for every program: a key means the same thing in handymap-sim's sim, replay and pty
 //   runs and in handymap-avrsim's; a key is absent (not zero) where its source is (no bridge: no
 //   map scores; no robot, as in a replay: no true pose).
-// - estimate_error_m and odometry_error_m are position errors in the map frame, m.
+// - estimate_error_m and odometry_error_m are position errors in the map frame, m, at the end.
+// - The trajectory error (ate_rms_m, max_estimate_error_m, heading_rms_deg, heading_max_deg) is
+//   the causal estimate's: the fused pose the bridge held at each sample, not a trajectory
+//   smoothed afterwards by loop closure, so it says what the robot knew while it drove. No
+//   alignment is fitted: the map frame is the firmware's start frame in both.
