@@ -4,7 +4,7 @@
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 find_package(CLI11 CONFIG REQUIRED)
 
-hm_bridge_lib(hm_link link hm_proto hm_fusion hm_mapping PkgConfig::SERIALPORT)
+hm_bridge_lib(hm_link link hm_proto hm_fusion hm_mapping hm_slam PkgConfig::SERIALPORT)
 
 file(GLOB _bridge_app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 if(_bridge_app_srcs AND TARGET hm_link)

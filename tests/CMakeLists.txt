@@ -41,6 +41,7 @@ hm_test_suite(firmware hm_app hm_core hm_host_hal)    # behaviours, scheduler, l
 hm_test_suite(sim hm_sim_world hm_sim hm_host_hal)    # world loader, robot physics, sensor models, runner
 hm_test_suite(fusion hm_fusion)                       # EKF and IMU sources
 hm_test_suite(bridge hm_mapping hm_link hm_fusion)    # global map, exploration, export, serial link
+hm_test_suite(slam hm_slam hm_mapping hm_fusion)       # pseudo-scans, scan matcher, pose graph, re-render
 hm_test_suite(badinput hm_sim_world hm_core hm_host_hal hm_link)  # bad inputs, exact errors (issue 8)
 hm_test_suite(faults hm_sim hm_sim_world hm_host_hal)  # link fault injection, board resets, bridge restarts
 

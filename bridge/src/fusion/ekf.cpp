@@ -199,6 +199,24 @@ Outcome BasicEkf<N>::update_pose(double time_s, double x_m, double y_m, double t
   return fuse<M>(Meas::Pose, y, H, R, config_.gate_chi2_3dof);
 }
 
+template <int N>
+Outcome BasicEkf<N>::update_pose_cov(double time_s, double x_m, double y_m, double theta_rad,
+                                     const Eigen::Matrix3d& cov, double gate_chi2) {
+  if (!finite_all({time_s, x_m, y_m, theta_rad}) || !cov.allFinite() || !(cov(0, 0) > 0.0) ||
+      !(cov(1, 1) > 0.0) || !(cov(2, 2) > 0.0) || !(cov.determinant() > 0.0))
+    return count(Meas::Pose, Outcome::Invalid);
+  double lag_s = 0.0;
+  if (!lag_ok(Meas::Pose, time_s, lag_s)) return Outcome::Stale;
+  constexpr int M = meas_dim<N>(3);
+  PoseJac<N> H;
+  const PoseVec<N> h = pose_model<N>(s_, lag_s, H);
+  Eigen::Matrix<double, M, 1> y(3);
+  y << x_m - h(0), y_m - h(1), wrap_angle_rad(theta_rad - h(2));
+  Eigen::Matrix<double, M, M> R(3, 3);
+  R = 0.5 * (cov + cov.transpose());
+  return fuse<M>(Meas::Pose, y, H, R, gate_chi2);
+}
+
 double mag_heading_rad(double mag_x, double mag_y, double north_rad) {
   if (mag_x == 0.0 && mag_y == 0.0) return std::numeric_limits<double>::quiet_NaN();
   // North appears in the body frame at angle atan2(mag_y, mag_x) = north_rad - theta.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hm::fusion {
 
@@ -71,6 +72,13 @@ void OdometryFusion::on_firmware_pose_shifted(double dx_m, double dy_m, double d
   fw_baseline_.x_m += dx_m;
   fw_baseline_.y_m += dy_m;
   fw_baseline_.theta_rad = wrap_angle_rad(fw_baseline_.theta_rad + dtheta_rad);
+}
+
+Outcome OdometryFusion::on_pose_measurement(double t_s, const geo::Pose2& pose, const Eigen::Matrix3d& cov,
+                                            bool gated) {
+  if (!started_) return Outcome::Invalid;
+  const double gate = gated ? cfg_.ekf.gate_chi2_3dof : std::numeric_limits<double>::infinity();
+  return ekf_.update_pose_cov(t_s, pose.x_m, pose.y_m, pose.theta_rad, cov, gate);
 }
 
 void OdometryFusion::on_board_reset() {

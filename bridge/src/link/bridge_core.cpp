@@ -46,6 +46,10 @@ BridgeCore::BridgeCore(BridgeConfig cfg, fusion::ImuSource* imu)
       map_(cfg_.map),
       session_(session_config(cfg_), cfg_.log),
       fusion_(fusion_config(cfg_)),
+      slam_(cfg_.slam, fusion_,
+            [this](const mapping::Pose2& before, const mapping::Pose2& after) {
+              registration_.on_fused_pose_jumped(before, after);
+            }),
       corrections_(cfg_.pose_correction_hz),
       exploration_(exploration_config(cfg_)) {}
 
@@ -158,8 +162,13 @@ void BridgeCore::on_scan(const proto::SonarScan& s) {
     return;
   }
   const std::vector<mapping::RangeReading> readings = range_readings(s);
-  counters_.sonar_readings_used += registration_.integrate(map_, s.time_ms, firmware_pose(s.x_mm, s.y_mm, s.heading_bam),
-                                                           readings.data(), readings.size());
+  const mapping::Pose2 fw = firmware_pose(s.x_mm, s.y_mm, s.heading_bam);
+  if (slam_.enabled() && fusion_.started()) {
+    counters_.sonar_readings_used += slam_.on_batch(s.time_ms / 1000.0, registration_.fused_at(s.time_ms, fw),
+                                                    registration_.mounts(), readings.data(), readings.size(), map_);
+    return;
+  }
+  counters_.sonar_readings_used += registration_.integrate(map_, s.time_ms, fw, readings.data(), readings.size());
 }
 
 void BridgeCore::on_strip(const proto::GridStrip& s) {

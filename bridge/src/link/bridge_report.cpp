@@ -90,7 +90,10 @@ nlohmann::ordered_json BridgeCore::report_json() const {
   j["ekf"] = {{"gyro_applied", g.applied},
               {"gyro_gated", g.gated},
               {"gyro_stale", g.stale},
-              {"gyro_bias_rad_s", fusion_.started() ? ekf.gyro_bias_rad_s() : 0.0}};
+              {"gyro_bias_rad_s", fusion_.started() ? ekf.gyro_bias_rad_s() : 0.0},
+              {"pose_applied", ekf.counters(fusion::Meas::Pose).applied},
+              {"pose_gated", ekf.counters(fusion::Meas::Pose).gated}};
+  j["slam"] = slam_.report_json();
   return j;
 }
 

@@ -160,6 +160,14 @@ void GlobalMap::set_logodds_local(int64_t i, Cell c, double value) {
   }
 }
 
+void GlobalMap::clear_logodds() {
+  std::fill(logodds_.begin(), logodds_.end(), 0.0f);
+  std::fill(classes_.begin(), classes_.end(), static_cast<uint8_t>(CellClass::Unknown));
+  std::fill(seen_.begin(), seen_.end(), uint8_t{0});
+  changes_.clear();
+  changes_overflowed_ = true;
+}
+
 void GlobalMap::add_logodds(Cell c, double delta) {
   ensure_contains(c, c);
   const int64_t i = local_index(c);

@@ -20,6 +20,10 @@ void ScanRegistration::on_firmware_pose_shifted(double dx_m, double dy_m, double
   records_.push_back(r);
 }
 
+void ScanRegistration::on_fused_pose_jumped(const Pose2& before, const Pose2& after) {
+  for (PoseRecord& r : records_) r.fused = geo::compose(after, geo::relative(before, r.fused));
+}
+
 Pose2 ScanRegistration::fused_at(uint32_t fw_time_ms, const Pose2& fw) const {
   const PoseRecord* best = nullptr;
   for (auto it = records_.rbegin(); it != records_.rend(); ++it) {

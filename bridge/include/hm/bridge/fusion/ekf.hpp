@@ -98,6 +98,13 @@ class BasicEkf {
   Outcome update_pose(double time_s, double x_m, double y_m, double theta_rad, double var_x_m2,
                       double var_y_m2, double var_theta_rad2);
 
+  /// Absolute pose (map frame) with a full covariance cov (3x3 over x_m, y_m, theta_rad; symmetric
+  /// positive definite), as a scan match gives it: a corridor's match is loose along the corridor
+  /// only. gate_chi2 replaces config.gate_chi2_3dof (infinity: never gated, for a pose the caller
+  /// has already validated, such as a loop closure's). Same contract as update_pose().
+  Outcome update_pose_cov(double time_s, double x_m, double y_m, double theta_rad,
+                          const Eigen::Matrix3d& cov, double gate_chi2);
+
   const Vec& state() const { return s_; }               ///< [x_m, y_m, theta_rad, v, omega, bias]
   const Mat& covariance() const { return P_; }          ///< 6x6, SI units squared
   double time_s() const { return t_s_; }                ///< time of the last predict or reset, s

@@ -63,6 +63,12 @@ class OdometryFusion {
   /// The firmware moved its own pose by (dx, dy, dtheta) (a PoseCorrection it acknowledged): the
   /// odometry baseline moves with it, so the shift is not taken for motion.
   void on_firmware_pose_shifted(double dx_m, double dy_m, double dtheta_rad);
+  /// An absolute pose measurement: the robot was at pose (map frame, m and rad) at t_s (bridge
+  /// clock, within the EKF's max_lag_s of its time), with covariance cov (3x3 over x, y, theta;
+  /// symmetric positive definite), e.g. a scan match against the map. gated false fuses it
+  /// without the Mahalanobis gate (a pose the caller validated, such as a loop closure's).
+  /// Returns the EKF's outcome; Invalid before the first odometry.
+  Outcome on_pose_measurement(double t_s, const geo::Pose2& pose, const Eigen::Matrix3d& cov, bool gated = true);
   /// The firmware rebooted: the clock offset and the odometry baseline start over (state kept).
   void on_board_reset();
 

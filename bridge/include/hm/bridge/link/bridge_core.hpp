@@ -7,6 +7,8 @@
 ///   wire               firmware messages to mapping types (wire.hpp)
 ///   OdometryFusion     the EKF driven by odometry and gyro (fusion/odometry_fusion.hpp)
 ///   ScanRegistration   pose history, sonar readings into the map (mapping/scan_registration.hpp)
+///   MapCorrection      pseudo-scans matched against the map, keyframes, loop closure
+///                      (slam/map_correction.hpp)
 ///   PoseCorrections    the pose-correction protocol (pose_corrections.hpp)
 ///   ExplorationControl plan timing, waypoints, done (mapping/exploration_control.hpp)
 ///   LinkStats          the counters and their one table (link_stats.hpp)
@@ -31,6 +33,7 @@
 #include "hm/bridge/mapping/export.hpp"
 #include "hm/bridge/mapping/global_map.hpp"
 #include "hm/bridge/mapping/scan_registration.hpp"
+#include "hm/bridge/slam/map_correction.hpp"
 
 namespace hm::link {
 
@@ -58,6 +61,9 @@ struct BridgeConfig {
   /// firmware's; readings are not mapped until it arrives).
   std::vector<mapping::SonarMount> sonar_mounts;
   double sonar_half_angle_rad = 0.2618;  ///< cone half-angle of every sonar (HC-SR04: 15 deg)
+  /// Map-based correction and loop closure (slam.enabled false: readings go straight into the map
+  /// at the fused pose, as before issue 13).
+  slam::SlamConfig slam;
   /// Log sink (one line, no newline). Default: none (the program sets stderr).
   std::function<void(const std::string&)> log;
 };
@@ -114,6 +120,8 @@ class BridgeCore final : private LinkHandler {
   /// Counters of every part (a snapshot, valid until the next call).
   const LinkStats& stats() const;
   const mapping::GlobalMap& map() const { return map_; }
+  /// The map-based correction (its counters, keyframes and graph).
+  const slam::MapCorrection& map_correction() const { return slam_; }
   /// The explorer (null for explore "none").
   const mapping::Explorer* explorer() const { return exploration_.explorer(); }
   /// The waypoints last sent to the firmware (map frame, m; empty = none).
@@ -171,6 +179,7 @@ class BridgeCore final : private LinkHandler {
   LinkSession session_;
   fusion::OdometryFusion fusion_;
   mapping::ScanRegistration registration_;
+  slam::MapCorrection slam_;
   StripTracker strips_;
   PoseCorrections corrections_;
   mapping::ExplorationControl exploration_;

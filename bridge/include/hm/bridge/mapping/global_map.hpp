@@ -83,6 +83,11 @@ class GlobalMap {
   /// always on it; cells whose centre lies within half a cell of the beam axis count as inside the
   /// cone. Readings below min_range_m, or with a half-angle outside (0, pi/2), are ignored.
   void integrate_sonar(const SonarReading& reading);
+  /// Resets the log-odds layer to "never touched" (p = 0.5, Unknown) and keeps the counts layer and
+  /// the allocation, so the layer can be re-rendered from stored readings along a corrected
+  /// trajectory. The class-change log is marked overflowed (its consumer recomputes from
+  /// class_view()).
+  void clear_logodds();
   /// Adds delta to the log-odds of cell c (clamped), growing the map; logs class changes.
   void add_logodds(Cell c, double delta);
   /// Log-odds of cell c; 0 (p = 0.5) outside the allocation.

@@ -38,6 +38,10 @@ class ScanRegistration {
   /// the same time and fused pose and the shifted firmware pose (batches taken after the shift
   /// carry shifted poses).
   void on_firmware_pose_shifted(double dx_m, double dy_m, double dtheta_rad);
+  /// The fused pose jumped from before to after (a map correction): every recorded fused pose
+  /// moves rigidly with it, so batches stamped before the jump but arriving after it are placed
+  /// consistently with the ones after.
+  void on_fused_pose_jumped(const Pose2& before, const Pose2& after);
   /// Forgets the history (the firmware rebooted: its clock restarted).
   void clear() { records_.clear(); }
 
