@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   std::string out_dir = "out";
   double max_s = 0.0;
   double pose_hz = 2.0;
+  bool slam = hm::slam::SlamConfig{}.enabled;
   double cell_mm = 50.0;
   bool keep_running = false;
   int http_port = -1;
@@ -103,6 +104,7 @@ int main(int argc, char** argv) {
   app.add_option("--pose-hz", pose_hz, "PoseCorrection rate, Hz (0 = off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--slam", slam, "scan matching against the map and loop closure (on/off)")->capture_default_str();
   app.add_option("--cell-mm", cell_mm, "map cell size, mm (should equal the firmware's)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -187,6 +189,7 @@ int main(int argc, char** argv) {
   hm::link::BridgeConfig cfg;
   cfg.explore = explore;
   cfg.pose_correction_hz = pose_hz;
+  cfg.slam.enabled = slam;
   cfg.map.resolution_m = cell_mm / 1000.0;
   cfg.log = log_line;
   hm::link::BridgeCore core(cfg, feed.kind == "none" || feed.kind == "sim" ? nullptr : &feed.queue);

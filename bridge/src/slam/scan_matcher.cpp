@@ -228,30 +228,34 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
   const double uniform_th = search_theta_rad / std::sqrt(3.0);
   const bool major_free = out.sigma_major_m > cfg_.degenerate_frac * uniform_xy;
   const bool minor_free = std::sqrt(lam(0)) > cfg_.degenerate_frac * uniform_xy;
-  const bool theta_free = out.sigma_theta_rad > cfg_.degenerate_frac * uniform_th;
+  // A heading flat over the window, or best on its edge, is left unobserved, not refused (see
+  // the end of the file); the pose keeps the prior's heading then.
+  const bool theta_free =
+      bt == 0 || bt == nt - 1 || out.sigma_theta_rad > cfg_.degenerate_frac * uniform_th;
+  if (theta_free) out.pose.theta_rad = prior.theta_rad;
   lam *= cfg_.cov_scale;
   if (major_free) lam(1) = cfg_.unobserved_var_m2;
   const Eigen::Matrix2d v = eig.eigenvectors();
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
   c.topLeftCorner<2, 2>() = v * lam.asDiagonal() * v.transpose();
   const double var_th = std::max(cov(2, 2), cfg_.sigma_floor_theta_rad * cfg_.sigma_floor_theta_rad) * cfg_.cov_scale;
-  c(2, 2) = var_th;
-  if (!major_free) {
+  c(2, 2) = theta_free ? cfg_.unobserved_var_rad2 : var_th;
+  if (!major_free && !theta_free) {
     // Keep the position-heading correlation of a well-conditioned match (scaled alike).
     c(0, 2) = c(2, 0) = cov(0, 2) * cfg_.cov_scale;
     c(1, 2) = c(2, 1) = cov(1, 2) * cfg_.cov_scale;
     if (!(c.determinant() > 0.0)) c(0, 2) = c(2, 0) = c(1, 2) = c(2, 1) = 0.0;
   }
   out.cov = c;
-  out.partial = major_free;
-  const bool edge = bt == 0 || bt == nt - 1 || bx == 0 || bx == nx - 1 || by == 0 || by == nx - 1;
+  out.partial = major_free || theta_free;
+  const bool edge = bx == 0 || bx == nx - 1 || by == 0 || by == nx - 1;
   if (edge) {
     out.status = MatchStatus::AtEdge;
   } else if (out.inlier_fraction < cfg_.min_inlier_fraction) {
     out.status = MatchStatus::LowInliers;
   } else if (out.gain < cfg_.min_gain) {
     out.status = MatchStatus::NoGain;
-  } else if (minor_free || theta_free) {
+  } else if (minor_free) {
     out.status = MatchStatus::Degenerate;
   } else {
     out.status = MatchStatus::Ok;
@@ -299,7 +303,11 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
 // - Degeneracy: a direction along which the score surface is nearly flat has a standard deviation
 //   close to a uniform spread over the window (half-width / sqrt(3)). In a corridor that is its
 //   axis: the variance along it is replaced by a huge one, so the filter corrects only across
-//   the corridor and the heading. Both translation directions, or the heading, flat: refused.
+//   the corridor and the heading. Both translation directions flat: refused.
+// - Heading: an arc turned about its own sensor by less than its half-angle still touches the
+//   same wall, so a pseudo-scan's heading rests only on its lever arms (the ring radius and the
+//   stretch driven). Its score surface is often flat over the window; the heading is then left
+//   to the filter (variance unobserved_var_rad2) and the translation still applied.
 // - Gain: the match must beat the prior pose by min_gain (tempered log-likelihood; twice it is a
 //   likelihood-ratio statistic), so a robot whose odometry is already right is not moved by the
 //   map's own quantisation; a best candidate on the window's edge means the optimum may lie

@@ -31,7 +31,7 @@ namespace hm::slam {
 
 /// Tuning of MapCorrection (distances m, angles rad, times s).
 struct SlamConfig {
-  bool enabled = true;            ///< false: readings go straight into the map (no matching)
+  bool enabled = false;           ///< false: readings go straight into the map (no matching)
   WindowConfig window;
   MatchConfig match;
   int32_t field_subdiv = 2;       ///< distance field cells per map cell

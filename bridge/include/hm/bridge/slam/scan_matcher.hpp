@@ -7,6 +7,7 @@
 /// search volume; a match is refused when the pseudo-scan is too sparse, fits the map poorly,
 /// does not beat the prior pose significantly, lies on the search volume's edge, or is degenerate
 /// (a corridor: loose along its axis; that axis is then left unobserved, or the match refused).
+/// A heading the scan does not pin down is left unobserved (the filter keeps its own).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -41,6 +42,7 @@ struct MatchConfig {
   double sigma_floor_theta_rad = 0.0087;
   double cov_scale = 2.0;           ///< conservative inflation of the score-surface covariance
   double unobserved_var_m2 = 100.0; ///< variance given to an unobserved direction
+  double unobserved_var_rad2 = 10.0; ///< ... and to an unobserved heading
 };
 
 /// Why a match was refused (Applied when it was not).
@@ -62,7 +64,7 @@ struct MatchResult {
   MatchStatus status = MatchStatus::TooFewReadings;
   Pose2 pose;                 ///< matched anchor pose (map frame)
   Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();  ///< over x_m, y_m, theta_rad
-  bool partial = false;       ///< one translation direction unobserved (its variance inflated)
+  bool partial = false;       ///< one translation direction or the heading unobserved (inflated)
   size_t readings = 0;        ///< echoes used
   double inlier_fraction = 0.0;
   double gain = 0.0;          ///< tempered log-likelihood gain over the prior

@@ -17,7 +17,7 @@ struct RunOptionHandles {
 };
 
 /// Adds --world --robot --seed --max-sim-s --explore --cell-mm --out --pty --pty-link
-/// --link-faults --progress-s --pose-hz --no-imu to @p app, bound to @p s (which must outlive it).
+/// --link-faults --progress-s --pose-hz --no-imu --slam to @p app, bound to @p s (which must outlive it).
 inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
   RunOptionHandles h;
   h.world = app.add_option("--world", s.world_path, "world map (ROS map_server YAML with a 'start' pose)");
@@ -46,6 +46,8 @@ inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag_callback("--no-imu", [&s] { s.imu = false; }, "do not feed the simulated IMU to the bridge");
+  app.add_option("--slam", s.slam, "bridge scan matching against its map and loop closure (on/off)")
+      ->capture_default_str();
   return h;
 }
 

@@ -39,6 +39,7 @@ struct RunSettings {
   double settle_s = 1.0;           ///< simulated time after exploration is done (last map traffic)
   double pose_hz = 2.0;            ///< bridge PoseCorrection rate (as handymap-bridge --pose-hz)
   bool imu = true;                 ///< feed the simulated IMU to the bridge's EKF
+  bool slam = false;               ///< the bridge's scan matching and loop closure (issue 13)
   bool print_report = true;        ///< print the report summary and the map preview on stdout
   int http_port = -1;              ///< live view on 127.0.0.1:PORT during the run (0 = any free
                                    ///< port, -1 = none); in-process bridge only
