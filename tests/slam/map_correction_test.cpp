@@ -3,12 +3,14 @@
 // are matched against it. The corrected estimate must end nearer the truth than the odometry.
 //
 // DISABLED: this is issue 13's acceptance test for the map-based correction and it fails today
-// (release build, 2026-12-18: end 0.82 m with slam, 0.45 m without; 20 of 44 pseudo-scans
-// applied). Matches against the robot's own sonar map are off by 7-30 cm while their covariance
-// claims 3-7 cm; with the heading left unobserved, the EKF's position-heading correlation turns
-// each wrong translation into a heading error (5 degrees after the first match), which the
-// next stretches then integrate. Enable it when the matcher is fixed; it takes 3.5 s in Release
-// and 27 s in Debug, so shorten it to one lap then.
+// (release build, 2026-12-18). Without slam the run ends 0.45 m off. With the first version
+// (headings left unobserved accepted, every occupied cell in the field) it ended 0.82 m off:
+// matches against the robot's own sonar map were 7-30 cm off while their covariance claimed
+// 3-7 cm, and the EKF's position-heading correlation turned each wrong translation into a
+// heading error. Now (field from cells at p >= 0.85, unobserved headings refused) it ends 0.30 m
+// off, but with 1 match applied of 44 pseudo-scans (21 refused as degenerate): the heading of a
+// sonar pseudo-scan is rarely observed. Enable it when the matcher observes the heading; it takes
+// 5 s in Release and about 30 s in Debug, so shorten it to one lap then.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -210,6 +210,13 @@ TEST_P(MatcherRecovers, KnownOffsetInARoom) {
   match_bounds(arcs, prior, mc, x0, y0, x1, y1);
   DistanceField f;
   ASSERT_GT(f.build(map, x0, y0, x1, y1, 2, map.occupied_logodds(), 0.5), 10u);
+  // By default a match whose heading the scan leaves open is refused; here the translation is
+  // what is tested, so it is accepted as translation only.
+  const MatchResult strict = ScanMatcher(mc).match(f, arcs, prior, 0.25, 0.10);
+  if (strict.cov(2, 2) >= mc.unobserved_var_rad2) {
+    EXPECT_EQ(strict.status, MatchStatus::Degenerate);
+  }
+  mc.accept_unobserved_heading = true;
   ScanMatcher m(mc);
   const MatchResult r = m.match(f, arcs, prior, 0.25, 0.10);
   EXPECT_EQ(r.status, MatchStatus::Ok) << match_status_name(r.status) << " sigma_major " << r.sigma_major_m
@@ -254,6 +261,7 @@ TEST(Matcher, LeavesTheAxisOfAFeaturelessCorridorUnobserved) {
   match_bounds(arcs, prior, mc, x0, y0, x1, y1);
   DistanceField f;
   f.build(map, x0, y0, x1, y1, 2, map.occupied_logodds(), 0.5);
+  mc.accept_unobserved_heading = true;
   ScanMatcher m(mc);
   const MatchResult r = m.match(f, arcs, prior, 0.25, 0.10);
   // Either refused, or applied across the corridor only: the along-axis variance is the

@@ -99,8 +99,9 @@ MatchResult MapCorrection::try_match(const PseudoScan& scan, const mapping::Glob
   const double w_th = std::clamp(3.0 * sig_th, cfg_.search_theta_min_rad, cfg_.search_theta_max_rad);
   mc.search_xy_m = w_xy;
   match_bounds(arcs, scan.anchor, mc, x0, y0, x1, y1);
-  const size_t occupied =
-      field_.build(map, x0, y0, x1, y1, cfg_.field_subdiv, map.occupied_logodds(), cfg_.field_max_dist_m);
+  const double seed_logodds =
+      std::max(map.occupied_logodds(), std::log(cfg_.field_min_prob / (1.0 - cfg_.field_min_prob)));
+  const size_t occupied = field_.build(map, x0, y0, x1, y1, cfg_.field_subdiv, seed_logodds, cfg_.field_max_dist_m);
   if (occupied < cfg_.match.min_occupied_cells) {
     m.status = MatchStatus::EmptyMap;
     return m;

@@ -228,8 +228,8 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
   const double uniform_th = search_theta_rad / std::sqrt(3.0);
   const bool major_free = out.sigma_major_m > cfg_.degenerate_frac * uniform_xy;
   const bool minor_free = std::sqrt(lam(0)) > cfg_.degenerate_frac * uniform_xy;
-  // A heading flat over the window, or best on its edge, is left unobserved, not refused (see
-  // the end of the file); the pose keeps the prior's heading then.
+  // A heading flat over the window, or best on its edge, is unobserved (see the end of the
+  // file); the pose keeps the prior's heading then.
   const bool theta_free =
       bt == 0 || bt == nt - 1 || out.sigma_theta_rad > cfg_.degenerate_frac * uniform_th;
   if (theta_free) out.pose.theta_rad = prior.theta_rad;
@@ -255,7 +255,7 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
     out.status = MatchStatus::LowInliers;
   } else if (out.gain < cfg_.min_gain) {
     out.status = MatchStatus::NoGain;
-  } else if (minor_free) {
+  } else if (minor_free || (theta_free && !cfg_.accept_unobserved_heading)) {
     out.status = MatchStatus::Degenerate;
   } else {
     out.status = MatchStatus::Ok;
@@ -306,8 +306,12 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
 //   the corridor and the heading. Both translation directions flat: refused.
 // - Heading: an arc turned about its own sensor by less than its half-angle still touches the
 //   same wall, so a pseudo-scan's heading rests only on its lever arms (the ring radius and the
-//   stretch driven). Its score surface is often flat over the window; the heading is then left
-//   to the filter (variance unobserved_var_rad2) and the translation still applied.
+//   stretch driven). Its score surface is often flat over the window. Such a match is refused by
+//   default: applied as translation only (variance unobserved_var_rad2 on the heading,
+//   accept_unobserved_heading), its translation, taken at the prior's heading, is biased by the
+//   heading error, and the filter's position-heading correlation turns that bias into a heading
+//   error (tests/slam/map_correction_test.cpp: end 0.53 m accepted, 0.30 m refused, 0.45 m
+//   without slam).
 // - Gain: the match must beat the prior pose by min_gain (tempered log-likelihood; twice it is a
 //   likelihood-ratio statistic), so a robot whose odometry is already right is not moved by the
 //   map's own quantisation; a best candidate on the window's edge means the optimum may lie

@@ -36,6 +36,10 @@ struct SlamConfig {
   MatchConfig match;
   int32_t field_subdiv = 2;       ///< distance field cells per map cell
   double field_max_dist_m = 0.5;  ///< distance field truncation
+  /// Cells enter the distance field from this probability up (at least the map's own threshold):
+  /// an echo smears occupancy along its arc, and only cells confirmed by several readings are
+  /// surfaces to match against.
+  double field_min_prob = 0.85;
   /// Search half-widths: 3 sigma of the filter's position / heading uncertainty, clamped here.
   double search_xy_min_m = 0.15;
   double search_xy_max_m = 0.40;

@@ -7,7 +7,8 @@
 /// search volume; a match is refused when the pseudo-scan is too sparse, fits the map poorly,
 /// does not beat the prior pose significantly, lies on the search volume's edge, or is degenerate
 /// (a corridor: loose along its axis; that axis is then left unobserved, or the match refused).
-/// A heading the scan does not pin down is left unobserved (the filter keeps its own).
+/// A heading the scan does not pin down is refused too, unless accept_unobserved_heading (then
+/// left unobserved: the filter keeps its own).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -43,6 +44,9 @@ struct MatchConfig {
   double cov_scale = 2.0;           ///< conservative inflation of the score-surface covariance
   double unobserved_var_m2 = 100.0; ///< variance given to an unobserved direction
   double unobserved_var_rad2 = 10.0; ///< ... and to an unobserved heading
+  /// false: a match whose heading is unobserved is refused (Degenerate) rather than applied as
+  /// translation only.
+  bool accept_unobserved_heading = false;
 };
 
 /// Why a match was refused (Applied when it was not).
