@@ -65,6 +65,15 @@ void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& trut
   rep["observable_free_cells"] = a.observable_free;
   rep["observable_occupied_cells"] = a.observable_occupied;
   rep["estimated_occupied_cells"] = a.estimated_occupied;
+  // The firmware's HIMM map as the bridge assembled it (counts.pgm), by the same metric.
+  const mapping::AccuracyResult c =
+      mapping::score_counts(core.map(), truth, mapping::Point2{0.0, 0.0});
+  rep["counts_layer"] = {{"coverage", c.coverage},
+                         {"accuracy", c.accuracy},
+                         {"occupied_recall", c.occupied_recall},
+                         {"occupied_precision", c.occupied_precision},
+                         {"walls_as_free", c.walls_as_free},
+                         {"estimated_occupied_cells", c.estimated_occupied}};
 }
 
 /// The map of a pty run lives in handymap-bridge (its export has its own report.html): no image
@@ -145,6 +154,18 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
   if (o.faults != nullptr) rep["link_faults"] = fault_json(*o.faults, o.plan.link_fault_rate);
   if (!o.plan.notes.empty()) rep["notes"] = o.plan.notes;
   return rep;
+}
+
+nlohmann::ordered_json live_figures(const RunOutcome& o, bool score) {
+  nlohmann::ordered_json j;
+  j["sim_time_s"] = o.target.now_s();
+  if (o.core != nullptr && o.truth != nullptr && score) add_map_scores(*o.core, *o.truth, j);
+  if (const SimRobot* rb = o.target.robot()) {
+    const Pose2 truth = o.target.frame().to_map(rb->body.pose());
+    if (o.core != nullptr) j["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
+    j["odometry_error_m"] = geo::distance_m(o.target.firmware_pose(), truth);
+  }
+  return j;
 }
 
 int write_run_outputs(const RunOutcome& o, const nlohmann::ordered_json& rep, std::FILE* err) {
@@ -231,3 +252,5 @@ std::string progress_line(const RunOutcome& o, double busy_wall_s) {
 //   the causal estimate's: the fused pose the bridge held at each sample, not a trajectory
 //   smoothed afterwards by loop closure, so it says what the robot knew while it drove. No
 //   alignment is fitted: the map frame is the firmware's start frame in both.
+// - coverage ... walls_as_free score the bridge's log-odds layer (map.pgm); counts_layer holds the
+//   same scores for the firmware's HIMM counts layer (counts.pgm, classes in global_map.hpp).

@@ -91,7 +91,8 @@ uint64_t Subscription::resyncs() const {
 
 // ---- LiveView: producer side ----
 
-LiveView::LiveView(const LiveViewConfig& cfg) : cfg_(cfg), start_(std::chrono::steady_clock::now()) {}
+LiveView::LiveView(const LiveViewConfig& cfg)
+    : cfg_(cfg), start_(std::chrono::steady_clock::now()), series_step_s_(cfg.series_min_step_s) {}
 
 double LiveView::elapsed_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -292,6 +293,11 @@ bool LiveView::tick() {
     d["stats"] = stats_;
     changed = true;
   }
+  if (p.sample) {
+    const double t_s = p.sample->first >= 0.0 ? p.sample->first : elapsed_s();
+    d["series_tail"] = series_tail(add_series_point(t_s, std::move(p.sample->second)));
+    changed = true;
+  }
   if (!changed) {
     return false;
   }
@@ -339,6 +345,7 @@ std::string LiveView::snapshot_locked() const {
   s["frontiers"] = Json{{"cells", frontiers_.cells}, {"centroids", frontiers_.centroids}};
   s["path"] = points_json(path_);
   s["stats"] = stats_;
+  s["series"] = series_;
   return s.dump();
 }
 
