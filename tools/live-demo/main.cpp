@@ -33,7 +33,9 @@ using hm::mapping::Point2;
 using hm::mapping::Pose2;
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 /// Axis-aligned solid box, world metres.
 struct Box {
@@ -44,9 +46,9 @@ struct Box {
 /// and three boxes.
 std::vector<Box> make_world() {
   return {
-      {-0.1, -0.1, 6.1, 0.0}, {-0.1, 4.0, 6.1, 4.1}, {-0.1, 0.0, 0.0, 4.0}, {6.0, 0.0, 6.1, 4.0},
-      {3.5, 0.0, 3.6, 1.4},   {3.5, 2.6, 3.6, 4.0},  {1.2, 2.6, 1.9, 3.1},  {2.3, 0.8, 2.7, 1.3},
-      {4.6, 1.2, 5.2, 1.6},
+      {-0.1, -0.1, 6.1, 0.0}, {-0.1, 4.0, 6.1, 4.1}, {-0.1, 0.0, 0.0, 4.0},
+      {6.0, 0.0, 6.1, 4.0},   {3.5, 0.0, 3.6, 1.4},  {3.5, 2.6, 3.6, 4.0},
+      {1.2, 2.6, 1.9, 3.1},   {2.3, 0.8, 2.7, 1.3},  {4.6, 1.2, 5.2, 1.6},
   };
 }
 
@@ -117,7 +119,8 @@ hm::mapping::TruthGrid make_truth(const std::vector<Box>& world) {
       if (outside) {
         t.cells[size_t(j) * size_t(t.width) + size_t(i)] = uint8_t(hm::mapping::CellClass::Unknown);
       } else if (solid) {
-        t.cells[size_t(j) * size_t(t.width) + size_t(i)] = uint8_t(hm::mapping::CellClass::Occupied);
+        t.cells[size_t(j) * size_t(t.width) + size_t(i)] =
+            uint8_t(hm::mapping::CellClass::Occupied);
       }
     }
   }
@@ -141,10 +144,13 @@ int main(int argc, char** argv) {
   app.add_option("--http", port, "HTTP port (0 = any free port)")->check(CLI::Range(0, 65535));
   app.add_option("--host", host, "bind address (default loopback)");
   app.add_option("--seconds", sim_s, "simulated seconds to explore")->check(CLI::PositiveNumber);
-  app.add_option("--speed", speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
-  app.add_option("--linger", linger_s, "wall seconds to keep serving after the run (-1 = until Ctrl-C)");
+  app.add_option("--speed", speed, "simulated seconds per wall-clock second")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--linger", linger_s,
+                 "wall seconds to keep serving after the run (-1 = until Ctrl-C)");
   app.add_option("--out", out_dir, "write map files, report.json and report.html here at the end");
-  app.add_option("--web-dir", web_dir, "serve the page from this folder instead of the embedded copy");
+  app.add_option("--web-dir", web_dir,
+                 "serve the page from this folder instead of the embedded copy");
   app.add_option("--seed", seed, "sonar noise seed");
   try {
     app.parse(argc, argv);
@@ -187,6 +193,8 @@ int main(int argc, char** argv) {
   std::vector<Point2> est_traj{{est.x_m, est.y_m}};
   std::vector<Point2> path;
   double next_plan_s = 0.0;
+  bool has_heading = false;  // the plan's final heading is still to be turned to
+  double heading_rad = 0.0;
   double distance_m = 0.0;
   uint64_t readings = 0;
   uint64_t echoes = 0;
@@ -215,7 +223,8 @@ int main(int argc, char** argv) {
       const hm::mapping::SonarReading r = hm::mapping::make_reading(est, m, range_m, echo);
       const double reach_m = echo ? range_m : 2.0;
       for (double s = 0.0; s < reach_m; s += map.resolution_m()) {
-        const hm::mapping::Cell c = map.cell_of(r.x_m + s * std::cos(r.theta_rad), r.y_m + s * std::sin(r.theta_rad));
+        const hm::mapping::Cell c =
+            map.cell_of(r.x_m + s * std::cos(r.theta_rad), r.y_m + s * std::sin(r.theta_rad));
         const int k = std::max(0, int(map.count_code(c)) - 1);
         map.set_count_code(c, uint8_t(std::max(0, k - 1) + 1));
       }
@@ -227,11 +236,15 @@ int main(int argc, char** argv) {
       }
     }
     // planning
-    if (t_s >= next_plan_s || path.empty()) {
+    // Once per second, as the bridge plans: the explorer's sweeps and final headings need the
+    // robot to turn in between (planning every step would count unturned sweeps as done).
+    if (t_s >= next_plan_s) {
       const hm::mapping::ExploreStep step = explorer.step(map, est);
       ++plans;
       next_plan_s = t_s + 1.0;
       reason = step.reason;
+      has_heading = !step.done && step.has_final_heading;
+      heading_rad = step.final_heading_rad;
       if (step.done) {
         done = true;
         path.clear();
@@ -242,13 +255,19 @@ int main(int argc, char** argv) {
     // motion: turn towards the next waypoint, then drive
     double v_m_s = 0.0;
     double w_rad_s = 0.0;
-    while (!path.empty() && std::hypot(path.front().x_m - est.x_m, path.front().y_m - est.y_m) < 0.08) {
+    while (!path.empty() &&
+           std::hypot(path.front().x_m - est.x_m, path.front().y_m - est.y_m) < 0.08) {
       path.erase(path.begin());
     }
     if (!path.empty()) {
-      const double err = wrap_rad(std::atan2(path.front().y_m - est.y_m, path.front().x_m - est.x_m) - est.theta_rad);
+      const double err = wrap_rad(
+          std::atan2(path.front().y_m - est.y_m, path.front().x_m - est.x_m) - est.theta_rad);
       w_rad_s = std::clamp(2.5 * err, -1.5, 1.5);
       v_m_s = std::fabs(err) > 0.5 ? 0.0 : 0.35 * std::cos(err);
+    } else if (has_heading) {  // at the goal: turn in place to the final heading
+      const double err = wrap_rad(heading_rad - est.theta_rad);
+      w_rad_s = std::clamp(2.5 * err, -1.5, 1.5);
+      if (std::fabs(err) < 0.05) has_heading = false;
     }
     Pose2 next = truth;
     next.theta_rad = wrap_rad(truth.theta_rad + w_rad_s * dt_s);
@@ -279,13 +298,19 @@ int main(int argc, char** argv) {
       view.publish_pose(est, &truth);
       view.publish_frontiers(explorer.frontiers());
       view.publish_path(path);
-      view.publish_stats(nlohmann::ordered_json{
-          {"source", "handymap-live-demo (synthetic)"}, {"sim_s", std::round(t_s * 10.0) / 10.0},
-          {"sonar_readings", readings}, {"echoes", echoes}, {"plans", plans}, {"bumps", bumps},
-          {"distance_m", distance_m}, {"frontiers", explorer.frontiers().size()},
-          {"explorer", reason}, {"live_clients", view.subscriber_count()}});
+      view.publish_stats(nlohmann::ordered_json{{"source", "handymap-live-demo (synthetic)"},
+                                                {"sim_s", std::round(t_s * 10.0) / 10.0},
+                                                {"sonar_readings", readings},
+                                                {"echoes", echoes},
+                                                {"plans", plans},
+                                                {"bumps", bumps},
+                                                {"distance_m", distance_m},
+                                                {"frontiers", explorer.frontiers().size()},
+                                                {"explorer", reason},
+                                                {"live_clients", view.subscriber_count()}});
       // the page's time plots: known cells (added by the view) and the estimate's error
-      view.publish_sample(t_s, {{"pose_error_m", std::hypot(truth.x_m - est.x_m, truth.y_m - est.y_m)}});
+      view.publish_sample(t_s,
+                          {{"pose_error_m", std::hypot(truth.x_m - est.x_m, truth.y_m - est.y_m)}});
     }
     // pace: simulated time runs speed times faster than the wall clock
     const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -304,15 +329,18 @@ int main(int argc, char** argv) {
   if (!out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
-    const hm::mapping::AccuracyResult acc = hm::mapping::score_map(map, make_truth(world), {0.8, 0.8});
+    const hm::mapping::AccuracyResult acc =
+        hm::mapping::score_map(map, make_truth(world), {0.8, 0.8});
     hm::mapping::IoResult r = hm::mapping::export_all(
-        map, out_dir, {hm::mapping::true_trajectory(truth_traj), hm::mapping::estimated_trajectory(est_traj)});
+        map, out_dir,
+        {hm::mapping::true_trajectory(truth_traj), hm::mapping::estimated_trajectory(est_traj)});
     hm::mapping::JsonReport report;
     report.set("source", "handymap-live-demo");
     report.set("sim_s", t_s);
     report.set("done", done);
     report.set("distance_m", distance_m);
-    report.set("accuracy", {{"coverage", acc.coverage}, {"accuracy", acc.accuracy},
+    report.set("accuracy", {{"coverage", acc.coverage},
+                            {"accuracy", acc.accuracy},
                             {"occupied_recall", acc.occupied_recall},
                             {"occupied_precision", acc.occupied_precision},
                             {"walls_as_free", acc.walls_as_free}});
