@@ -16,6 +16,8 @@ PKGS=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   # host libraries
   libcli11-dev libpng-dev nlohmann-json3-dev libyaml-cpp-dev
+  # formatting check (tools/format.sh --check, run by tools/test.sh)
+  clang-format
   # fuzzing / sanitizers
   clang libclang-rt-14-dev
   # live view: HTTP server library; headless browser for its end-to-end test (Node.js/npm come

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The whole HandyMap test suite (README command 2; .ci/run calls exactly this).
 #  1. installs the Debian packages it needs (tools/install-deps.sh, idempotent);
-#  2. builds both AVR firmware presets (each build prints flash/RAM and fails over the RAM budget,
+#  2. checks the C/C++ formatting against .clang-format (tools/format.sh --check);
+#  3. builds both AVR firmware presets (each build prints flash/RAM and fails over the RAM budget,
 #     on heap symbols or on soft-float);
-#  3. builds and runs the host suite (GoogleTest via CTest; includes the no-std header/core build,
-#     the simavr and qemu cross-target tests, which use the AVR builds from step 2);
-#  4. builds and runs the unit suites again under ASan + UBSan (see ASAN_TARGETS below).
+#  4. builds and runs the host suite (GoogleTest via CTest; includes the no-std header/core build,
+#     the simavr and qemu cross-target tests, which use the AVR builds from step 3);
+#  5. builds and runs the unit suites again under ASan + UBSan (see ASAN_TARGETS below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CTEST_OUTPUT_ON_FAILURE=1
@@ -14,6 +15,9 @@ step() { printf '\n== %s\n' "$*"; }
 
 step "dependencies"
 bash tools/install-deps.sh
+
+step "formatting (clang-format --dry-run -Werror)"
+bash tools/format.sh --check
 
 for preset in avr-mega2560 avr-uno; do
   step "firmware build: $preset"

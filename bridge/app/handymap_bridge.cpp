@@ -35,15 +35,21 @@ namespace {
 volatile std::sig_atomic_t g_stop_signal = 0;
 volatile std::sig_atomic_t g_export_request = 0;
 
-void on_stop(int sig) { g_stop_signal = sig; }
-void on_export(int) { g_export_request = 1; }
+void on_stop(int sig) {
+  g_stop_signal = sig;
+}
+void on_export(int) {
+  g_export_request = 1;
+}
 
 double monotonic_s() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-void log_line(const std::string& s) { std::fprintf(stderr, "handymap-bridge: %s\n", s.c_str()); }
+void log_line(const std::string& s) {
+  std::fprintf(stderr, "handymap-bridge: %s\n", s.c_str());
+}
 
 /// IMU feed of the program: hardware or CSV samples moved into a queue BridgeCore reads.
 struct ImuFeed {
@@ -81,7 +87,8 @@ struct ImuFeed {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"handymap-bridge: serial link, fusion, mapping and exploration for a HandyMap board"};
+  CLI::App app{
+      "handymap-bridge: serial link, fusion, mapping and exploration for a HandyMap board"};
   bool list_ports = false;
   std::string port;
   int baud = 115200;
@@ -103,29 +110,35 @@ int main(int argc, char** argv) {
   app.add_option("--explore", explore, "exploration strategy")
       ->check(CLI::IsMember({"frontier", "dfs", "none"}))
       ->capture_default_str();
-  app.add_option("--imu", imu, "IMU source: sim | csv:FILE | i2c:/dev/i2c-N | none")->capture_default_str();
+  app.add_option("--imu", imu, "IMU source: sim | csv:FILE | i2c:/dev/i2c-N | none")
+      ->capture_default_str();
   app.add_option("--out", out_dir, "export directory")->capture_default_str();
   app.add_option("--max-s", max_s, "stop (and export) after this many seconds; 0 = no limit")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--pose-hz", pose_hz, "PoseCorrection rate, Hz (0 = off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--slam", slam, "scan matching against the map and loop closure (on/off)")->capture_default_str();
+  app.add_option("--slam", slam, "scan matching against the map and loop closure (on/off)")
+      ->capture_default_str();
   app.add_option("--cell-mm", cell_mm, "map cell size, mm (should equal the firmware's)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("--keep-running", keep_running, "keep running after exploration is done");
-  auto* http = app.add_option("--http", http_port,
-                              "serve the live view on http://ADDR:PORT/ while running (ADDR from --http-bind; "
-                              "0 = any free port)")
-                   ->check(CLI::Range(0, 65535));
-  auto* http_bind_opt = app.add_option("--http-bind", http_bind,
-                                       "address of the live view: 127.0.0.1 serves this machine only; 0.0.0.0 "
-                                       "every interface (to watch from a laptop), with an access token")
-                            ->capture_default_str();
-  auto* http_token_opt = app.add_option("--http-token", http_token,
-                                        "access token of the live view on --http-bind (16+ of A-Z a-z 0-9 - . _ ~; "
-                                        "default: generated and printed with the URL)");
+  auto* http =
+      app.add_option(
+             "--http", http_port,
+             "serve the live view on http://ADDR:PORT/ while running (ADDR from --http-bind; "
+             "0 = any free port)")
+          ->check(CLI::Range(0, 65535));
+  auto* http_bind_opt =
+      app.add_option("--http-bind", http_bind,
+                     "address of the live view: 127.0.0.1 serves this machine only; 0.0.0.0 "
+                     "every interface (to watch from a laptop), with an access token")
+          ->capture_default_str();
+  auto* http_token_opt =
+      app.add_option("--http-token", http_token,
+                     "access token of the live view on --http-bind (16+ of A-Z a-z 0-9 - . _ ~; "
+                     "default: generated and printed with the URL)");
   app.add_option("--http-linger", http_linger_s,
                  "keep serving the final map this many s after the run (negative = until Ctrl-C)")
       ->needs(http)
@@ -140,7 +153,8 @@ int main(int argc, char** argv) {
       return 3;
     }
     if (ports.empty()) std::printf("no serial ports found\n");
-    for (const auto& p : ports) std::printf("%-24s %-10s %s\n", p.path.c_str(), p.transport.c_str(), p.description.c_str());
+    for (const auto& p : ports)
+      std::printf("%-24s %-10s %s\n", p.path.c_str(), p.transport.c_str(), p.description.c_str());
     return 0;
   }
   if (port.empty()) {
@@ -238,7 +252,8 @@ int main(int argc, char** argv) {
     hm::mapping::IoResult r = c.export_to(out_dir, {}, extra);
     if (r.ok) r = hm::live::write_report_html(out_dir);
     if (r.ok) {
-      log_line(std::string("exported map to ") + out_dir + "/ (" + why + "), report " + out_dir + "/report.html");
+      log_line(std::string("exported map to ") + out_dir + "/ (" + why + "), report " + out_dir +
+               "/report.html");
     } else {
       log_line("export failed: " + r.error);
     }
@@ -269,7 +284,8 @@ int main(int argc, char** argv) {
     if (core.exploration_done() && !keep_running) break;
 
     if (serial.service(now_s)) core.on_transport_reopened(now_s);
-    if (was_connected && !serial.connected()) log_line("link lost: " + serial.last_error() + "; reopening with backoff");
+    if (was_connected && !serial.connected())
+      log_line("link lost: " + serial.last_error() + "; reopening with backoff");
     if (!was_connected && serial.connected()) log_line("link: " + port + " reopened");
     was_connected = serial.connected();
 
@@ -288,9 +304,11 @@ int main(int argc, char** argv) {
       next_progress_s = now_s + 5.0;
       const hm::mapping::Pose2 p = core.fused_pose();
       char buf[200];
-      std::snprintf(buf, sizeof(buf), "t=%.0f s %s, pose (%.2f, %.2f) m, %.1f m driven, %llu strips",
-                    now_s - start_s,
-                    core.linked() ? "linked" : (core.handshake_error().empty() ? "waiting for Hello" : "refused"),
+      std::snprintf(buf, sizeof(buf),
+                    "t=%.0f s %s, pose (%.2f, %.2f) m, %.1f m driven, %llu strips", now_s - start_s,
+                    core.linked()
+                        ? "linked"
+                        : (core.handshake_error().empty() ? "waiting for Hello" : "refused"),
                     p.x_m, p.y_m, core.distance_m(),
                     static_cast<unsigned long long>(core.stats().strips_applied));
       log_line(buf);
@@ -305,7 +323,9 @@ int main(int argc, char** argv) {
     hm::live::publish_bridge(*live, core, nullptr, true);
     if (http_linger_s != 0.0 && exit_code == 0) {
       log_line("run over; the live view at " + live->server.url() + " stays up " +
-               (http_linger_s > 0.0 ? "for " + std::to_string(static_cast<int>(http_linger_s)) + " s" : "until Ctrl-C") +
+               (http_linger_s > 0.0
+                    ? "for " + std::to_string(static_cast<int>(http_linger_s)) + " s"
+                    : "until Ctrl-C") +
                " (Ctrl-C ends it)");
       const double end_s = monotonic_s() + http_linger_s;
       while (g_stop_signal == 0 && (http_linger_s < 0.0 || monotonic_s() < end_s)) {

@@ -14,8 +14,8 @@
 #include <stdexcept>
 
 #include "hm/avrsim/elf_symbols.hpp"
-#include "hm/sim/runner.hpp"
 #include "hm/proto/codec.hpp"
+#include "hm/sim/runner.hpp"
 #include "hm/status.hpp"
 
 namespace hm::avrsim {
@@ -51,9 +51,12 @@ uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel) {
 }
 
 /// The world's start pose, after checking that the harness can run @p robot there.
-const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig& robot, const AvrSimOptions& opt) {
-  if (opt.step_us < 100 || opt.step_us > 10000) throw std::runtime_error("step_us must be 100..10000");
-  if (!world.start()) throw std::runtime_error(world.source_path() + ": the world has no start pose");
+const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig& robot,
+                                const AvrSimOptions& opt) {
+  if (opt.step_us < 100 || opt.step_us > 10000)
+    throw std::runtime_error("step_us must be 100..10000");
+  if (!world.start())
+    throw std::runtime_error(world.source_path() + ": the world has no start pose");
   const std::string why = sim::firmware_compatibility(robot);
   if (!why.empty()) throw std::runtime_error(why);
   if (robot.sonars.size() > static_cast<size_t>(kMaxSonars)) {
@@ -66,8 +69,9 @@ const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig&
 
 AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
                        const AvrSimOptions& opt)
-    : opt_(opt), plant_(world, robot, checked_start(world, robot, opt), opt.seed), wire_(opt.step_us) {
-
+    : opt_(opt),
+      plant_(world, robot, checked_start(world, robot, opt), opt.seed),
+      wire_(opt.step_us) {
   const ElfSymbols syms(opt_.elf_path);
   // Data symbols carry the 0x800000 offset; the linker's absolute __stack may not.
   auto data_addr = [&](const char* name) {
@@ -79,7 +83,8 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
   stack_top_addr_ = data_addr("__stack");
   if (const auto p = syms.find("hm_paint_stack")) paint_pc_ = *p;
   if (const auto p = syms.find("__vector_9")) echo_isr_pc_ = *p;  // PCINT0_vect
-  if (end_addr_ > stack_top_addr_) throw std::runtime_error(opt_.elf_path + ": static RAM beyond the stack top");
+  if (end_addr_ > stack_top_addr_)
+    throw std::runtime_error(opt_.elf_path + ": static RAM beyond the stack top");
 
   auto fw = std::make_unique<elf_firmware_t>();
   if (elf_read_firmware(opt_.elf_path.c_str(), fw.get()) != 0) {
@@ -111,18 +116,22 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
   for (size_t i = 0; i < sonars_.size(); ++i) {
     sonars_[i].self = this;
     sonars_[i].index = static_cast<uint8_t>(i);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kTrigPort), static_cast<int>(i)),
-                            &AvrMission::on_trigger_irq, &sonars_[i]);
+    avr_irq_register_notify(
+        avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kTrigPort), static_cast<int>(i)),
+        &AvrMission::on_trigger_irq, &sonars_[i]);
     echo_irq_[i] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEchoPort), static_cast<int>(i));
   }
-  for (int b = 0; b < 4; ++b) enc_irq_[b] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEncPort), b);
-  for (int c = 0; c < 3; ++c) adc_irq_[c] = avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + c);
+  for (int b = 0; b < 4; ++b)
+    enc_irq_[b] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEncPort), b);
+  for (int c = 0; c < 3; ++c)
+    adc_irq_[c] = avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + c);
   if (uart_in_irq_ == nullptr || enc_irq_[0] == nullptr || adc_irq_[0] == nullptr) {
     throw std::runtime_error("simavr's " + opt_.mcu + " lacks USART0, port D or the ADC");
   }
   // Encoder inputs start at the wheels' current levels.
   for (uint8_t w = 0; w < 2; ++w) {
-    for (uint8_t ch = 0; ch < 2; ++ch) avr_raise_irq(enc_irq_[encoder_bit(w, ch)], plant_.robot().body.encoder_level(w, ch));
+    for (uint8_t ch = 0; ch < 2; ++ch)
+      avr_raise_irq(enc_irq_[encoder_bit(w, ch)], plant_.robot().body.encoder_level(w, ch));
   }
 }
 
@@ -133,9 +142,13 @@ AvrMission::~AvrMission() {
   }
 }
 
-uint64_t AvrMission::cycles() const { return avr_->cycle; }
+uint64_t AvrMission::cycles() const {
+  return avr_->cycle;
+}
 
-uint64_t AvrMission::us_to_cycles(uint64_t us) const { return us * opt_.f_cpu_hz / 1000000u; }
+uint64_t AvrMission::us_to_cycles(uint64_t us) const {
+  return us * opt_.f_cpu_hz / 1000000u;
+}
 
 sim::Pose2 AvrMission::firmware_pose() const {
   if (!traffic_.has_telemetry) return sim::Pose2{};
@@ -152,9 +165,13 @@ void AvrMission::on_uart_out_irq(avr_irq_t*, uint32_t value, void* param) {
   static_cast<AvrMission*>(param)->up_bytes_.push_back(static_cast<uint8_t>(value));
 }
 
-void AvrMission::on_uart_xoff_irq(avr_irq_t*, uint32_t, void* param) { static_cast<AvrMission*>(param)->uart_xoff_ = true; }
+void AvrMission::on_uart_xoff_irq(avr_irq_t*, uint32_t, void* param) {
+  static_cast<AvrMission*>(param)->uart_xoff_ = true;
+}
 
-void AvrMission::on_uart_xon_irq(avr_irq_t*, uint32_t, void* param) { static_cast<AvrMission*>(param)->uart_xoff_ = false; }
+void AvrMission::on_uart_xon_irq(avr_irq_t*, uint32_t, void* param) {
+  static_cast<AvrMission*>(param)->uart_xoff_ = false;
+}
 
 void AvrMission::trigger_edge(SonarPin& s, bool high) {
   if (high == s.trig_high) return;  // a PORTA write that left this bit alone
@@ -233,7 +250,8 @@ void AvrMission::run_cpu_until(uint64_t end_cycle) {
         char buf[160];
         std::snprintf(buf, sizeof(buf), "simavr stopped the CPU (%s) at pc 0x%05x, cycle %llu",
                       state == cpu_Done ? "sleep with interrupts off, or done" : "crashed",
-                      static_cast<unsigned>(avr_->pc), static_cast<unsigned long long>(avr_->cycle));
+                      static_cast<unsigned>(avr_->pc),
+                      static_cast<unsigned long long>(avr_->cycle));
         cpu_error_ = buf;
         return;
       }
@@ -261,7 +279,8 @@ void AvrMission::step_world() {
   }
   sim::FloorAdc adc;
   if (plant_.sample_floor(now_us_, adc)) {
-    for (int c = 0; c < 3; ++c) avr_raise_irq(adc_irq_[c], static_cast<uint32_t>(adc.counts[c]) * kAvccMv / 1023u);
+    for (int c = 0; c < 3; ++c)
+      avr_raise_irq(adc_irq_[c], static_cast<uint32_t>(adc.counts[c]) * kAvccMv / 1023u);
   }
   sim::ImuRecord r;
   if (plant_.sample_imu(now_us_, r) && imu_sink_) imu_sink_(r);

@@ -12,7 +12,9 @@
 namespace hm::avrsim {
 namespace {
 
-double mhz(uint64_t cycles, double wall_s) { return wall_s > 0.0 ? static_cast<double>(cycles) / wall_s / 1e6 : 0.0; }
+double mhz(uint64_t cycles, double wall_s) {
+  return wall_s > 0.0 ? static_cast<double>(cycles) / wall_s / 1e6 : 0.0;
+}
 
 nlohmann::ordered_json traffic_json(const AvrMission& m) {
   const FirmwareTraffic& t = m.traffic();
@@ -24,7 +26,8 @@ nlohmann::ordered_json traffic_json(const AvrMission& m) {
       {"protocol_version", t.hello.protocol_version},
       {"schema_hash", t.hello.schema_hash},
       {"mcu_id", t.hello.mcu_id},
-      {"board_name", std::string(t.hello.board_name, strnlen(t.hello.board_name, sizeof(t.hello.board_name)))},
+      {"board_name",
+       std::string(t.hello.board_name, strnlen(t.hello.board_name, sizeof(t.hello.board_name)))},
       {"grid_w_cells", t.hello.grid_w_cells},
       {"grid_h_cells", t.hello.grid_h_cells},
       {"cell_mm", t.hello.cell_mm},
@@ -59,29 +62,38 @@ nlohmann::ordered_json traffic_json(const AvrMission& m) {
                                 {"true_right_counts", m.robot()->body.encoder_count(1)},
                                 {"firmware_left_counts", t.last_telemetry.enc_left_counts},
                                 {"firmware_right_counts", t.last_telemetry.enc_right_counts}};
-  nlohmann::ordered_json fw = {{"boots", m.boots()},
-                               {"watchdog_resets", m.watchdog_resets()},
-                               {"cpu_error", m.cpu_error()},
-                               {"status_logs", t.status_logs},
-                               {"reported_min_free_stack_bytes", t.status_logs ? t.min_free_stack_bytes : 0},
-                               {"loop_overruns", t.loop_overruns},
-                               {"worst_tick_us", t.worst_tick_us},
-                               {"assert_events", t.assert_events}};
-  nlohmann::ordered_json stack = {{"ram_bytes", m.ram_bytes()},
-                                  {"static_ram_bytes", m.static_ram_bytes()},
-                                  {"painted_bytes", m.painted_bytes()},
-                                  {"painted", m.stack_painted()},
-                                  {"high_water_bytes", m.stack_high_water_bytes()},
-                                  {"never_used_bytes", m.painted_bytes() - m.stack_high_water_bytes()}};
+  nlohmann::ordered_json fw = {
+      {"boots", m.boots()},
+      {"watchdog_resets", m.watchdog_resets()},
+      {"cpu_error", m.cpu_error()},
+      {"status_logs", t.status_logs},
+      {"reported_min_free_stack_bytes", t.status_logs ? t.min_free_stack_bytes : 0},
+      {"loop_overruns", t.loop_overruns},
+      {"worst_tick_us", t.worst_tick_us},
+      {"assert_events", t.assert_events}};
+  nlohmann::ordered_json stack = {
+      {"ram_bytes", m.ram_bytes()},
+      {"static_ram_bytes", m.static_ram_bytes()},
+      {"painted_bytes", m.painted_bytes()},
+      {"painted", m.stack_painted()},
+      {"high_water_bytes", m.stack_high_water_bytes()},
+      {"never_used_bytes", m.painted_bytes() - m.stack_high_water_bytes()}};
   const IsrLatency& il = m.isr_latency();
   const double cyc_per_us = 16.0;
   sonar["echo_isr_entries"] = il.echo_isr_entries;
   sonar["echo_isr_latency_mean_us"] =
-      il.echo_isr_entries ? static_cast<double>(il.echo_latency_sum_cycles) / static_cast<double>(il.echo_isr_entries) / cyc_per_us : 0.0;
+      il.echo_isr_entries ? static_cast<double>(il.echo_latency_sum_cycles) /
+                                static_cast<double>(il.echo_isr_entries) / cyc_per_us
+                          : 0.0;
   sonar["echo_isr_latency_max_us"] = static_cast<double>(il.echo_latency_max_cycles) / cyc_per_us;
   sonar["echo_isr_latency_over_100us"] = il.echo_latency_over_100us;
-  return {{"hello", hello}, {"frames", frames}, {"sonar", sonar}, {"encoders", enc},
-          {"firmware", fw}, {"stack", stack},   {"uart", {{"bytes_up", p.uart_bytes_up}, {"bytes_down", p.uart_bytes_down}}}};
+  return {{"hello", hello},
+          {"frames", frames},
+          {"sonar", sonar},
+          {"encoders", enc},
+          {"firmware", fw},
+          {"stack", stack},
+          {"uart", {{"bytes_up", p.uart_bytes_up}, {"bytes_down", p.uart_bytes_down}}}};
 }
 
 }  // namespace
@@ -107,7 +119,8 @@ void AvrMission::tap(const uint8_t* data, size_t n) {
         }
         ++traffic_.hellos;
         traffic_.hello = h;
-        traffic_.hello_valid = proto::check_peer(h.protocol_version, h.schema_hash) == proto::PeerCheck::Ok;
+        traffic_.hello_valid =
+            proto::check_peer(h.protocol_version, h.schema_hash) == proto::PeerCheck::Ok;
         break;
       }
       case proto::MsgType::Telemetry: {
@@ -156,10 +169,12 @@ void AvrMission::tap(const uint8_t* data, size_t n) {
         traffic_.min_free_stack_bytes = std::min(traffic_.min_free_stack_bytes, l.free_stack_bytes);
         traffic_.loop_overruns = l.loop_overruns;
         traffic_.worst_tick_us = std::max(traffic_.worst_tick_us, l.worst_tick_us);
-        if (l.event_id == static_cast<uint16_t>(proto::EventId::AssertFailed)) ++traffic_.assert_events;
+        if (l.event_id == static_cast<uint16_t>(proto::EventId::AssertFailed))
+          ++traffic_.assert_events;
         break;
       }
-      default: break;
+      default:
+        break;
     }
   }
 }
@@ -182,8 +197,8 @@ std::string AvrMission::progress_note(double wall_s) const {
 
 std::string AvrMission::summary_note(double wall_s) const {
   char buf[128];
-  std::snprintf(buf, sizeof(buf), "; %.1f MHz emulated, stack high-water %u B of %u B painted", mhz(cycles(), wall_s),
-                stack_high_water_bytes(), painted_bytes());
+  std::snprintf(buf, sizeof(buf), "; %.1f MHz emulated, stack high-water %u B of %u B painted",
+                mhz(cycles(), wall_s), stack_high_water_bytes(), painted_bytes());
   return buf;
 }
 

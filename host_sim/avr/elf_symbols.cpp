@@ -27,7 +27,8 @@ T read_at(const std::vector<char>& img, size_t off, const std::string& path) {
 ElfSymbols::ElfSymbols(const std::string& path) : path_(path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error(path + ": cannot open");
-  const std::vector<char> img((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::vector<char> img((std::istreambuf_iterator<char>(f)),
+                              std::istreambuf_iterator<char>());
   const auto eh = read_at<Elf32_Ehdr>(img, 0, path);
   if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS32 ||
       eh.e_ident[EI_DATA] != ELFDATA2LSB) {

@@ -21,7 +21,9 @@ using hm::avrsim::AvrMission;
 
 constexpr const char* kProgram = "handymap-avrsim";
 
-void on_signal(int) { sim::request_stop(); }
+void on_signal(int) {
+  sim::request_stop();
+}
 
 /// handymap-avrsim's options: the common ones plus the firmware image.
 struct AvrSettings : sim::RunSettings {
@@ -31,15 +33,18 @@ struct AvrSettings : sim::RunSettings {
 int run(const AvrSettings& s) {
   sim::clear_stop_request();
   std::optional<sim::World> world;
-  if (const int rc = sim::load_world_checked(s.world_path, kProgram, world, stderr); rc != sim::kExitOk) return rc;
+  if (const int rc = sim::load_world_checked(s.world_path, kProgram, world, stderr);
+      rc != sim::kExitOk)
+    return rc;
   sim::RobotConfig robot;
   std::string note;
-  if (const int rc = sim::load_robot_for_firmware(s.robot, kProgram, robot, note, stderr); rc != sim::kExitOk) {
+  if (const int rc = sim::load_robot_for_firmware(s.robot, kProgram, robot, note, stderr);
+      rc != sim::kExitOk) {
     return rc;
   }
   if (!std::filesystem::exists(s.elf_path)) {
-    std::fprintf(stderr, "%s: %s: firmware image not found (build the avr-mega2560 preset)\n", kProgram,
-                 s.elf_path.c_str());
+    std::fprintf(stderr, "%s: %s: firmware image not found (build the avr-mega2560 preset)\n",
+                 kProgram, s.elf_path.c_str());
     return sim::kExitRuntime;
   }
   hm::avrsim::AvrSimOptions opt;
@@ -71,10 +76,13 @@ int run(const AvrSettings& s) {
 
 int main(int argc, char** argv) {
   AvrSettings s;
-  CLI::App app{"handymap-avrsim: the AVR firmware image on an emulated ATmega2560 (simavr) in a simulated world"};
+  CLI::App app{
+      "handymap-avrsim: the AVR firmware image on an emulated ATmega2560 (simavr) in a simulated "
+      "world"};
   const sim::RunOptionHandles h = sim::add_run_options(app, s);
   h.world->required();
-  app.add_option("--elf", s.elf_path, "firmware image (build/avr-mega2560/mcu/app/handymap-fw.elf)")->required();
+  app.add_option("--elf", s.elf_path, "firmware image (build/avr-mega2560/mcu/app/handymap-fw.elf)")
+      ->required();
   if (const int rc = sim::parse_run_options(app, argc, argv); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -12,37 +12,54 @@ namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
 
-uint64_t us_of_s(double s) { return static_cast<uint64_t>(std::llround(s * 1e6)); }
+uint64_t us_of_s(double s) {
+  return static_cast<uint64_t>(std::llround(s * 1e6));
+}
 
 }  // namespace
 
 const char* stop_reason_name(StopReason r) {
   switch (r) {
-    case StopReason::MaxTime: return "max-sim-s";
-    case StopReason::Done: return "done";
-    case StopReason::ReplayEnd: return "replay-end";
-    case StopReason::Interrupted: return "interrupted";
-    case StopReason::Watchdog: return "watchdog";
-    case StopReason::ReplayDiverged: return "replay-diverged";
-    case StopReason::CpuStopped: return "cpu-stopped";
+    case StopReason::MaxTime:
+      return "max-sim-s";
+    case StopReason::Done:
+      return "done";
+    case StopReason::ReplayEnd:
+      return "replay-end";
+    case StopReason::Interrupted:
+      return "interrupted";
+    case StopReason::Watchdog:
+      return "watchdog";
+    case StopReason::ReplayDiverged:
+      return "replay-diverged";
+    case StopReason::CpuStopped:
+      return "cpu-stopped";
   }
   return "?";
 }
 
 bool stop_is_failure(StopReason r) {
-  return r == StopReason::Watchdog || r == StopReason::ReplayDiverged || r == StopReason::CpuStopped;
+  return r == StopReason::Watchdog || r == StopReason::ReplayDiverged ||
+         r == StopReason::CpuStopped;
 }
 
-void request_stop() { g_stop = 1; }
-void clear_stop_request() { g_stop = 0; }
-bool stop_requested() { return g_stop != 0; }
+void request_stop() {
+  g_stop = 1;
+}
+void clear_stop_request() {
+  g_stop = 0;
+}
+bool stop_requested() {
+  return g_stop != 0;
+}
 
 double wall_now_s() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-TrajectorySample sample_trajectory(const FirmwareTarget& target, const std::function<bool(Pose2&)>& estimate) {
+TrajectorySample sample_trajectory(const FirmwareTarget& target,
+                                   const std::function<bool(Pose2&)>& estimate) {
   TrajectorySample s;
   s.t_s = target.now_s();
   if (const SimRobot* rb = target.robot()) {
@@ -58,7 +75,8 @@ LoopResult run_loop(FirmwareTarget& target, const LoopOptions& opt, const LoopHo
   LoopResult res;
   const bool sample = opt.trajectory_period_s > 0.0;
   const uint64_t traj_period_us = sample ? us_of_s(opt.trajectory_period_s) : 0;
-  const uint64_t progress_period_us = opt.progress_period_s > 0.0 ? us_of_s(opt.progress_period_s) : 0;
+  const uint64_t progress_period_us =
+      opt.progress_period_s > 0.0 ? us_of_s(opt.progress_period_s) : 0;
   uint64_t next_traj_us = target.now_us();
   uint64_t next_progress_us = target.now_us() + progress_period_us;
   if (sample) {

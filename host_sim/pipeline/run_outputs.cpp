@@ -16,7 +16,8 @@ mapping::TruthGrid truth_in_map_frame(const World& world, const Pose2& start) {
   double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
   for (int k = 0; k < 4; ++k) {
     double wx = 0.0, wy = 0.0;
-    world.map_to_world((k & 1) ? world.width_cells() * res : 0.0, (k & 2) ? world.height_cells() * res : 0.0, wx, wy);
+    world.map_to_world((k & 1) ? world.width_cells() * res : 0.0,
+                       (k & 2) ? world.height_cells() * res : 0.0, wx, wy);
     const Pose2 m = frame.to_map(Pose2{wx, wy, 0.0});
     const double mx = m.x_m, my = m.y_m;
     lo_x = std::min(lo_x, mx);
@@ -49,7 +50,8 @@ mapping::TruthGrid truth_in_map_frame(const World& world, const Pose2& start) {
       } else if (v >= 0 && v <= free_max) {
         k = mapping::CellClass::Free;
       }
-      t.cells[static_cast<size_t>(j) * static_cast<size_t>(t.width) + static_cast<size_t>(i)] = static_cast<uint8_t>(k);
+      t.cells[static_cast<size_t>(j) * static_cast<size_t>(t.width) + static_cast<size_t>(i)] =
+          static_cast<uint8_t>(k);
     }
   }
   return t;
@@ -85,20 +87,24 @@ std::string ascii_preview(const mapping::GlobalMap& map, mapping::Point2 robot, 
   return s;
 }
 
-std::string write_trajectory_csv(const std::vector<TrajectorySample>& samples, const std::string& path) {
+std::string write_trajectory_csv(const std::vector<TrajectorySample>& samples,
+                                 const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) return path + ": cannot open for writing";
-  std::fputs("# true_* = ground truth in the map frame (the firmware's start frame), est_* = the bridge's "
-             "fused estimate, fw_* = the firmware's odometry, world_* = ground truth in the world frame\n",
-             f);
-  std::fputs("t_s,true_x_m,true_y_m,true_theta_rad,est_x_m,est_y_m,est_theta_rad,fw_x_m,fw_y_m,fw_theta_rad,"
-             "world_x_m,world_y_m,world_theta_rad\n",
-             f);
+  std::fputs(
+      "# true_* = ground truth in the map frame (the firmware's start frame), est_* = the bridge's "
+      "fused estimate, fw_* = the firmware's odometry, world_* = ground truth in the world frame\n",
+      f);
+  std::fputs(
+      "t_s,true_x_m,true_y_m,true_theta_rad,est_x_m,est_y_m,est_theta_rad,fw_x_m,fw_y_m,fw_theta_"
+      "rad,"
+      "world_x_m,world_y_m,world_theta_rad\n",
+      f);
   for (const TrajectorySample& t : samples) {
-    std::fprintf(f, "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.true_map.x_m,
-                 t.true_map.y_m, t.true_map.theta_rad, t.estimate.x_m, t.estimate.y_m, t.estimate.theta_rad,
-                 t.firmware.x_m, t.firmware.y_m, t.firmware.theta_rad, t.true_world.x_m, t.true_world.y_m,
-                 t.true_world.theta_rad);
+    std::fprintf(f, "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s,
+                 t.true_map.x_m, t.true_map.y_m, t.true_map.theta_rad, t.estimate.x_m,
+                 t.estimate.y_m, t.estimate.theta_rad, t.firmware.x_m, t.firmware.y_m,
+                 t.firmware.theta_rad, t.true_world.x_m, t.true_world.y_m, t.true_world.theta_rad);
   }
   const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
   std::fclose(f);
@@ -107,7 +113,8 @@ std::string write_trajectory_csv(const std::vector<TrajectorySample>& samples, c
 
 std::string report_url(const std::string& dir) {
   std::error_code ec;
-  std::filesystem::path p = std::filesystem::absolute(std::filesystem::path(dir) / "report.html", ec);
+  std::filesystem::path p =
+      std::filesystem::absolute(std::filesystem::path(dir) / "report.html", ec);
   if (ec) p = std::filesystem::path(dir) / "report.html";
   return "file://" + p.lexically_normal().string();
 }

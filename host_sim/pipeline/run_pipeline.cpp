@@ -37,7 +37,8 @@ int open_peers(const RunSettings& s, const RunPlan& p, Peers& peers, std::FILE* 
       return kExitRuntime;
     }
     std::fprintf(err, "%s: firmware UART on %s%s%s (115200 8N1); running in real time\n", prog,
-                 peers.pty->slave_path().c_str(), s.pty_link.empty() ? "" : ", link ", s.pty_link.c_str());
+                 peers.pty->slave_path().c_str(), s.pty_link.empty() ? "" : ", link ",
+                 s.pty_link.c_str());
     inner = peers.pty.get();
   } else {
     link::BridgeConfig bc;
@@ -82,8 +83,8 @@ void record_run_meta(const RunPlan& p, FirmwareTarget& t) {
 /// Starts the live view on s.http_bind:s.http_port (0 = any free port; a token where one is
 /// needed) and prints "<program>: live view at URL" to out. Returns null after printing why to err
 /// when it cannot be opened.
-std::unique_ptr<live::LiveSession> open_live_view(const RunSettings& s, const char* prog, std::FILE* out,
-                                                  std::FILE* err) {
+std::unique_ptr<live::LiveSession> open_live_view(const RunSettings& s, const char* prog,
+                                                  std::FILE* out, std::FILE* err) {
   live::LiveServerConfig cfg;
   cfg.host = s.http_bind.empty() ? live::kDefaultBindAddress : s.http_bind;
   cfg.port = s.http_port;
@@ -97,13 +98,15 @@ std::unique_ptr<live::LiveSession> open_live_view(const RunSettings& s, const ch
 }
 
 /// Keeps the live view serving for linger_s wall-clock seconds (negative: until a stop request).
-void linger_live_view(const live::LiveSession* live, double linger_s, const char* prog, std::FILE* err) {
+void linger_live_view(const live::LiveSession* live, double linger_s, const char* prog,
+                      std::FILE* err) {
   if (live == nullptr || linger_s == 0.0 || stop_requested()) return;
   if (linger_s > 0.0) {
-    std::fprintf(err, "%s: run over; the live view at %s stays up for %.0f s (Ctrl-C ends it)\n", prog,
-                 live->server.url().c_str(), linger_s);
+    std::fprintf(err, "%s: run over; the live view at %s stays up for %.0f s (Ctrl-C ends it)\n",
+                 prog, live->server.url().c_str(), linger_s);
   } else {
-    std::fprintf(err, "%s: run over; the live view at %s stays up until Ctrl-C\n", prog, live->server.url().c_str());
+    std::fprintf(err, "%s: run over; the live view at %s stays up until Ctrl-C\n", prog,
+                 live->server.url().c_str());
   }
   std::fflush(err);
   const double end_s = wall_now_s() + linger_s;
@@ -116,7 +119,8 @@ void linger_live_view(const live::LiveSession* live, double linger_s, const char
 void print_failure(const RunPlan& p, const FirmwareTarget& t, StopReason why, std::FILE* err) {
   const char* prog = p.program.c_str();
   if (why == StopReason::Watchdog) {
-    std::fprintf(err, "%s: the firmware's watchdog expired at t=%.3f s (a firmware tick stalled)\n", prog, t.now_s());
+    std::fprintf(err, "%s: the firmware's watchdog expired at t=%.3f s (a firmware tick stalled)\n",
+                 prog, t.now_s());
   } else if (why == StopReason::ReplayDiverged) {
     std::fprintf(err, "%s: replay diverged: %s\n", prog, t.stop_detail().c_str());
   } else {
@@ -126,8 +130,8 @@ void print_failure(const RunPlan& p, const FirmwareTarget& t, StopReason why, st
 
 }  // namespace
 
-int load_world_checked(const std::string& path, const std::string& program, std::optional<World>& world,
-                       std::FILE* err) {
+int load_world_checked(const std::string& path, const std::string& program,
+                       std::optional<World>& world, std::FILE* err) {
   try {
     world = load_world(path);
   } catch (const SimError& e) {
@@ -135,8 +139,8 @@ int load_world_checked(const std::string& path, const std::string& program, std:
     return kExitRuntime;
   }
   if (!world->start()) {
-    std::fprintf(err, "%s: %s: the world has no start pose (key 'start: [x, y, theta]')\n", program.c_str(),
-                 path.c_str());
+    std::fprintf(err, "%s: %s: the world has no start pose (key 'start: [x, y, theta]')\n",
+                 program.c_str(), path.c_str());
     return kExitRuntime;
   }
   return kExitOk;
@@ -150,7 +154,8 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
   target.set_peer(peers.wire);
   link::BridgeCore* core = peers.bridge ? &peers.bridge->core() : nullptr;
   if (core != nullptr && !plan.replay) record_run_meta(plan, target);
-  if (core != nullptr && s.imu) target.set_imu_sink([&peers](const ImuRecord& r) { peers.bridge->push_imu(r); });
+  if (core != nullptr && s.imu)
+    target.set_imu_sink([&peers](const ImuRecord& r) { peers.bridge->push_imu(r); });
   std::optional<mapping::TruthGrid> truth;
   if (plan.world != nullptr) truth = truth_in_map_frame(*plan.world, target.frame().origin_world);
 
@@ -185,8 +190,15 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
       coverage.curve.push_back({std::round(now_s), std::round(c * 1000.0) / 1000.0});
     }
   };
-  const RunOutcome o{s,    plan, target, result, core, peers.pty.get(), peers.faults.get(),
-                     truth ? &*truth : nullptr, probe ? &coverage : nullptr};
+  const RunOutcome o{s,
+                     plan,
+                     target,
+                     result,
+                     core,
+                     peers.pty.get(),
+                     peers.faults.get(),
+                     truth ? &*truth : nullptr,
+                     probe ? &coverage : nullptr};
   // Published from this loop, which owns the BridgeCore (publish_due() limits it to a few copies
   // per wall-clock second; the server threads never touch core), with the simulator's figures;
   // the map is scored against the truth at most once per wall-clock second.
@@ -228,7 +240,9 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
     }
     if (live) hooks.after_step = [&] { publish_live(false); };
   }
-  hooks.progress = [&](double, double busy_s) { std::fprintf(err, "%s\n", progress_line(o, busy_s).c_str()); };
+  hooks.progress = [&](double, double busy_s) {
+    std::fprintf(err, "%s\n", progress_line(o, busy_s).c_str());
+  };
   result = run_loop(target, lo, hooks);
   if (stop_is_failure(result.reason)) {
     print_failure(plan, target, result.reason, err);
@@ -236,7 +250,8 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
   }
 
   const nlohmann::ordered_json rep = build_report(o);
-  nlohmann::ordered_json full = core != nullptr ? core->report_json() : nlohmann::ordered_json::object();
+  nlohmann::ordered_json full =
+      core != nullptr ? core->report_json() : nlohmann::ordered_json::object();
   for (auto it = rep.begin(); it != rep.end(); ++it) full[it.key()] = it.value();
   if (live) {
     // The final table is the whole report (the run's keys over the bridge's), and the series'

@@ -14,22 +14,27 @@
 namespace hm::sim {
 namespace {
 
-nlohmann::ordered_json pose_json(const Pose2& p) { return {p.x_m, p.y_m, p.theta_rad}; }
+nlohmann::ordered_json pose_json(const Pose2& p) {
+  return {p.x_m, p.y_m, p.theta_rad};
+}
 
 nlohmann::ordered_json fault_json(const FaultPeer& f, double rate) {
   auto dir = [](const FaultCounters& c) {
-    return nlohmann::ordered_json{{"bytes_in", c.bytes_in},     {"dropped", c.dropped},
-                                  {"flipped", c.flipped},       {"duplicated", c.duplicated},
-                                  {"inserted", c.inserted},     {"faults", c.faults()}};
+    return nlohmann::ordered_json{{"bytes_in", c.bytes_in}, {"dropped", c.dropped},
+                                  {"flipped", c.flipped},   {"duplicated", c.duplicated},
+                                  {"inserted", c.inserted}, {"faults", c.faults()}};
   };
   return {{"rate_per_byte", rate}, {"to_bridge", dir(f.up())}, {"to_firmware", dir(f.down())}};
 }
 
-double ratio(double num, double den) { return den > 0.0 ? num / den : 0.0; }
+double ratio(double num, double den) {
+  return den > 0.0 ? num / den : 0.0;
+}
 
 /// Absolute trajectory error of the estimate against the truth over the samples that have both
 /// (every 0.1 simulated s): RMS and largest position error (m) and heading error (deg).
-void add_trajectory_error(const std::vector<TrajectorySample>& samples, nlohmann::ordered_json& rep) {
+void add_trajectory_error(const std::vector<TrajectorySample>& samples,
+                          nlohmann::ordered_json& rep) {
   double sum_pos_m2 = 0.0, max_pos_m = 0.0, sum_head_rad2 = 0.0, max_head_rad = 0.0, max_at_s = 0.0;
   size_t n = 0;
   for (const TrajectorySample& s : samples) {
@@ -55,8 +60,10 @@ void add_trajectory_error(const std::vector<TrajectorySample>& samples, nlohmann
   rep["ate_samples"] = n;
 }
 
-void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& truth, nlohmann::ordered_json& rep) {
-  const mapping::AccuracyResult a = mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});
+void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& truth,
+                    nlohmann::ordered_json& rep) {
+  const mapping::AccuracyResult a =
+      mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});
   rep["coverage"] = a.coverage;
   rep["accuracy"] = a.accuracy;
   rep["occupied_recall"] = a.occupied_recall;
@@ -85,7 +92,8 @@ mapping::IoResult write_pty_report(const std::string& dir, const nlohmann::order
   if (!w.ok) return w;
   const std::string path = dir + "/report.html";
   std::ofstream html(path, std::ios::binary | std::ios::trunc);
-  html << live::report_html(rep, "", "HandyMap pty run report (the map is in handymap-bridge's export)");
+  html << live::report_html(rep, "",
+                            "HandyMap pty run report (the map is in handymap-bridge's export)");
   html.close();
   if (!html) w = mapping::IoResult{false, "cannot write " + path};
   return w;
@@ -117,7 +125,8 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
   rep["speedup"] = ratio(t.now_s(), o.loop.wall_s);
   rep["cpu_time_s"] = o.loop.cpu_s;
   rep["speedup_cpu"] = ratio(t.now_s(), o.loop.cpu_s);  // per second of this process's CPU time
-  rep["distance_m"] = rb != nullptr ? rb->body.distance_m() : (o.core != nullptr ? o.core->distance_m() : 0.0);
+  rep["distance_m"] =
+      rb != nullptr ? rb->body.distance_m() : (o.core != nullptr ? o.core->distance_m() : 0.0);
   rep["collisions"] = rb != nullptr ? rb->body.collisions() : 0u;
   if (o.core != nullptr) {
     rep["exploration_done"] = o.core->exploration_done();
@@ -136,7 +145,8 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
     if (o.core != nullptr) {
       rep["estimate_error_m"] = geo::distance_m(o.core->fused_pose(), truth);
       rep["heading_error_deg"] =
-          std::fabs(geo::wrap_rad(o.core->fused_pose().theta_rad - truth.theta_rad)) * geo::kRadToDeg;
+          std::fabs(geo::wrap_rad(o.core->fused_pose().theta_rad - truth.theta_rad)) *
+          geo::kRadToDeg;
       add_trajectory_error(o.loop.trajectory, rep);
     }
     rep["odometry_error_m"] = geo::distance_m(t.firmware_pose(), truth);
@@ -148,7 +158,8 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
       const double stamp_s = o.core->fused_time_s();
       auto it = std::lower_bound(tr.begin(), tr.end(), stamp_s,
                                  [](const TrajectorySample& a, double v) { return a.t_s < v; });
-      if (it == tr.end() || (it != tr.begin() && stamp_s - std::prev(it)->t_s < it->t_s - stamp_s)) --it;
+      if (it == tr.end() || (it != tr.begin() && stamp_s - std::prev(it)->t_s < it->t_s - stamp_s))
+        --it;
       rep["estimate_stamp_s"] = stamp_s;
       rep["estimate_error_at_stamp_m"] = geo::distance_m(o.core->fused_pose(), it->true_map);
       rep["odometry_error_at_stamp_m"] = geo::distance_m(it->firmware, it->true_map);
@@ -179,11 +190,13 @@ int write_run_outputs(const RunOutcome& o, const nlohmann::ordered_json& rep, st
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
-    std::fprintf(err, "%s: %s: cannot create directory: %s\n", prog, dir.c_str(), ec.message().c_str());
+    std::fprintf(err, "%s: %s: cannot create directory: %s\n", prog, dir.c_str(),
+                 ec.message().c_str());
     return kExitRuntime;
   }
   std::string e = write_trajectory_csv(o.loop.trajectory, dir + "/trajectory.csv");
-  if (e.empty() && o.target.recorded_log() != nullptr) e = write_sensor_log(*o.target.recorded_log(), dir + "/sensors.csv");
+  if (e.empty() && o.target.recorded_log() != nullptr)
+    e = write_sensor_log(*o.target.recorded_log(), dir + "/sensors.csv");
   if (!e.empty()) {
     std::fprintf(err, "%s: %s\n", prog, e.c_str());
     return kExitRuntime;
@@ -193,7 +206,8 @@ int write_run_outputs(const RunOutcome& o, const nlohmann::ordered_json& rep, st
     std::vector<mapping::Trajectory> extra;
     if (o.target.robot() != nullptr) {
       std::vector<mapping::Point2> pts;
-      for (const TrajectorySample& s : o.loop.trajectory) pts.push_back(mapping::Point2{s.true_map.x_m, s.true_map.y_m});
+      for (const TrajectorySample& s : o.loop.trajectory)
+        pts.push_back(mapping::Point2{s.true_map.x_m, s.true_map.y_m});
       extra.push_back(mapping::true_trajectory(std::move(pts)));
     }
     w = o.core->export_to(dir, extra, rep);
@@ -214,12 +228,15 @@ void print_run_summary(const RunOutcome& o, const nlohmann::ordered_json& full, 
   std::fprintf(out, "%s\n", brief.dump(2).c_str());
   if (o.core != nullptr) {
     const Pose2 f = o.core->fused_pose();
-    std::fprintf(out, "\nmap (%d mm cells; '#' occupied, '.' free, ' ' unknown, 'R' robot):\n%s", o.plan.cell_mm,
+    std::fprintf(out, "\nmap (%d mm cells; '#' occupied, '.' free, ' ' unknown, 'R' robot):\n%s",
+                 o.plan.cell_mm,
                  ascii_preview(o.core->map(), mapping::Point2{f.x_m, f.y_m}).c_str());
   }
   const double sim_s = o.target.now_s(), wall_s = o.loop.wall_s, cpu_s = o.loop.cpu_s;
   const std::string& dir = o.settings.out_dir;
-  std::fprintf(out, "\nspeed-up: %sx real time (%.1f s simulated in %.2f s wall, %.2f s CPU: %.0fx per CPU second)%s%s\n",
+  std::fprintf(out,
+               "\nspeed-up: %sx real time (%.1f s simulated in %.2f s wall, %.2f s CPU: %.0fx per "
+               "CPU second)%s%s\n",
                speed_text(ratio(sim_s, wall_s)).c_str(), sim_s, wall_s, cpu_s, ratio(sim_s, cpu_s),
                o.target.summary_note(wall_s).c_str(),
                dir.empty() ? "" : ("; outputs in " + dir + "/, report " + report_url(dir)).c_str());
@@ -229,14 +246,18 @@ void print_run_summary(const RunOutcome& o, const nlohmann::ordered_json& full, 
 std::string progress_line(const RunOutcome& o, double busy_wall_s) {
   const FirmwareTarget& t = o.target;
   const SimRobot* rb = t.robot();
-  const double d = rb != nullptr ? rb->body.distance_m() : (o.core != nullptr ? o.core->distance_m() : 0.0);
+  const double d =
+      rb != nullptr ? rb->body.distance_m() : (o.core != nullptr ? o.core->distance_m() : 0.0);
   char buf[400];
-  int n = std::snprintf(buf, sizeof(buf), "%s: t=%6.1f s sim, %5sx real time, %6.1f m driven%s", o.plan.program.c_str(),
-                        t.now_s(), speed_text(ratio(t.now_s(), busy_wall_s)).c_str(), d,
+  int n = std::snprintf(buf, sizeof(buf), "%s: t=%6.1f s sim, %5sx real time, %6.1f m driven%s",
+                        o.plan.program.c_str(), t.now_s(),
+                        speed_text(ratio(t.now_s(), busy_wall_s)).c_str(), d,
                         t.progress_note(busy_wall_s).c_str());
   if (o.core != nullptr && o.truth != nullptr) {
-    const mapping::AccuracyResult a = mapping::score_map(o.core->map(), *o.truth, mapping::Point2{0.0, 0.0});
-    n += std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), ", coverage %5.1f %%", a.coverage * 100.0);
+    const mapping::AccuracyResult a =
+        mapping::score_map(o.core->map(), *o.truth, mapping::Point2{0.0, 0.0});
+    n += std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), ", coverage %5.1f %%",
+                       a.coverage * 100.0);
   }
   if (o.core != nullptr && o.core->explorer() != nullptr) {
     const auto* fe = dynamic_cast<const mapping::FrontierExplorer*>(o.core->explorer());

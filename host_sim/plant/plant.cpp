@@ -7,7 +7,9 @@
 namespace hm::sim {
 namespace {
 
-uint64_t period_us(double rate_hz) { return static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, rate_hz))); }
+uint64_t period_us(double rate_hz) {
+  return static_cast<uint64_t>(std::llround(1e6 / std::max(1.0, rate_hz)));
+}
 
 }  // namespace
 
@@ -18,7 +20,9 @@ uint16_t adc_10bit(uint16_t v, uint16_t adc_max) {
 }
 
 Plant::Plant(const World& world, const RobotConfig& robot, const Pose2& start_world, uint64_t seed)
-    : world_(world), robot_(std::make_unique<SimRobot>(robot, world, start_world, seed)), frame_{start_world} {}
+    : world_(world),
+      robot_(std::make_unique<SimRobot>(robot, world, start_world, seed)),
+      frame_{start_world} {}
 
 void Plant::drive(const DriveCommand& cmd, uint32_t dt_us) {
   SimRobot& rb = *robot_;
@@ -39,9 +43,12 @@ bool Plant::sample_floor(uint64_t now_us, FloorAdc& out) {
   next_adc_us_ = now_us + kFloorAdcPeriodUs;
   out = FloorAdc{};
   const Pose2 pose = rb.body.pose();
-  if (rb.lights.size() >= 1) out.counts[0] = adc_10bit(rb.lights[0].read(world_, pose), rb.config.light.adc_max);
-  if (rb.lights.size() >= 2) out.counts[1] = adc_10bit(rb.lights[1].read(world_, pose), rb.config.light.adc_max);
-  if (!rb.grounds.empty()) out.counts[2] = adc_10bit(rb.grounds[0].read(world_, pose), rb.config.ground.adc_max);
+  if (rb.lights.size() >= 1)
+    out.counts[0] = adc_10bit(rb.lights[0].read(world_, pose), rb.config.light.adc_max);
+  if (rb.lights.size() >= 2)
+    out.counts[1] = adc_10bit(rb.lights[1].read(world_, pose), rb.config.light.adc_max);
+  if (!rb.grounds.empty())
+    out.counts[2] = adc_10bit(rb.grounds[0].read(world_, pose), rb.config.ground.adc_max);
   return true;
 }
 

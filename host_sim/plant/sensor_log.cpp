@@ -14,11 +14,16 @@ namespace {
 
 const char* kind_name(RecordKind k) {
   switch (k) {
-    case RecordKind::Sonar: return "sonar";
-    case RecordKind::Encoder: return "enc";
-    case RecordKind::Adc: return "adc";
-    case RecordKind::Imu: return "imu";
-    case RecordKind::End: return "end";
+    case RecordKind::Sonar:
+      return "sonar";
+    case RecordKind::Encoder:
+      return "enc";
+    case RecordKind::Adc:
+      return "adc";
+    case RecordKind::Imu:
+      return "imu";
+    case RecordKind::End:
+      return "end";
   }
   return "end";
 }
@@ -61,7 +66,9 @@ std::string write_sensor_log(const SensorLog& log, const std::string& path) {
                      r.imu.gyro_z_rad_s, r.imu.accel_x_m_s2, r.imu.accel_y_m_s2, r.imu.mag_x_ut,
                      r.imu.mag_y_ut);
         break;
-      case RecordKind::End: std::fprintf(f, "%llu,%s,0,,,,,\n", t, kind_name(r.kind)); break;
+      case RecordKind::End:
+        std::fprintf(f, "%llu,%s,0,,,,,\n", t, kind_name(r.kind));
+        break;
     }
   }
   const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
@@ -92,7 +99,8 @@ SensorLog read_sensor_log(const std::string& path) {
       continue;
     }
     if (!saw_columns) {
-      if (line.rfind("t_us,kind", 0) != 0) bad("expected the column line 't_us,kind,id,v1,v2,v3,v4,v5'");
+      if (line.rfind("t_us,kind", 0) != 0)
+        bad("expected the column line 't_us,kind,id,v1,v2,v3,v4,v5'");
       saw_columns = true;
       continue;
     }

@@ -37,7 +37,8 @@ void UartWire::pop_down(size_t n) {
     down_queue_.clear();
     down_head_ = 0;
   } else if (down_head_ > 65536) {
-    down_queue_.erase(down_queue_.begin(), down_queue_.begin() + static_cast<std::ptrdiff_t>(down_head_));
+    down_queue_.erase(down_queue_.begin(),
+                      down_queue_.begin() + static_cast<std::ptrdiff_t>(down_head_));
     down_head_ = 0;
   }
 }

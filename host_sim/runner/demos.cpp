@@ -1,5 +1,5 @@
-// handymap-sim --demo square / landmark (see session.hpp): the firmware against a scripted peer in a
-// small open room, through the common step loop.
+// handymap-sim --demo square / landmark (see session.hpp): the firmware against a scripted peer in
+// a small open room, through the common step loop.
 #include <algorithm>
 #include <cmath>
 
@@ -20,7 +20,8 @@ World open_room(double size_m, double res_m, const Pose2& start, std::vector<Tap
   std::vector<int16_t> cells(static_cast<size_t>(n) * static_cast<size_t>(n), kCellFree);
   for (int y = 0; y < n; ++y) {
     for (int x = 0; x < n; ++x) {
-      if (x < 2 || y < 2 || x >= n - 2 || y >= n - 2) cells[static_cast<size_t>(y * n + x)] = kCellOccupied;
+      if (x < 2 || y < 2 || x >= n - 2 || y >= n - 2)
+        cells[static_cast<size_t>(y * n + x)] = kCellOccupied;
     }
   }
   World w(n, n, res_m, Pose2{}, std::move(cells));
@@ -64,7 +65,8 @@ bool drive_waypoints(Runner& r, CommandPeer& peer, size_t n_points, double max_s
   hooks.done = [&](double now_s) {
     on_step();
     const app::AppStatus& st = app::app_status();
-    return settled.update(st.waypoint_count == n_points && st.waypoint_index == st.waypoint_count, now_s);
+    return settled.update(st.waypoint_count == n_points && st.waypoint_index == st.waypoint_count,
+                          now_s);
   };
   return run_loop(r, demo_loop(max_s), hooks).reason == StopReason::Done;
 }
@@ -92,7 +94,8 @@ bool run_mode_square(Runner& r, bool& completed) {
   Settled settled;
   LoopHooks hooks;
   hooks.done = [&](double now_s) {
-    const bool square = app::app_status().robot_mode == static_cast<uint8_t>(proto::RobotMode::Square);
+    const bool square =
+        app::app_status().robot_mode == static_cast<uint8_t>(proto::RobotMode::Square);
     started = started || square;
     if (!started && now_s > 1.0) return true;  // Mode Square refused: fall back to waypoints
     return settled.update(started && !square, now_s);
@@ -148,8 +151,10 @@ LandmarkResult run_landmark_demo(RobotConfig robot, uint64_t seed, bool use_land
   const FirmwareGeometry g = firmware_geometry();
   robot.ground_sensors = {SensorMount{g.ground_sensor_fwd_m, 0.0, 0.0}};
   constexpr double kTape = 0.019;  // 3/4 inch electrical tape
-  std::vector<TapeLine> tapes = {{1.5, 0.6, 1.5, 4.4, kTape}, {3.5, 0.6, 3.5, 4.4, kTape},
-                                 {0.6, 1.5, 4.4, 1.5, kTape}, {0.6, 3.5, 4.4, 3.5, kTape}};
+  std::vector<TapeLine> tapes = {{1.5, 0.6, 1.5, 4.4, kTape},
+                                 {3.5, 0.6, 3.5, 4.4, kTape},
+                                 {0.6, 1.5, 4.4, 1.5, kTape},
+                                 {0.6, 3.5, 4.4, 3.5, kTape}};
   const World world = open_room(5.0, 0.02, Pose2{1.0, 1.0, 0.0}, tapes);
   Runner r(world, robot, demo_runner(seed));
   LandmarkResult res;
@@ -184,34 +189,42 @@ LandmarkResult run_landmark_demo(RobotConfig robot, uint64_t seed, bool use_land
 int run_demo(const SimSettings& s, std::FILE* out, std::FILE* err) {
   RobotConfig robot;
   std::string note;
-  if (const int rc = load_robot_for_firmware(s.robot, "handymap-sim", robot, note, err); rc != kExitOk) return rc;
+  if (const int rc = load_robot_for_firmware(s.robot, "handymap-sim", robot, note, err);
+      rc != kExitOk)
+    return rc;
   bool ok = true;
   if (s.demo == "square") {
-    std::fprintf(out, "square demo: robot '%s', 4 x (914 mm forward, 90 deg turn), seed %llu\n", robot.name.c_str(),
-                 static_cast<unsigned long long>(s.seed));
+    std::fprintf(out, "square demo: robot '%s', 4 x (914 mm forward, 90 deg turn), seed %llu\n",
+                 robot.name.c_str(), static_cast<unsigned long long>(s.seed));
     for (int pass = 0; pass < 2; ++pass) {
       const SquareResult r = run_square_demo(robot, s.seed, pass == 0);
       ok = ok && r.completed;
-      std::fprintf(out,
-                   "  %-34s return-to-start error %5.1f mm, heading error %+5.1f deg, firmware believes "
-                   "%5.1f mm (odometry error %5.1f mm), %.1f s, %u collisions, via %s%s\n",
-                   pass == 0 ? "no slip, no systematic error:" : "preset slip and wheel errors:",
-                   r.error_m * 1e3, r.heading_error_deg, r.firmware_error_m * 1e3, r.odometry_error_m * 1e3,
-                   r.sim_s, r.collisions, r.method.c_str(), r.completed ? "" : " (NOT COMPLETED)");
+      std::fprintf(
+          out,
+          "  %-34s return-to-start error %5.1f mm, heading error %+5.1f deg, firmware believes "
+          "%5.1f mm (odometry error %5.1f mm), %.1f s, %u collisions, via %s%s\n",
+          pass == 0 ? "no slip, no systematic error:" : "preset slip and wheel errors:",
+          r.error_m * 1e3, r.heading_error_deg, r.firmware_error_m * 1e3, r.odometry_error_m * 1e3,
+          r.sim_s, r.collisions, r.method.c_str(), r.completed ? "" : " (NOT COMPLETED)");
     }
     return ok ? kExitOk : kExitRuntime;
   }
-  std::fprintf(out, "landmark demo: robot '%s' + ground sensor, 2 laps of a 3 m square crossing 4 tape lines,\n  both wheels 3 %% larger than the firmware believes (a distance error the tape lines can fix), seed %llu\n",
+  std::fprintf(out,
+               "landmark demo: robot '%s' + ground sensor, 2 laps of a 3 m square crossing 4 tape "
+               "lines,\n  both wheels 3 %% larger than the firmware believes (a distance error the "
+               "tape lines can fix), seed %llu\n",
                robot.name.c_str(), static_cast<unsigned long long>(s.seed));
   for (int pass = 0; pass < 2; ++pass) {
     const LandmarkResult r = run_landmark_demo(robot, s.seed, pass == 1);
     ok = ok && r.completed;
-    std::fprintf(out, "  %-22s %u corrections (%u rejected), pose error max %5.1f mm, final %5.1f mm, %.1f s%s\n",
-                 pass == 0 ? "without landmarks:" : "with landmarks:", r.fixes, r.rejects, r.max_error_m * 1e3,
-                 r.final_error_m * 1e3, r.sim_s, r.completed ? "" : " (NOT COMPLETED)");
+    std::fprintf(
+        out,
+        "  %-22s %u corrections (%u rejected), pose error max %5.1f mm, final %5.1f mm, %.1f s%s\n",
+        pass == 0 ? "without landmarks:" : "with landmarks:", r.fixes, r.rejects,
+        r.max_error_m * 1e3, r.final_error_m * 1e3, r.sim_s, r.completed ? "" : " (NOT COMPLETED)");
     for (const LandmarkFix& f : r.fix_log) {
-      std::fprintf(out, "    t=%6.2f s crossing: pose error %5.1f mm -> %5.1f mm\n", f.t_s, f.error_before_m * 1e3,
-                   f.error_after_m * 1e3);
+      std::fprintf(out, "    t=%6.2f s crossing: pose error %5.1f mm -> %5.1f mm\n", f.t_s,
+                   f.error_before_m * 1e3, f.error_after_m * 1e3);
     }
   }
   return ok ? kExitOk : kExitRuntime;

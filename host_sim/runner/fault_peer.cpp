@@ -31,10 +31,10 @@ long rss_kb() {
 
 nlohmann::ordered_json firmware_counters() {
   const app::AppStatus& st = app::app_status();
-  return {{"rx_frames", st.rx_frames},           {"rx_rejected", st.rx_rejected},
-          {"tx_frames", st.tx_frames},           {"tx_dropped", st.tx_dropped},
-          {"strips_sent", st.strips_sent},       {"strips_dropped", st.strips_dropped},
-          {"deltas_sent", st.deltas_sent},       {"loop_overruns", st.loop_overruns},
+  return {{"rx_frames", st.rx_frames},     {"rx_rejected", st.rx_rejected},
+          {"tx_frames", st.tx_frames},     {"tx_dropped", st.tx_dropped},
+          {"strips_sent", st.strips_sent}, {"strips_dropped", st.strips_dropped},
+          {"deltas_sent", st.deltas_sent}, {"loop_overruns", st.loop_overruns},
           {"link_up", st.link_up}};
 }
 
@@ -57,7 +57,8 @@ int64_t FaultPeer::SeqExt::extend(uint16_t raw) {
     high = raw;
     return raw;
   }
-  const int16_t diff = static_cast<int16_t>(static_cast<uint16_t>(raw - static_cast<uint16_t>(high)));
+  const int16_t diff =
+      static_cast<int16_t>(static_cast<uint16_t>(raw - static_cast<uint16_t>(high)));
   const int64_t ext = high + diff;
   if (ext > high) high = ext;
   return ext;
@@ -131,12 +132,14 @@ void FaultPeer::watch_clean(Tap& t, StreamWatch& w, const uint8_t* data, size_t 
     ++w.frames_sent;
     if (strips && f.type == proto::MsgType::GridStrip) {
       proto::GridStrip s;
-      if (proto::decode_message(f, &s) == Status::Ok) strips_sent_.insert({boot_, sent_ext_.extend(s.strip_seq)});
+      if (proto::decode_message(f, &s) == Status::Ok)
+        strips_sent_.insert({boot_, sent_ext_.extend(s.strip_seq)});
     }
   }
 }
 
-void FaultPeer::watch_dirty(Tap& t, StreamWatch& w, const uint8_t* data, size_t n, double now_s, bool strips) {
+void FaultPeer::watch_dirty(Tap& t, StreamWatch& w, const uint8_t* data, size_t n, double now_s,
+                            bool strips) {
   for (size_t i = 0; i < n; ++i) {
     proto::Frame f;
     const Status s = t.dirty.push(data[i], &f);
@@ -158,7 +161,8 @@ void FaultPeer::watch_dirty(Tap& t, StreamWatch& w, const uint8_t* data, size_t 
     }
     if (strips && f.type == proto::MsgType::GridStrip) {
       proto::GridStrip g;
-      if (proto::decode_message(f, &g) == Status::Ok) strips_delivered_.insert({boot_, delivered_ext_.extend(g.strip_seq)});
+      if (proto::decode_message(f, &g) == Status::Ok)
+        strips_delivered_.insert({boot_, delivered_ext_.extend(g.strip_seq)});
     }
   }
 }
@@ -288,7 +292,8 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
   res.stop_reason = stop_reason_name(loop.reason);
   res.sim_s = r.now_s();
   res.exploration_done = core.exploration_done();
-  const mapping::AccuracyResult a = mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});
+  const mapping::AccuracyResult a =
+      mapping::score_map(core.map(), truth, mapping::Point2{0.0, 0.0});
   res.coverage = a.coverage;
   res.accuracy = a.accuracy;
   res.up = fp.up();

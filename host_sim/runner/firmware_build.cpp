@@ -20,8 +20,8 @@ FirmwareGeometry firmware_geometry() {
   FirmwareGeometry g{};
   g.wheel_diameter_m = HM_CFG_APP_WHEEL_DIAMETER_UM / 1e6;
   g.base_width_m = HM_CFG_APP_WHEEL_BASE_UM / 1e6;
-  g.counts_per_wheel_rev = static_cast<double>(HM_CFG_APP_COUNTS_PER_MOTOR_REV) * HM_CFG_APP_GEAR_NUM /
-                           HM_CFG_APP_GEAR_DEN;
+  g.counts_per_wheel_rev = static_cast<double>(HM_CFG_APP_COUNTS_PER_MOTOR_REV) *
+                           HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN;
   g.sonar_count = app::kSonarCount;
   g.sonar_sweep = app::kSonarSweep;
   g.quadrature = app::kEncoderQuadrature;
@@ -34,9 +34,11 @@ FirmwareGeometry firmware_geometry() {
 std::string firmware_compatibility(const RobotConfig& robot) {
   const FirmwareGeometry g = firmware_geometry();
   std::ostringstream build;
-  build << "this firmware build has " << g.sonar_count << (g.sonar_sweep ? " sonar(s) on a servo" : " fixed sonars")
-        << " and " << (g.quadrature ? "quadrature" : "single-channel")
-        << " encoders (compile-time: HM_CFG_SONAR_COUNT, HM_CFG_SONAR_SWEEP, HM_CFG_ENCODER_QUADRATURE "
+  build << "this firmware build has " << g.sonar_count
+        << (g.sonar_sweep ? " sonar(s) on a servo" : " fixed sonars") << " and "
+        << (g.quadrature ? "quadrature" : "single-channel")
+        << " encoders (compile-time: HM_CFG_SONAR_COUNT, HM_CFG_SONAR_SWEEP, "
+           "HM_CFG_ENCODER_QUADRATURE "
            "in mcu/boards/host/hm_board_config.hpp)";
   bool on_servo = false;
   for (const SonarMount& m : robot.sonars) on_servo = on_servo || m.on_servo;
@@ -68,16 +70,18 @@ std::string adapt_drive_to_firmware(RobotConfig& robot) {
   DriveConfig& d = robot.drive;
   const double cpr = d.encoder_on_motor_shaft ? d.counts_per_rev * d.gear_ratio : d.counts_per_rev;
   if (std::fabs(d.wheel_diameter_m - g.wheel_diameter_m) < 1e-6 &&
-      std::fabs(d.base_width_m - g.base_width_m) < 1e-6 && std::fabs(cpr - g.counts_per_wheel_rev) < 1e-6) {
+      std::fabs(d.base_width_m - g.base_width_m) < 1e-6 &&
+      std::fabs(cpr - g.counts_per_wheel_rev) < 1e-6) {
     return "";
   }
   char note[400];
-  std::snprintf(note, sizeof(note),
-                "robot '%s': drive geometry (wheels %.0f mm, base %.0f mm, %.0f counts/turn) differs "
-                "from the firmware's compile-time geometry (%.0f mm, %.0f mm, %.0f counts/turn); "
-                "simulating the firmware's geometry with the preset's top speed and errors",
-                robot.name.c_str(), d.wheel_diameter_m * 1e3, d.base_width_m * 1e3, cpr,
-                g.wheel_diameter_m * 1e3, g.base_width_m * 1e3, g.counts_per_wheel_rev);
+  std::snprintf(
+      note, sizeof(note),
+      "robot '%s': drive geometry (wheels %.0f mm, base %.0f mm, %.0f counts/turn) differs "
+      "from the firmware's compile-time geometry (%.0f mm, %.0f mm, %.0f counts/turn); "
+      "simulating the firmware's geometry with the preset's top speed and errors",
+      robot.name.c_str(), d.wheel_diameter_m * 1e3, d.base_width_m * 1e3, cpr,
+      g.wheel_diameter_m * 1e3, g.base_width_m * 1e3, g.counts_per_wheel_rev);
   const double top_speed_m_s = d.max_motor_rpm / d.gear_ratio / 60.0 * kPi * d.wheel_diameter_m;
   d.wheel_diameter_m = g.wheel_diameter_m;
   d.base_width_m = g.base_width_m;
@@ -110,4 +114,5 @@ int load_robot_for_firmware(const std::string& name, const std::string& program,
 
 // Rationale
 // - handymap-avrsim checks its robots against this (host) build too: mcu/boards/host mirrors the
-//   Mega's configuration, and the AVR image's own Hello (board, sonar count) is checked by its tests.
+//   Mega's configuration, and the AVR image's own Hello (board, sonar count) is checked by its
+//   tests.

@@ -14,30 +14,40 @@
 #include "hm/sim/session.hpp"
 
 namespace {
-void on_signal(int) { hm::sim::request_stop(); }
+void on_signal(int) {
+  hm::sim::request_stop();
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   hm::sim::SimSettings s;
-  CLI::App app{"handymap-sim: the HandyMap firmware running natively in a simulated world, in lockstep "
-               "with the bridge"};
+  CLI::App app{
+      "handymap-sim: the HandyMap firmware running natively in a simulated world, in lockstep "
+      "with the bridge"};
   const hm::sim::RunOptionHandles h = hm::sim::add_run_options(app, s);
-  auto* replay = app.add_option("--replay", s.replay_path, "re-run firmware and bridge on a recorded sensors.csv")
+  auto* replay = app.add_option("--replay", s.replay_path,
+                                "re-run firmware and bridge on a recorded sensors.csv")
                      ->check(CLI::ExistingFile);
-  auto* demo = app.add_option("--demo", s.demo, "square: the lab's odometry square; landmark: tape-line correction")
+  auto* demo = app.add_option("--demo", s.demo,
+                              "square: the lab's odometry square; landmark: tape-line correction")
                    ->check(CLI::IsMember({"square", "landmark"}));
-  auto* http = app.add_option("--http", s.http_port,
-                               "serve the live view on http://ADDR:PORT/ during the run (ADDR from --http-bind, "
-                               "default 127.0.0.1; 0 = any free port)")
-                   ->check(CLI::Range(0, 65535));
-  app.add_option("--http-bind", s.http_bind,
-                 "address of the live view: 127.0.0.1 serves this machine only; any other (0.0.0.0 = every "
-                 "interface) needs an access token");
+  auto* http =
+      app.add_option(
+             "--http", s.http_port,
+             "serve the live view on http://ADDR:PORT/ during the run (ADDR from --http-bind, "
+             "default 127.0.0.1; 0 = any free port)")
+          ->check(CLI::Range(0, 65535));
+  app.add_option(
+      "--http-bind", s.http_bind,
+      "address of the live view: 127.0.0.1 serves this machine only; any other (0.0.0.0 = every "
+      "interface) needs an access token");
   app.add_option("--http-token", s.http_token,
-                 "access token of the live view on --http-bind (16+ of A-Z a-z 0-9 - . _ ~; default: generated "
+                 "access token of the live view on --http-bind (16+ of A-Z a-z 0-9 - . _ ~; "
+                 "default: generated "
                  "and printed with the URL)");
   app.add_option("--http-linger", s.http_linger_s,
-                 "keep serving the final map this many wall-clock s after the run (negative = until Ctrl-C)")
+                 "keep serving the final map this many wall-clock s after the run (negative = "
+                 "until Ctrl-C)")
       ->needs(http)
       ->capture_default_str();
   app.add_option("--realtime-factor", s.realtime_factor,

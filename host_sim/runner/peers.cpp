@@ -18,9 +18,13 @@ namespace hm::sim {
 BridgePeer::BridgePeer(link::BridgeConfig cfg)
     : core_(std::make_unique<link::BridgeCore>(std::move(cfg), &imu_)) {}
 
-void BridgePeer::from_firmware(const uint8_t* data, size_t n, double now_s) { core_->on_bytes(data, n, now_s); }
+void BridgePeer::from_firmware(const uint8_t* data, size_t n, double now_s) {
+  core_->on_bytes(data, n, now_s);
+}
 
-void BridgePeer::to_firmware(double now_s, std::vector<uint8_t>& out) { core_->poll(now_s, out); }
+void BridgePeer::to_firmware(double now_s, std::vector<uint8_t>& out) {
+  core_->poll(now_s, out);
+}
 
 void BridgePeer::push_imu(const ImuRecord& r) {
   fusion::ImuSample s;

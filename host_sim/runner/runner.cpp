@@ -17,7 +17,9 @@
 namespace hm::sim {
 namespace {
 
-SimBoard& board() { return SimBoard::instance(); }
+SimBoard& board() {
+  return SimBoard::instance();
+}
 
 // Landmark table <-> "axis:coord:from:to;..." (sensor log meta, so a replay sets the same table).
 std::string landmarks_to_text(const std::vector<Landmark>& v) {
@@ -56,7 +58,8 @@ void apply_recorded_landmarks(const SensorLog& log) {
 }
 
 const World& checked_world(const World& world, const RobotConfig& robot) {
-  if (!world.start()) throw SimError(world.source_path(), "the world has no start pose (key 'start')");
+  if (!world.start())
+    throw SimError(world.source_path(), "the world has no start pose (key 'start')");
   const std::string incompatible = firmware_compatibility(robot);
   if (!incompatible.empty()) throw SimError(robot.name, incompatible);
   return world;
@@ -112,7 +115,9 @@ void Runner::boot() {
   SimBoard& b = board();
   b.reset();
   b.set_trigger_log_limit(256);  // the runner answers triggers as they fall; no need for a log
-  b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) { on_trigger_fall(sensor, fall_us); };
+  b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) {
+    on_trigger_fall(sensor, fall_us);
+  };
   hal::board_init();
   app::BootInfo boot{proto::kResetPowerOn, 0};
   app::app_init(b.time_us(), boot);
@@ -124,10 +129,13 @@ void Runner::reset_firmware(bool watchdog) {
   SimBoard& b = board();
   const hal::EncoderCounts enc = b.encoders;  // hardware counter registers survive the reset
   b.reset();
-  b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) { on_trigger_fall(sensor, fall_us); };
+  b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) {
+    on_trigger_fall(sensor, fall_us);
+  };
   b.encoders = enc;
   hal::board_init();
-  app::BootInfo info{static_cast<uint8_t>(watchdog ? proto::kResetWatchdog : proto::kResetPowerOn), 0};
+  app::BootInfo info{static_cast<uint8_t>(watchdog ? proto::kResetWatchdog : proto::kResetPowerOn),
+                     0};
   app::app_init(b.time_us(), info);
   encoder_reads_ = b.encoder_reads;
   apply_recorded_landmarks(log_);  // the table is part of the firmware image's setup
@@ -143,9 +151,11 @@ int Runner::set_landmarks_from_world() {
     Landmark l{};
     auto mm = [](double m) { return static_cast<int32_t>(std::lround(m * 1000.0)); };
     if (std::fabs(a.x_m - b.x_m) < 0.005) {
-      l = Landmark{LandmarkAxis::X, mm(0.5 * (a.x_m + b.x_m)), mm(std::min(a.y_m, b.y_m)), mm(std::max(a.y_m, b.y_m))};
+      l = Landmark{LandmarkAxis::X, mm(0.5 * (a.x_m + b.x_m)), mm(std::min(a.y_m, b.y_m)),
+                   mm(std::max(a.y_m, b.y_m))};
     } else if (std::fabs(a.y_m - b.y_m) < 0.005) {
-      l = Landmark{LandmarkAxis::Y, mm(0.5 * (a.y_m + b.y_m)), mm(std::min(a.x_m, b.x_m)), mm(std::max(a.x_m, b.x_m))};
+      l = Landmark{LandmarkAxis::Y, mm(0.5 * (a.y_m + b.y_m)), mm(std::min(a.x_m, b.x_m)),
+                   mm(std::max(a.x_m, b.x_m))};
     } else {
       continue;  // the firmware corrects one coordinate: only axis-parallel lines qualify
     }
@@ -172,18 +182,21 @@ void Runner::on_trigger_fall(uint8_t sensor, uint32_t fall_us) {
   r.id = sensor;
   if (replay_) {
     if (replay_sonar_pos_ >= replay_sonar_index_.size()) {
-      if (replay_error_.empty()) replay_error_ = "firmware fired sonar " + std::to_string(sensor) +
-                                                 " at t=" + std::to_string(now_us_) + " us after the log's last echo";
+      if (replay_error_.empty())
+        replay_error_ = "firmware fired sonar " + std::to_string(sensor) +
+                        " at t=" + std::to_string(now_us_) + " us after the log's last echo";
       return;
     }
     const SensorRecord& rec = log_.records[replay_sonar_index_[replay_sonar_pos_++]];
     if ((rec.t_us != now_us_ || rec.id != sensor) && replay_error_.empty()) {
-      replay_error_ = "firmware fired sonar " + std::to_string(sensor) + " at t=" + std::to_string(now_us_) +
-                      " us, the log has sonar " + std::to_string(rec.id) + " at t=" + std::to_string(rec.t_us) + " us";
+      replay_error_ = "firmware fired sonar " + std::to_string(sensor) +
+                      " at t=" + std::to_string(now_us_) + " us, the log has sonar " +
+                      std::to_string(rec.id) + " at t=" + std::to_string(rec.t_us) + " us";
     }
     r = rec;
   } else {
-    if (sensor >= plant_->robot().sonars.size()) return;  // no such sensor: the trigger goes unanswered
+    if (sensor >= plant_->robot().sonars.size())
+      return;  // no such sensor: the trigger goes unanswered
     const SonarReading s = plant_->fire_sonar(sensor, now_us_);
     r.rise_delay_us = kEchoRiseDelayUs;
     r.width_us = s.echo_us;
@@ -207,10 +220,13 @@ void Runner::apply_world_inputs(uint32_t dt_us) {
                              static_cast<double>(b.motor_right_duty) / hal::kMotorDutyMax,
                              b.servo_angle_bam * geo::kRadPerBam},
                 dt_us);
-  rb.body.take_edges();  // the counters below carry the same information; the edge list would grow forever
+  rb.body.take_edges();  // the counters below carry the same information; the edge list would grow
+                         // forever
   // Counters as the port's 16-bit registers hold them (two's complement for quadrature).
-  b.encoders.left = static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(0)) & 0xFFFFu);
-  b.encoders.right = static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(1)) & 0xFFFFu);
+  b.encoders.left =
+      static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(0)) & 0xFFFFu);
+  b.encoders.right =
+      static_cast<uint16_t>(static_cast<uint64_t>(rb.body.encoder_count(1)) & 0xFFFFu);
   b.encoders.invalid = 0;
   FloorAdc adc;
   if (plant_->sample_floor(now_us_, adc)) {
@@ -227,7 +243,9 @@ void Runner::apply_replay_inputs() {
   while (replay_pos_ < log_.records.size() && log_.records[replay_pos_].t_us <= now_us_) {
     const SensorRecord& r = log_.records[replay_pos_++];
     switch (r.kind) {
-      case RecordKind::Encoder: b.encoders = hal::EncoderCounts{r.enc[0], r.enc[1], r.enc[2]}; break;
+      case RecordKind::Encoder:
+        b.encoders = hal::EncoderCounts{r.enc[0], r.enc[1], r.enc[2]};
+        break;
       case RecordKind::Adc:
         for (uint8_t i = 0; i < 3; ++i) b.adc[i] = r.adc[i];
         break;
@@ -235,7 +253,8 @@ void Runner::apply_replay_inputs() {
         if (imu_sink_) imu_sink_(r.imu);
         break;
       case RecordKind::Sonar:
-      case RecordKind::End: break;
+      case RecordKind::End:
+        break;
     }
   }
 }
@@ -269,7 +288,8 @@ void Runner::move_uart(double now_s) {
   wire_.earn_step();
   const size_t n_up = wire_.take_up(b.uart_tx.size());
   if (n_up > 0) {
-    std::vector<uint8_t> chunk(b.uart_tx.begin(), b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
+    std::vector<uint8_t> chunk(b.uart_tx.begin(),
+                               b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
     b.uart_tx.erase(b.uart_tx.begin(), b.uart_tx.begin() + static_cast<std::ptrdiff_t>(n_up));
     if (peer_ != nullptr) peer_->from_firmware(chunk.data(), chunk.size(), now_s);
   }
@@ -335,14 +355,20 @@ void Runner::add_report(nlohmann::ordered_json& rep, double) const {
                    {"timeouts", timeouts_},
                    {"bytes_to_bridge", bytes_to_peer()},
                    {"bytes_to_firmware", bytes_to_firmware()}};
-  rep["firmware_counters"] = {
-      {"rx_frames", st.rx_frames},         {"rx_rejected", st.rx_rejected},
-      {"tx_frames", st.tx_frames},         {"tx_dropped", st.tx_dropped},
-      {"sonar_readings", st.sonar_readings}, {"sonar_rejected", st.sonar_rejected},
-      {"strips_sent", st.strips_sent},     {"strips_dropped", st.strips_dropped},
-      {"scrolls_deferred", st.scrolls_deferred}, {"window_restarts", st.window_restarts},
-      {"deltas_sent", st.deltas_sent},     {"landmark_fixes", st.landmark_fixes},
-      {"landmark_rejects", st.landmark_rejects}, {"loop_overruns", st.loop_overruns}};
+  rep["firmware_counters"] = {{"rx_frames", st.rx_frames},
+                              {"rx_rejected", st.rx_rejected},
+                              {"tx_frames", st.tx_frames},
+                              {"tx_dropped", st.tx_dropped},
+                              {"sonar_readings", st.sonar_readings},
+                              {"sonar_rejected", st.sonar_rejected},
+                              {"strips_sent", st.strips_sent},
+                              {"strips_dropped", st.strips_dropped},
+                              {"scrolls_deferred", st.scrolls_deferred},
+                              {"window_restarts", st.window_restarts},
+                              {"deltas_sent", st.deltas_sent},
+                              {"landmark_fixes", st.landmark_fixes},
+                              {"landmark_rejects", st.landmark_rejects},
+                              {"loop_overruns", st.loop_overruns}};
 }
 
 }  // namespace hm::sim

@@ -20,22 +20,27 @@ constexpr const char* kProgram = "handymap-sim";
 /// or kExitUsage after saying why on @p err.
 int check_sim_settings(const SimSettings& s, std::FILE* err) {
   if (s.http_port >= 0 && (s.pty || !s.demo.empty())) {
-    std::fprintf(err, "handymap-sim: --http shows the in-process bridge's map (sim and replay modes); %s\n",
-                 s.pty ? "with --pty give handymap-bridge --http instead" : "the demos have no map to show");
+    std::fprintf(
+        err, "handymap-sim: --http shows the in-process bridge's map (sim and replay modes); %s\n",
+        s.pty ? "with --pty give handymap-bridge --http instead" : "the demos have no map to show");
     return kExitUsage;
   }
   if (s.http_port < -1 || s.http_port > 65535) {
-    std::fprintf(err, "handymap-sim: --http %d: the port must be 0..65535 (0 = any free port)\n", s.http_port);
+    std::fprintf(err, "handymap-sim: --http %d: the port must be 0..65535 (0 = any free port)\n",
+                 s.http_port);
     return kExitUsage;
   }
-  const live::HttpOptions http{s.http_port, !s.http_bind.empty(), s.http_bind, !s.http_token.empty(), s.http_token};
+  const live::HttpOptions http{s.http_port, !s.http_bind.empty(), s.http_bind,
+                               !s.http_token.empty(), s.http_token};
   if (const std::string e = live::check_http_options(http); !e.empty()) {
     std::fprintf(err, "handymap-sim: %s\n", e.c_str());
     return kExitUsage;
   }
   if (s.realtime_factor < 0.0 || !std::isfinite(s.realtime_factor)) {
-    std::fprintf(err, "handymap-sim: --realtime-factor %g: must be a number >= 0 (0 = as fast as possible)\n",
-                 s.realtime_factor);
+    std::fprintf(
+        err,
+        "handymap-sim: --realtime-factor %g: must be a number >= 0 (0 = as fast as possible)\n",
+        s.realtime_factor);
     return kExitUsage;
   }
   if (s.realtime_factor > 0.0 && (s.pty || !s.demo.empty())) {
@@ -62,7 +67,8 @@ void plan_replay(const SensorLog& log, RunPlan& plan) {
   if (!meta(log, "explore").empty()) plan.explore = meta(log, "explore");
   if (!meta(log, "cell_mm").empty()) plan.cell_mm = std::stoi(meta(log, "cell_mm"));
   const std::string world = meta(log, "world");
-  if (plan.world_path.empty() && !world.empty() && std::filesystem::exists(world)) plan.world_path = world;
+  if (plan.world_path.empty() && !world.empty() && std::filesystem::exists(world))
+    plan.world_path = world;
   plan.robot_name = meta(log, "robot");
   plan.seed = meta(log, "seed");
   if (!meta(log, "link_faults").empty()) {
@@ -106,13 +112,15 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   }
   std::optional<World> world;
   if (!plan.world_path.empty()) {
-    if (const int rc = load_world_checked(plan.world_path, kProgram, world, err); rc != kExitOk) return rc;
+    if (const int rc = load_world_checked(plan.world_path, kProgram, world, err); rc != kExitOk)
+      return rc;
     plan.world = &*world;
   }
   RobotConfig robot;
   if (!replay) {
     std::string note;
-    if (const int rc = load_robot_for_firmware(s.robot, kProgram, robot, note, err); rc != kExitOk) return rc;
+    if (const int rc = load_robot_for_firmware(s.robot, kProgram, robot, note, err); rc != kExitOk)
+      return rc;
     plan.robot_name = robot.name;
     plan.seed = std::to_string(s.seed);
     if (!note.empty()) plan.notes.push_back(note);
@@ -122,7 +130,8 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
   ro.record = !s.out_dir.empty() && !replay;
   std::unique_ptr<Runner> runner;
   try {
-    runner = replay ? std::make_unique<Runner>(*log, plan.world, ro) : std::make_unique<Runner>(*world, robot, ro);
+    runner = replay ? std::make_unique<Runner>(*log, plan.world, ro)
+                    : std::make_unique<Runner>(*world, robot, ro);
   } catch (const SimError& e) {
     std::fprintf(err, "handymap-sim: %s\n", e.what());
     return kExitRuntime;

@@ -76,8 +76,8 @@ Image decode_pnm(const std::vector<uint8_t>& bytes, const std::string& path) {
   const long w = cur.number("width");
   const long h = cur.number("height");
   const long maxval = cur.number("maxval");
-  if (w <= 0 || h <= 0) throw SimError(path, "bad image size " + std::to_string(w) + "x" +
-                                                 std::to_string(h));
+  if (w <= 0 || h <= 0)
+    throw SimError(path, "bad image size " + std::to_string(w) + "x" + std::to_string(h));
   if (maxval <= 0 || maxval > 65535)
     throw SimError(path, "bad maxval " + std::to_string(maxval) + " (must be 1..65535)");
   check_image_size(static_cast<uint64_t>(w), static_cast<uint64_t>(h), path);
@@ -196,10 +196,11 @@ Image decode_bmp(const std::vector<uint8_t>& bytes, const std::string& path) {
     throw SimError(path, "unsupported image format (compressed BMP, type " +
                              std::to_string(compression) + ")");
   if (bpp != 8 && bpp != 24 && bpp != 32)
-    throw SimError(path, "unsupported image format (BMP with " + std::to_string(bpp) +
-                             " bits per pixel)");
+    throw SimError(
+        path, "unsupported image format (BMP with " + std::to_string(bpp) + " bits per pixel)");
   const bool top_down = h_raw < 0;
-  const int64_t h64 = top_down ? -int64_t(h_raw) : int64_t(h_raw);  // INT32_MIN has no int32 negation
+  const int64_t h64 =
+      top_down ? -int64_t(h_raw) : int64_t(h_raw);  // INT32_MIN has no int32 negation
   if (w <= 0 || h64 <= 0)
     throw SimError(path, "bad image size " + std::to_string(w) + "x" + std::to_string(h64));
   check_image_size(static_cast<uint64_t>(w), static_cast<uint64_t>(h64), path);
@@ -241,8 +242,9 @@ Image decode_bmp(const std::vector<uint8_t>& bytes, const std::string& path) {
         g = bytes[at + 1];
         r = bytes[at + 2];
       }
-      double* out = &img.data[(static_cast<size_t>(row) * static_cast<size_t>(w) +
-                               static_cast<size_t>(x)) * 3];
+      double* out =
+          &img.data[(static_cast<size_t>(row) * static_cast<size_t>(w) + static_cast<size_t>(x)) *
+                    3];
       out[0] = r;
       out[1] = g;
       out[2] = b;

@@ -9,7 +9,7 @@ namespace sim {
 namespace {
 constexpr double kGravity_m_s2 = 9.80665;
 using geo::kPi;
-}
+}  // namespace
 
 Imu::Imu(const ImuConfig& config, const World& world, Rng rng) : config_(config), rng_(rng) {
   gyro_bias_rad_s_ = rng_.normal(0.0, config_.gyro_bias_sigma_rad_s);

@@ -22,11 +22,17 @@ Rng Rng::stream(uint64_t stream_id) const {
   return Rng(splitmix64(seed_ ^ splitmix64(stream_id)));
 }
 
-uint64_t Rng::next_u64() { return engine_(); }
+uint64_t Rng::next_u64() {
+  return engine_();
+}
 
-double Rng::uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+double Rng::uniform01() {
+  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+}
 
-double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform01(); }
+double Rng::uniform(double lo, double hi) {
+  return lo + (hi - lo) * uniform01();
+}
 
 double Rng::normal() {
   if (has_spare_) {

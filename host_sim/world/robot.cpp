@@ -13,7 +13,9 @@ namespace {
 
 using geo::kPi;
 
-int64_t floor_i64(double v) { return static_cast<int64_t>(std::floor(v)); }
+int64_t floor_i64(double v) {
+  return static_cast<int64_t>(std::floor(v));
+}
 
 }  // namespace
 
@@ -57,8 +59,8 @@ void RobotSim::advance_encoder(int wheel, double d_counts, uint64_t t0_us, uint6
     state_[wheel] += fwd ? 1 : -1;
     const double frac = d_counts != 0.0 ? (static_cast<double>(boundary) - p0) / d_counts : 0.0;
     EncoderEdge e;
-    e.t_us = t0_us + static_cast<uint64_t>(std::llround(std::clamp(frac, 0.0, 1.0) *
-                                                        static_cast<double>(dt_us)));
+    e.t_us = t0_us + static_cast<uint64_t>(
+                         std::llround(std::clamp(frac, 0.0, 1.0) * static_cast<double>(dt_us)));
     e.wheel = static_cast<uint8_t>(wheel);
     if (config_.encoder == EncoderType::SingleChannel) {
       ++count_[wheel];
@@ -77,10 +79,9 @@ void RobotSim::advance_encoder(int wheel, double d_counts, uint64_t t0_us, uint6
 }
 
 std::vector<EncoderEdge> RobotSim::take_edges() {
-  std::stable_sort(edges_.begin(), edges_.end(),
-                   [](const EncoderEdge& a, const EncoderEdge& b) {
-                     return a.t_us != b.t_us ? a.t_us < b.t_us : a.wheel < b.wheel;
-                   });
+  std::stable_sort(edges_.begin(), edges_.end(), [](const EncoderEdge& a, const EncoderEdge& b) {
+    return a.t_us != b.t_us ? a.t_us < b.t_us : a.wheel < b.wheel;
+  });
   std::vector<EncoderEdge> out;
   out.swap(edges_);
   return out;
@@ -111,8 +112,7 @@ void RobotSim::step(uint64_t dt_us) {
   const double dth = (s_r - s_l) / base;
 
   // Move in pieces short enough not to jump over a wall; stop at the contact point.
-  const double piece_m =
-      0.25 * std::min(config_.robot_radius_m, world_.resolution_m());
+  const double piece_m = 0.25 * std::min(config_.robot_radius_m, world_.resolution_m());
   const int pieces = std::max(1, static_cast<int>(std::ceil(std::fabs(ds) / piece_m)));
   double done_m = 0.0;
   bool blocked = false;
@@ -178,7 +178,8 @@ void RobotSim::step(uint64_t dt_us) {
 }
 
 void Servo::set_target_rad(double target_rad) {
-  target_rad_ = std::clamp(target_rad, config_.min_deg * kPi / 180.0, config_.max_deg * kPi / 180.0);
+  target_rad_ =
+      std::clamp(target_rad, config_.min_deg * kPi / 180.0, config_.max_deg * kPi / 180.0);
 }
 
 void Servo::step(uint64_t dt_us) {

@@ -84,10 +84,10 @@ class Section {
     if (!node_.IsMap()) return;
     for (const auto& kv : node_) {
       if (!kv.first.IsScalar())  // e.g. "? [a, b] : 1": a key YAML allows but no name
-        throw SimError(path_, "bad key in " +
-                                  (prefix_.empty() ? std::string("the top level")
-                                                   : "'" + prefix_ + "'") +
-                                  ": expected a name");
+        throw SimError(path_,
+                       "bad key in " +
+                           (prefix_.empty() ? std::string("the top level") : "'" + prefix_ + "'") +
+                           ": expected a name");
       const std::string k = kv.first.Scalar();
       if (used_.count(k) == 0) throw SimError(path_, "unknown key '" + full(k) + "'");
     }
@@ -123,7 +123,9 @@ std::vector<std::string> robot_preset_names() {
   return {"thesis", "thesis_ideal", "handyboard"};
 }
 
-std::string default_robots_dir() { return HM_SIM_ROBOTS_DIR; }
+std::string default_robots_dir() {
+  return HM_SIM_ROBOTS_DIR;
+}
 
 RobotConfig load_robot_config(const std::string& path) {
   {
@@ -160,8 +162,8 @@ RobotConfig load_robot_config(const std::string& path) {
     } else if (enc == "single") {
       c.encoder = EncoderType::SingleChannel;
     } else {
-      throw SimError(path, "bad value for 'drive.encoder': expected quadrature or single, got '" +
-                               enc + "'");
+      throw SimError(
+          path, "bad value for 'drive.encoder': expected quadrature or single, got '" + enc + "'");
     }
     c.left_diameter_error = d.num("left_diameter_error", 0.0, -0.5, 0.5);
     c.right_diameter_error = d.num("right_diameter_error", 0.0, -0.5, 0.5);
@@ -258,9 +260,9 @@ RobotConfig load_robot_config(const std::string& path) {
 }
 
 RobotConfig load_robot(const std::string& name_or_path, const std::string& robots_dir) {
-  const bool is_path = name_or_path.find('/') != std::string::npos ||
-                       (name_or_path.size() > 5 &&
-                        name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0);
+  const bool is_path =
+      name_or_path.find('/') != std::string::npos ||
+      (name_or_path.size() > 5 && name_or_path.compare(name_or_path.size() - 5, 5, ".yaml") == 0);
   if (is_path) return load_robot_config(name_or_path);
   for (const std::string& p : robot_preset_names())
     if (p == name_or_path) return load_robot_config(robots_dir + "/" + p + ".yaml");

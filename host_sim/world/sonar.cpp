@@ -8,8 +8,8 @@ namespace hm {
 namespace sim {
 namespace {
 
-using geo::kPi;
 using geo::kDegToRad;
+using geo::kPi;
 
 }  // namespace
 
@@ -100,8 +100,8 @@ SonarReading SonarBank::fire(size_t i, uint64_t now_us, const World& world, cons
         r.echo = true;
         r.crosstalk = true;
         r.echo_us = static_cast<uint32_t>(heard_us);
-        r.range_m = static_cast<double>(heard_us) * 1e-6 *
-                    speed_of_sound_m_s(config_.temperature_c) / 2.0;
+        r.range_m =
+            static_cast<double>(heard_us) * 1e-6 * speed_of_sound_m_s(config_.temperature_c) / 2.0;
         r.true_range_m = 0.0;
       }
     }

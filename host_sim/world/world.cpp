@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <vector>
 
-
 namespace hm {
 namespace sim {
 
@@ -254,10 +253,11 @@ size_t World::count(int16_t value) const {
 //   point. For a straight boundary through the hit point both halves of the disc pull along the
 //   normal and the components along the wall cancel, also for walls rasterised at an angle (the
 //   staircase averages out; worst error seen over wall angles 0-90 degrees on a raster: about 4
-//   degrees with a 7-cell window, under 8 with 5 (the default), 15 with 3). Space behind a thin wall is not reachable, so it counts
-//   as wall and does not cancel the front side. At an inside corner n points along the bisector,
-//   which makes corners echo like the corner reflectors they are. A degenerate sum (or one facing
-//   away from the ray) falls back to the face of the cell the ray entered.
+//   degrees with a 7-cell window, under 8 with 5 (the default), 15 with 3). Space behind a thin
+//   wall is not reachable, so it counts as wall and does not cancel the front side. At an inside
+//   corner n points along the bisector, which makes corners echo like the corner reflectors they
+//   are. A degenerate sum (or one facing away from the ray) falls back to the face of the cell the
+//   ray entered.
 // - disc_free's fast path uses a chamfer (1, sqrt 2) distance transform divided by its worst-case
 //   overestimate of the Euclidean distance (sqrt(4 - 2 sqrt 2) = 1.0824), so it only answers
 //   "free" when the exact disc-against-squares test would; near walls the exact test runs.

@@ -65,8 +65,8 @@ World load_world(const std::string& yaml_path) {
   try {
     doc = YAML::LoadFile(yaml_path);
   } catch (const YAML::Exception& e) {
-    throw SimError(yaml_path, "bad YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) +
-                                  ")");
+    throw SimError(yaml_path,
+                   "bad YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
   }
   if (!doc.IsMap()) throw SimError(yaml_path, "bad YAML: expected a mapping of keys");
 
@@ -80,8 +80,7 @@ World load_world(const std::string& yaml_path) {
     throw SimError(yaml_path, "bad value for 'resolution': expected a positive number (m/cell)");
   const std::vector<double> origin =
       number_list(required(doc, yaml_path, "origin"), yaml_path, "origin", 3, "[x, y, yaw]");
-  const double negate_v =
-      number(required(doc, yaml_path, "negate"), yaml_path, "negate", "0 or 1");
+  const double negate_v = number(required(doc, yaml_path, "negate"), yaml_path, "negate", "0 or 1");
   if (negate_v != 0.0 && negate_v != 1.0)
     throw SimError(yaml_path, "bad value for 'negate': expected 0 or 1");
   const double occ = number(required(doc, yaml_path, "occupied_thresh"), yaml_path,
@@ -92,8 +91,7 @@ World load_world(const std::string& yaml_path) {
     throw SimError(yaml_path, "bad value for 'occupied_thresh': expected a number in [0, 1]");
   if (fre < 0.0 || fre > 1.0)
     throw SimError(yaml_path, "bad value for 'free_thresh': expected a number in [0, 1]");
-  if (fre > occ)
-    throw SimError(yaml_path, "bad value for 'free_thresh': above occupied_thresh");
+  if (fre > occ) throw SimError(yaml_path, "bad value for 'free_thresh': above occupied_thresh");
   MapMode mode = MapMode::Trinary;
   if (const YAML::Node m = doc["mode"]) {
     const std::string s = m.IsScalar() ? m.as<std::string>() : std::string();
@@ -104,8 +102,8 @@ World load_world(const std::string& yaml_path) {
     } else if (s == "raw") {
       mode = MapMode::Raw;
     } else {
-      throw SimError(yaml_path, "bad value for 'mode': expected trinary, scale or raw, got '" + s +
-                                    "'");
+      throw SimError(yaml_path,
+                     "bad value for 'mode': expected trinary, scale or raw, got '" + s + "'");
     }
   }
 
@@ -164,11 +162,11 @@ World load_world(const std::string& yaml_path) {
     const std::vector<double> v = number_list(s, yaml_path, "start", 3, "[x, y, theta]");
     int ix, iy;
     if (!world.cell_of(v[0], v[1], ix, iy))
-      throw SimError(yaml_path, "start pose (" + fmt_m(v[0]) + ", " + fmt_m(v[1]) +
-                                    ") is outside the map");
+      throw SimError(yaml_path,
+                     "start pose (" + fmt_m(v[0]) + ", " + fmt_m(v[1]) + ") is outside the map");
     if (world.is_solid(ix, iy))
-      throw SimError(yaml_path, "start pose (" + fmt_m(v[0]) + ", " + fmt_m(v[1]) +
-                                    ") is inside a wall");
+      throw SimError(yaml_path,
+                     "start pose (" + fmt_m(v[0]) + ", " + fmt_m(v[1]) + ") is inside a wall");
     world.start_ = Pose2{v[0], v[1], v[2]};
   }
   if (const YAML::Node l = doc["lights"]) {

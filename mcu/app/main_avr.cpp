@@ -24,7 +24,8 @@ int main() {
   boot.reset_cause_flags = static_cast<uint8_t>(mcusr & 0x1Fu);
   boot.last_assert_id = (mcusr & (1u << WDRF)) ? hm::g_last_assert_id : 0;
   if (boot.last_assert_id != 0) {
-    boot.reset_cause_flags = static_cast<uint8_t>(boot.reset_cause_flags | hm::proto::kResetSoftware);
+    boot.reset_cause_flags =
+        static_cast<uint8_t>(boot.reset_cause_flags | hm::proto::kResetSoftware);
   }
   hm::g_last_assert_id = 0;  // a later plain watchdog reset must not repeat this id
 

@@ -18,10 +18,10 @@
 #include "hm/core/grid.hpp"
 #include "hm/core/grid_trace.hpp"
 #include "hm/core/kinematics.hpp"
-#include "hm/proto/frame.hpp"
-#include "hm/proto/messages.hpp"
 #include "hm/core/sonar_ray.hpp"
 #include "hm/core/vfh.hpp"
+#include "hm/proto/frame.hpp"
+#include "hm/proto/messages.hpp"
 
 extern const uint8_t kGoldenTrace[] PROGMEM;
 extern const size_t kGoldenTraceLen;
@@ -35,8 +35,12 @@ void label(const char* s) {
   while (*s) GPIOR2 = static_cast<uint8_t>(*s++);
   GPIOR2 = 0;
 }
-inline void begin() { GPIOR0 = 1; }
-inline void end() { GPIOR0 = 2; }
+inline void begin() {
+  GPIOR0 = 1;
+}
+inline void end() {
+  GPIOR0 = 2;
+}
 void value(uint32_t v) {
   GPIOR0 = 3;
   for (uint8_t i = 0; i < 4; ++i) {
@@ -45,7 +49,9 @@ void value(uint32_t v) {
   }
 }
 
-hm::Status accept_strip(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
+hm::Status accept_strip(void*, const hm::EvictedStrip&) {
+  return hm::Status::Ok;
+}
 
 // Endpoint of an n-cell ray at angle a: the major axis spans exactly n - 1 cells.
 void ray_delta(hm::bam16_t a, uint8_t n, int16_t& dx, int16_t& dy) {
@@ -68,7 +74,8 @@ void bench_rays() {
     uint16_t cells = 0;
     label("ray80");
     begin();
-    hm::ray_update(g, x0, y0, static_cast<int16_t>(x0 + dx), static_cast<int16_t>(y0 + dy), hm::RayEnd::Hit, &cells);
+    hm::ray_update(g, x0, y0, static_cast<int16_t>(x0 + dx), static_cast<int16_t>(y0 + dy),
+                   hm::RayEnd::Hit, &cells);
     end();
     value(cells);
   }
@@ -150,9 +157,9 @@ void bench_window() {
 // One control tick of the firmware's control task, from the core's parts: odometry from an
 // encoder delta, every behaviour of the table, and the arbitration (the app adds only copying).
 void bench_control_tick() {
-  static constexpr hm::DriveGeometry kGeom = {HM_CFG_APP_WHEEL_DIAMETER_UM, HM_CFG_APP_WHEEL_BASE_UM,
-                                              HM_CFG_APP_COUNTS_PER_MOTOR_REV, HM_CFG_APP_GEAR_NUM,
-                                              HM_CFG_APP_GEAR_DEN};
+  static constexpr hm::DriveGeometry kGeom = {
+      HM_CFG_APP_WHEEL_DIAMETER_UM, HM_CFG_APP_WHEEL_BASE_UM, HM_CFG_APP_COUNTS_PER_MOTOR_REV,
+      HM_CFG_APP_GEAR_NUM, HM_CFG_APP_GEAR_DEN};
   static constexpr hm::OdometryParams kOdo = hm::make_odometry_params(kGeom);
   hm::Odometry odo(kOdo);
   hm::Arbiter<hm::kBehaviourCount> arb;
@@ -179,11 +186,13 @@ void bench_control_tick() {
   for (uint16_t k = 0; k < 50; ++k) {
     begin();
     odo.update(3, 4);
-    const hm::PoseMm p{hm::pose_x_mm(odo.pose()), hm::pose_y_mm(odo.pose()), hm::heading_bam(odo.pose())};
+    const hm::PoseMm p{hm::pose_x_mm(odo.pose()), hm::pose_y_mm(odo.pose()),
+                       hm::heading_bam(odo.pose())};
     in.x_mm = p.x_mm;
     in.y_mm = p.y_mm;
     in.heading_bam = p.heading_bam;
-    hm::behaviours_step(hm::kDefaultBehaviourConfig, in, static_cast<uint32_t>(k) * 20u, hm::DriveMode::Goal, st, arb);
+    hm::behaviours_step(hm::kDefaultBehaviourConfig, in, static_cast<uint32_t>(k) * 20u,
+                        hm::DriveMode::Goal, st, arb);
     volatile hm::MotorCmd out = arb.prioritize();
     (void)out;
     end();
@@ -272,12 +281,14 @@ int main() {
     const hm::SonarMount m = hm::make_sonar_mount(100, 0, 0);
     label("sonar_update 100mm");
     begin();
-    hm::sonar_update(g_grid.view(), f, m, hm::RangeSample{100, hm::Status::Ok}, hm::kDefaultSonarModel, st);
+    hm::sonar_update(g_grid.view(), f, m, hm::RangeSample{100, hm::Status::Ok},
+                     hm::kDefaultSonarModel, st);
     end();
     value(st.cells);
     label("sonar_update rejected");
     begin();
-    hm::sonar_update(g_grid.view(), f, m, hm::RangeSample{5, hm::Status::Ok}, hm::kDefaultSonarModel, st);
+    hm::sonar_update(g_grid.view(), f, m, hm::RangeSample{5, hm::Status::Ok},
+                     hm::kDefaultSonarModel, st);
     end();
     value(1);
     uint16_t cells = 0;

@@ -75,8 +75,8 @@ Status cobs_rx_push(CobsRxState* st, uint8_t* buf, size_t cap_bytes, uint8_t byt
 }  // namespace proto
 }  // namespace hm
 
-// Rationale. A COBS block is a code byte c (1..0xFF) followed by c - 1 non-zero data bytes; c < 0xFF
-// means "and then a 0x00", except at the end of the frame where that zero is implied by the
+// Rationale. A COBS block is a code byte c (1..0xFF) followed by c - 1 non-zero data bytes; c <
+// 0xFF means "and then a 0x00", except at the end of the frame where that zero is implied by the
 // delimiter and dropped. In-place encoding works because with fewer than 254 bytes no block is
 // ever full (c = 0xFF), so every data byte keeps its position shifted by the one leading code byte:
 // the encoder only overwrites each 0x00 with the distance to the next one. The decoder accepts

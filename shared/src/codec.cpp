@@ -32,9 +32,13 @@ void zero(T* out) {
   memset(static_cast<void*>(out), 0, sizeof(T));
 }
 
-size_t clamp_count(size_t count, size_t cap) { return count < cap ? count : cap; }
+size_t clamp_count(size_t count, size_t cap) {
+  return count < cap ? count : cap;
+}
 
-size_t packed_bytes(size_t cells) { return (cells + 1u) / 2u; }
+size_t packed_bytes(size_t cells) {
+  return (cells + 1u) / 2u;
+}
 
 // GridStrip and StripRestore share one layout.
 template <typename S>
@@ -80,7 +84,8 @@ void write_payload(Writer& w, const Hello& m) {
   w.put_u16(m.protocol_version);
   w.put_u32(m.schema_hash);
   w.put_u8(m.mcu_id);
-  for (size_t i = 0; i < Hello::kBoardNameBytes; ++i) w.put_u8(static_cast<uint8_t>(m.board_name[i]));
+  for (size_t i = 0; i < Hello::kBoardNameBytes; ++i)
+    w.put_u8(static_cast<uint8_t>(m.board_name[i]));
   w.put_u16(m.grid_w_cells);
   w.put_u16(m.grid_h_cells);
   w.put_u16(m.cell_mm);
@@ -96,7 +101,8 @@ Status decode_payload(const uint8_t* buf, size_t len, Hello* out) {
   out->protocol_version = r.get_u16();
   out->schema_hash = r.get_u32();
   out->mcu_id = r.get_u8();
-  for (size_t i = 0; i < Hello::kBoardNameBytes; ++i) out->board_name[i] = static_cast<char>(r.get_u8());
+  for (size_t i = 0; i < Hello::kBoardNameBytes; ++i)
+    out->board_name[i] = static_cast<char>(r.get_u8());
   out->grid_w_cells = r.get_u16();
   out->grid_h_cells = r.get_u16();
   out->cell_mm = r.get_u16();
@@ -204,7 +210,9 @@ Status decode_payload(const uint8_t* buf, size_t len, GridDelta* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const GridStrip& m) { write_strip(w, m); }
+void write_payload(Writer& w, const GridStrip& m) {
+  write_strip(w, m);
+}
 
 Status decode_payload(const uint8_t* buf, size_t len, GridStrip* out) {
   return read_strip(buf, len, out);
@@ -335,7 +343,9 @@ Status decode_payload(const uint8_t* buf, size_t len, Velocity* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const Mode& m) { w.put_u8(m.mode); }
+void write_payload(Writer& w, const Mode& m) {
+  w.put_u8(m.mode);
+}
 
 Status decode_payload(const uint8_t* buf, size_t len, Mode* out) {
   Reader r(buf, len);
@@ -361,7 +371,9 @@ Status decode_payload(const uint8_t* buf, size_t len, PoseCorrection* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const MapSnapshotRequest& m) { w.put_u8(m.flags); }
+void write_payload(Writer& w, const MapSnapshotRequest& m) {
+  w.put_u8(m.flags);
+}
 
 Status decode_payload(const uint8_t* buf, size_t len, MapSnapshotRequest* out) {
   Reader r(buf, len);
@@ -369,7 +381,9 @@ Status decode_payload(const uint8_t* buf, size_t len, MapSnapshotRequest* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const StripAck& m) { w.put_u16(m.strip_seq); }
+void write_payload(Writer& w, const StripAck& m) {
+  w.put_u16(m.strip_seq);
+}
 
 Status decode_payload(const uint8_t* buf, size_t len, StripAck* out) {
   Reader r(buf, len);
@@ -377,13 +391,17 @@ Status decode_payload(const uint8_t* buf, size_t len, StripAck* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const StripRestore& m) { write_strip(w, m); }
+void write_payload(Writer& w, const StripRestore& m) {
+  write_strip(w, m);
+}
 
 Status decode_payload(const uint8_t* buf, size_t len, StripRestore* out) {
   return read_strip(buf, len, out);
 }
 
-void write_payload(Writer& w, const Ping& m) { w.put_u32(m.token); }
+void write_payload(Writer& w, const Ping& m) {
+  w.put_u32(m.token);
+}
 
 Status decode_payload(const uint8_t* buf, size_t len, Ping* out) {
   Reader r(buf, len);
@@ -413,25 +431,44 @@ Status decode_payload(const uint8_t* buf, size_t len, SonarMounts* out) {
 
 const char* msg_type_name(MsgType t) {
   switch (t) {
-    case MsgType::Hello: return "Hello";
-    case MsgType::Telemetry: return "Telemetry";
-    case MsgType::SonarScan: return "SonarScan";
-    case MsgType::GridDelta: return "GridDelta";
-    case MsgType::GridStrip: return "GridStrip";
-    case MsgType::StatusLog: return "StatusLog";
-    case MsgType::Ack: return "Ack";
-    case MsgType::Pong: return "Pong";
-    case MsgType::SonarMounts: return "SonarMounts";
-    case MsgType::HelloRequest: return "HelloRequest";
-    case MsgType::Goal: return "Goal";
-    case MsgType::Waypoints: return "Waypoints";
-    case MsgType::Velocity: return "Velocity";
-    case MsgType::Mode: return "Mode";
-    case MsgType::PoseCorrection: return "PoseCorrection";
-    case MsgType::MapSnapshotRequest: return "MapSnapshotRequest";
-    case MsgType::StripAck: return "StripAck";
-    case MsgType::StripRestore: return "StripRestore";
-    case MsgType::Ping: return "Ping";
+    case MsgType::Hello:
+      return "Hello";
+    case MsgType::Telemetry:
+      return "Telemetry";
+    case MsgType::SonarScan:
+      return "SonarScan";
+    case MsgType::GridDelta:
+      return "GridDelta";
+    case MsgType::GridStrip:
+      return "GridStrip";
+    case MsgType::StatusLog:
+      return "StatusLog";
+    case MsgType::Ack:
+      return "Ack";
+    case MsgType::Pong:
+      return "Pong";
+    case MsgType::SonarMounts:
+      return "SonarMounts";
+    case MsgType::HelloRequest:
+      return "HelloRequest";
+    case MsgType::Goal:
+      return "Goal";
+    case MsgType::Waypoints:
+      return "Waypoints";
+    case MsgType::Velocity:
+      return "Velocity";
+    case MsgType::Mode:
+      return "Mode";
+    case MsgType::PoseCorrection:
+      return "PoseCorrection";
+    case MsgType::MapSnapshotRequest:
+      return "MapSnapshotRequest";
+    case MsgType::StripAck:
+      return "StripAck";
+    case MsgType::StripRestore:
+      return "StripRestore";
+    case MsgType::Ping:
+      return "Ping";
   }
   return "?";
 }

@@ -7,8 +7,8 @@
 namespace hm {
 namespace proto {
 
-Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, uint8_t* out,
-                    size_t cap_bytes, size_t* wire_bytes) {
+Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, uint8_t* out, size_t cap_bytes,
+                    size_t* wire_bytes) {
   *wire_bytes = 0;
   if (payload_bytes > kMaxPayloadBytes) return Status::BadLength;
   const size_t raw_bytes = kFrameHeaderBytes + payload_bytes + kFrameCrcBytes;
@@ -40,7 +40,8 @@ Status parse_frame(const uint8_t* raw, size_t raw_bytes, Frame* out) {
   }
   const size_t body = raw_bytes - kFrameCrcBytes;
   // Shift as uint16_t (unsigned int on AVR, int on x86): never a shift into a 16-bit int's sign.
-  const uint16_t sent = static_cast<uint16_t>(raw[body] | (static_cast<uint16_t>(raw[body + 1]) << 8));
+  const uint16_t sent =
+      static_cast<uint16_t>(raw[body] | (static_cast<uint16_t>(raw[body + 1]) << 8));
   if (crc16(raw, body) != sent) return Status::BadCrc;
   if ((raw[0] >> 6) != kFrameVersion) return Status::Mismatch;
   const uint8_t type = static_cast<uint8_t>(raw[0] & 0x3Fu);
@@ -55,9 +56,9 @@ Status parse_frame(const uint8_t* raw, size_t raw_bytes, Frame* out) {
 // Instantiated here so that the templates are compiled with the firmware flags (and for the AVR)
 // by the library build itself; --gc-sections drops what a firmware does not use.
 template class FrameDecoder<kDefaultDecoderBytes, uint16_t>;
-#define HM_INSTANTIATE(M)                                                                   \
-  template Status encode_frame<M>(const M&, uint8_t, uint8_t*, size_t, size_t*);           \
-  template Status FrameEncoder::encode<M>(const M&, uint8_t*, size_t, size_t*);            \
+#define HM_INSTANTIATE(M)                                                        \
+  template Status encode_frame<M>(const M&, uint8_t, uint8_t*, size_t, size_t*); \
+  template Status FrameEncoder::encode<M>(const M&, uint8_t*, size_t, size_t*);  \
   template Status decode_message<M>(const Frame&, M*);
 HM_INSTANTIATE(Hello)
 HM_INSTANTIATE(Telemetry)

@@ -90,8 +90,9 @@ std::string png_header(uint32_t w, uint32_t h) {
          png_chunk("IDAT", "");
 }
 
-const std::string kKeys = "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
-                          "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+const std::string kKeys =
+    "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+    "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
 
 // One world-loader row: the YAML (empty: not created) and its image; the exact SimError parts.
 struct WorldCase {
@@ -137,24 +138,29 @@ TEST(BadInput, WorldFilesGiveExactErrors) {
        "bad YAML: expected a mapping of keys"},
       {"empty_yaml", " ", "", "empty_yaml.yaml", "bad YAML: expected a mapping of keys"},
       {"no_image_key", kKeys, "", "no_image_key.yaml", "missing key 'image'"},
-      {"no_resolution", img + "origin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
-                              "free_thresh: 0.196\n",
+      {"no_resolution",
+       img + "origin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
+             "free_thresh: 0.196\n",
        "", "no_resolution.yaml", "missing key 'resolution'"},
       {"no_origin", img + "resolution: 0.1\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
        "", "no_origin.yaml", "missing key 'origin'"},
-      {"no_negate", img + "resolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\n"
-                          "free_thresh: 0.196\n",
+      {"no_negate",
+       img + "resolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\n"
+             "free_thresh: 0.196\n",
        "", "no_negate.yaml", "missing key 'negate'"},
       {"no_occupied", img + "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\nfree_thresh: 0.196\n",
        "", "no_occupied.yaml", "missing key 'occupied_thresh'"},
       {"no_free", img + "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n",
        "", "no_free.yaml", "missing key 'free_thresh'"},
-      {"origin_text", img + "resolution: 0.1\norigin: here\nnegate: 0\noccupied_thresh: 0.65\n"
-                            "free_thresh: 0.196\n",
+      {"origin_text",
+       img + "resolution: 0.1\norigin: here\nnegate: 0\noccupied_thresh: 0.65\n"
+             "free_thresh: 0.196\n",
        "", "origin_text.yaml", "bad value for 'origin': expected [x, y, yaw]"},
-      {"resolution_inf", img + "resolution: .inf\norigin: [0, 0, 0]\nnegate: 0\n"
-                               "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
-       "", "resolution_inf.yaml", "bad value for 'resolution': expected a positive number (m/cell)"},
+      {"resolution_inf",
+       img + "resolution: .inf\norigin: [0, 0, 0]\nnegate: 0\n"
+             "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+       "", "resolution_inf.yaml",
+       "bad value for 'resolution': expected a positive number (m/cell)"},
       {"start_in_wall", img + kKeys + "start: [0.15, 0.05, 0]\n",
        std::string("P5\n3 1\n255\n\xfe\x00\xfe", 14), "start_in_wall.yaml",
        "start pose (0.150, 0.050) is inside a wall"},
@@ -163,8 +169,8 @@ TEST(BadInput, WorldFilesGiveExactErrors) {
       // Regression (fuzz_world): a huge start coordinate used to overflow the cell conversion.
       {"start_far_away", img + kKeys + "start: [1e12, 0.05, 0]\n", p5_2x2, "start_far_away.yaml",
        "start pose (1000000000000.000, 0.050) is outside the map"},
-      {"start_two_numbers", img + kKeys + "start: [0.05, 0.05]\n", p5_2x2,
-       "start_two_numbers.yaml", "bad value for 'start': expected [x, y, theta]"},
+      {"start_two_numbers", img + kKeys + "start: [0.05, 0.05]\n", p5_2x2, "start_two_numbers.yaml",
+       "bad value for 'start': expected [x, y, theta]"},
   };
   for (const WorldCase& c : cases) {
     SCOPED_TRACE(c.name);
@@ -194,13 +200,14 @@ TEST(BadInput, ScaleModeWithEqualThresholdsLoads) {
   char yaml[256];
   std::snprintf(yaml, sizeof yaml,
                 "image: s.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\nmode: scale\n"
-                "occupied_thresh: %.17g\nfree_thresh: %.17g\n", thr, thr);
+                "occupied_thresh: %.17g\nfree_thresh: %.17g\n",
+                thr, thr);
   write_file(tmp / "s.yaml", yaml);
   write_file(tmp / "s.pgm", std::string("P5\n3 1\n255\n\x98\x99\x9a", 14));
   const hm::sim::World w = hm::sim::load_world((tmp / "s.yaml").string());
   EXPECT_EQ(w.cell(0, 0), hm::sim::kCellOccupied);  // 152: p above the threshold
-  EXPECT_EQ(w.cell(1, 0), 1);                        // 153: p == both thresholds
-  EXPECT_EQ(w.cell(2, 0), hm::sim::kCellFree);       // 154: p below
+  EXPECT_EQ(w.cell(1, 0), 1);                       // 153: p == both thresholds
+  EXPECT_EQ(w.cell(2, 0), hm::sim::kCellFree);      // 154: p below
   fs::remove_all(tmp);
 }
 
@@ -213,8 +220,9 @@ struct RobotCase {
 
 TEST(BadInput, RobotConfigsGiveExactErrors) {
   const fs::path tmp = temp_dir("robot");
-  const std::string drive = "drive: {wheel_diameter_m: 0.05, base_width_m: 0.2, robot_radius_m: "
-                            "0.1, counts_per_rev: 10, max_motor_rpm: 100}\n";
+  const std::string drive =
+      "drive: {wheel_diameter_m: 0.05, base_width_m: 0.2, robot_radius_m: "
+      "0.1, counts_per_rev: 10, max_motor_rpm: 100}\n";
   const std::string sonar = "sonar: {mounts: [[0, 0, 0]]}\n";
   const RobotCase cases[] = {
       {"tank", "", "tank", "unknown robot preset (known: thesis, thesis_ideal, handyboard)"},
@@ -224,14 +232,16 @@ TEST(BadInput, RobotConfigsGiveExactErrors) {
        "bad value for 'drive.wheel_diameter_m': -1 is outside [0.001, 1]"},
       {"text_wheel", "name: r\ndrive: {wheel_diameter_m: big}\n" + sonar, "",
        "bad value for 'drive.wheel_diameter_m': expected a number"},
-      {"bad_encoder", "name: r\n" + drive.substr(0, drive.size() - 2) + ", encoder: optical}\n" +
-                          sonar,
-       "", "bad value for 'drive.encoder': expected quadrature or single, got 'optical'"},
+      {"bad_encoder",
+       "name: r\n" + drive.substr(0, drive.size() - 2) + ", encoder: optical}\n" + sonar, "",
+       "bad value for 'drive.encoder': expected quadrature or single, got 'optical'"},
       {"unknown_key", "name: r\n" + drive + sonar + "wings: 2\n", "", "unknown key 'wings'"},
       {"no_drive", "name: r\n" + sonar, "", "missing key 'drive'"},
       {"no_mounts", "name: r\n" + drive, "", "missing key 'sonar.mounts'"},
-      {"ranges_swapped", "name: r\n" + drive + "sonar: {mounts: [[0, 0, 0]], min_range_m: 2, "
-                                               "max_range_m: 1}\n",
+      {"ranges_swapped",
+       "name: r\n" + drive +
+           "sonar: {mounts: [[0, 0, 0]], min_range_m: 2, "
+           "max_range_m: 1}\n",
        "", "bad value for 'sonar.max_range_m': not above sonar.min_range_m"},
       {"mount_shape", "name: r\n" + drive + "sonar: {mounts: [[0, 0]]}\n", "",
        "bad value for 'sonar.mounts': expected [[x_m, y_m, yaw_deg], ...]"},
@@ -241,8 +251,8 @@ TEST(BadInput, RobotConfigsGiveExactErrors) {
        "bad value for 'sonar.crosstalk': expected true or false"},
       // Regression (fuzz_robot): a non-scalar key made the unknown-key check throw a yaml-cpp
       // conversion error instead of a SimError.
-      {"sequence_key", "name: r\n" + drive.substr(0, drive.size() - 2) + ", [x]: 1}\n" + sonar,
-       "", "bad key in 'drive': expected a name"},
+      {"sequence_key", "name: r\n" + drive.substr(0, drive.size() - 2) + ", [x]: 1}\n" + sonar, "",
+       "bad key in 'drive': expected a name"},
       {"sequence_key_top", "name: r\n" + drive + sonar + "? [a, b]\n: 1\n", "",
        "bad key in the top level: expected a name"},
   };
@@ -283,10 +293,14 @@ TEST(BadInput, FirmwareRejectsOutOfRangeReadingsWithoutWriting) {
   using S = hm::SonarStats;
   const ReadingCase cases[] = {
       {"zero", {0, hm::Status::Ok}, hm::Status::BelowMinRange, &S::below_min},
-      {"one_below_min", {uint16_t(model.min_range_mm - 1), hm::Status::Ok},
-       hm::Status::BelowMinRange, &S::below_min},
-      {"one_above_max", {uint16_t(model.max_range_mm + 1), hm::Status::Ok},
-       hm::Status::AboveMaxRange, &S::above_max},
+      {"one_below_min",
+       {uint16_t(model.min_range_mm - 1), hm::Status::Ok},
+       hm::Status::BelowMinRange,
+       &S::below_min},
+      {"one_above_max",
+       {uint16_t(model.max_range_mm + 1), hm::Status::Ok},
+       hm::Status::AboveMaxRange,
+       &S::above_max},
       {"max_u16", {0xFFFF, hm::Status::Ok}, hm::Status::AboveMaxRange, &S::above_max},
       {"flagged_invalid", {1000, hm::Status::Invalid}, hm::Status::Invalid, &S::invalid},
       {"flagged_timeout", {1000, hm::Status::Timeout}, hm::Status::Invalid, &S::invalid},
@@ -326,8 +340,7 @@ TEST(BadInput, FirmwareRejectsOutOfRangeReadingsWithoutWriting) {
 struct Pty {
   Pty() {
     master = ::posix_openpt(O_RDWR | O_NOCTTY);
-    if (master >= 0 && ::grantpt(master) == 0 && ::unlockpt(master) == 0)
-      slave = ::ptsname(master);
+    if (master >= 0 && ::grantpt(master) == 0 && ::unlockpt(master) == 0) slave = ::ptsname(master);
   }
   ~Pty() {
     if (master >= 0) ::close(master);
@@ -366,8 +379,8 @@ TEST(BadInput, SerialPortsGiveExactErrors) {
       {"busy", busy.slave, 115200, hm::link::SerialError::Busy,
        "serial port " + busy.slave + ": busy (another program has it open)"},
       {"baud_12345", busy.slave, 12345, hm::link::SerialError::UnsupportedBaud,
-       "serial port " + busy.slave + ": unsupported baud rate 12345 (supported: " +
-           hm::link::supported_baud_list() + ")"},
+       "serial port " + busy.slave +
+           ": unsupported baud rate 12345 (supported: " + hm::link::supported_baud_list() + ")"},
       {"baud_zero", "/dev/ttyNOPE", 0, hm::link::SerialError::UnsupportedBaud,
        "serial port /dev/ttyNOPE: unsupported baud rate 0 (supported: " +
            hm::link::supported_baud_list() + ")"},
@@ -401,8 +414,7 @@ TEST(BadInput, SerialPortNotPermittedForAnotherUser) {
     if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(2);
     hm::link::SerialTransport t;
     t.open(pty.slave, 115200);
-    const std::string msg =
-        std::to_string(static_cast<int>(t.error_kind())) + "|" + t.last_error();
+    const std::string msg = std::to_string(static_cast<int>(t.error_kind())) + "|" + t.last_error();
     if (::write(fds[1], msg.data(), msg.size()) < 0) ::_exit(3);
     ::_exit(0);
   }

@@ -29,7 +29,9 @@ BridgeConfig quiet_config(const std::string& explore = "none") {
 
 struct Harness {
   explicit Harness(BridgeConfig cfg = quiet_config()) : core(std::move(cfg)) {}
-  void feed(const std::vector<uint8_t>& bytes, double now_s) { core.on_bytes(bytes.data(), bytes.size(), now_s); }
+  void feed(const std::vector<uint8_t>& bytes, double now_s) {
+    core.on_bytes(bytes.data(), bytes.size(), now_s);
+  }
   std::vector<RxFrame> poll(double now_s) {
     std::vector<uint8_t> tx;
     core.poll(now_s, tx);
@@ -51,7 +53,8 @@ proto::Ack ack_of(const RxFrame& f) {
 }
 
 bool is_command(const RxFrame& f) {
-  return f.type == proto::MsgType::Goal || f.type == proto::MsgType::Waypoints || f.type == proto::MsgType::Mode;
+  return f.type == proto::MsgType::Goal || f.type == proto::MsgType::Waypoints ||
+         f.type == proto::MsgType::Mode;
 }
 
 std::string hex8(uint32_t v) {
@@ -69,7 +72,8 @@ TEST(LinkCore, AcceptsMatchingHelloAndSendsModeAndPing) {
   const auto out = h.poll(0.0);
   const auto modes = of_type(out, proto::MsgType::Mode);
   ASSERT_EQ(modes.size(), 1u);
-  EXPECT_EQ(modes[0].as<proto::Mode>().mode, static_cast<uint8_t>(proto::RobotMode::Explore));  // explore none
+  EXPECT_EQ(modes[0].as<proto::Mode>().mode,
+            static_cast<uint8_t>(proto::RobotMode::Explore));  // explore none
   EXPECT_EQ(of_type(out, proto::MsgType::Ping).size(), 1u);
   EXPECT_EQ(of_type(out, proto::MsgType::HelloRequest).size(), 0u);
 }
@@ -143,10 +147,9 @@ TEST(LinkCore, RefusesOtherProtocolVersionByName) {
   ASSERT_EQ(req.size(), 1u);  // asks for a Hello while unlinked
   h.feed(h.fw.frame(FakeFirmware::hello(proto::kProtocolVersion + 1)), 0.1);
   EXPECT_FALSE(h.core.linked());
-  EXPECT_EQ(h.core.handshake_error(), "firmware refused: protocol version " +
-                                          std::to_string(proto::kProtocolVersion + 1) +
-                                          " differs from the bridge's " +
-                                          std::to_string(proto::kProtocolVersion));
+  EXPECT_EQ(h.core.handshake_error(),
+            "firmware refused: protocol version " + std::to_string(proto::kProtocolVersion + 1) +
+                " differs from the bridge's " + std::to_string(proto::kProtocolVersion));
   // Commands are not sent and firmware data is ignored while refused.
   h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.2);
   EXPECT_EQ(h.core.stats().telemetry, 0u);
@@ -170,9 +173,11 @@ TEST(LinkCore, RefusesOtherSchemaHashByName) {
   h.feed(h.fw.frame(FakeFirmware::hello(proto::kProtocolVersion, other)), 0.0);
   EXPECT_FALSE(h.core.linked());
   EXPECT_EQ(h.core.handshake_error(), "firmware refused: schema hash 0x" + hex8(other) +
-                                          " differs from the bridge's 0x" + hex8(proto::kSchemaHash));
+                                          " differs from the bridge's 0x" +
+                                          hex8(proto::kSchemaHash));
   EXPECT_EQ(handshake_refusal(proto::kProtocolVersion, 0xdeadbeefu),
-            "firmware refused: schema hash 0xdeadbeef differs from the bridge's 0x" + hex8(proto::kSchemaHash));
+            "firmware refused: schema hash 0xdeadbeef differs from the bridge's 0x" +
+                hex8(proto::kSchemaHash));
   // A version mismatch is reported first (it explains the hash too).
   EXPECT_EQ(handshake_refusal(7, 0xdeadbeefu).rfind("firmware refused: protocol version 7", 0), 0u);
 }
@@ -212,7 +217,9 @@ TEST(LinkCore, BoardResetKeepsMapAndReregistersPose) {
   cfg.pose_correction_hz = 0.0;  // only the re-registration correction
   Harness h(cfg);
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
-  for (int i = 1; i <= 10; ++i) h.feed(h.fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 100 * i, 0, 0)), 0.1 * i);
+  for (int i = 1; i <= 10; ++i)
+    h.feed(h.fw.frame(FakeFirmware::telemetry(100u * static_cast<uint32_t>(i), 100 * i, 0, 0)),
+           0.1 * i);
   proto::GridStrip s{};
   s.strip_seq = 5;
   s.origin_x_cells = 30;
@@ -386,7 +393,7 @@ TEST(LinkCore, SonarScanMarksEchoCellAndClearsBeam) {
   // (22, 0) of 5 cm cells, where the sonar model puts it (an occupied cell echoes from its face).
   const mapping::GlobalMap& m = h.core.map();
   EXPECT_GT(std::max(m.logodds(mapping::Cell{21, 0}), m.logodds(mapping::Cell{22, 0})), 0.0);
-  EXPECT_LT(m.logodds(mapping::Cell{10, 0}), 0.0);   // x = 0.525 m: inside the beam, free
+  EXPECT_LT(m.logodds(mapping::Cell{10, 0}), 0.0);     // x = 0.525 m: inside the beam, free
   EXPECT_FALSE(m.logodds_seen(mapping::Cell{30, 0}));  // beyond the echo: untouched
   EXPECT_EQ(h.core.stats().sonar_readings_used, 5u);
 }
@@ -409,8 +416,8 @@ TEST(LinkCore, SweptSonarReadingsAreMappedAtTheirServoBearings) {
   const mapping::GlobalMap& m = h.core.map();
   // +90 deg is bearing -16384 + 12 * 2731 = 16388 bam (90.02 deg): the echo at (0.05, 1.0) m.
   EXPECT_GT(m.logodds(m.cell_of(0.05, 1.0)), 0.0);
-  EXPECT_LE(m.logodds(m.cell_of(1.05, 0.0)), 0.0);     // no obstacle mapped straight ahead
-  EXPECT_LT(m.logodds(m.cell_of(0.55, 0.0)), 0.0);     // step 6's no-echo clears ahead
+  EXPECT_LE(m.logodds(m.cell_of(1.05, 0.0)), 0.0);  // no obstacle mapped straight ahead
+  EXPECT_LT(m.logodds(m.cell_of(0.55, 0.0)), 0.0);  // step 6's no-echo clears ahead
   EXPECT_EQ(h.core.stats().sonar_readings_used, 10u);
 }
 
@@ -468,7 +475,9 @@ TEST(LinkCore, PumpsTheImuSourceUpToEachTelemetry) {
   fusion::SimulatedImu imu;
   BridgeCore core(quiet_config(), &imu);
   FakeFirmware fw;
-  auto feed = [&](const std::vector<uint8_t>& b, double now) { core.on_bytes(b.data(), b.size(), now); };
+  auto feed = [&](const std::vector<uint8_t>& b, double now) {
+    core.on_bytes(b.data(), b.size(), now);
+  };
   feed(fw.frame(FakeFirmware::hello()), 0.0);
   for (int k = 0; k <= 200; ++k) {
     fusion::ImuSample s;

@@ -48,7 +48,8 @@ struct Loop {
     const int steps = static_cast<int>(dt_s * 1000.0 + 0.5);
     for (int i = 0; i < steps; ++i) {
       b.advance_us(1000);
-      if (counts_per_10ms != 0 && i % 10 == 0) b.add_encoder_counts(counts_per_10ms, counts_per_10ms);
+      if (counts_per_10ms != 0 && i % 10 == 0)
+        b.add_encoder_counts(counts_per_10ms, counts_per_10ms);
       app::app_step(b.time_us());
       now_s += 0.001;
       const std::vector<uint8_t> rx = b.take_tx();
@@ -78,11 +79,11 @@ TEST(LinkFirmware, HandshakeKeepaliveModeAndCorrections) {
   EXPECT_EQ(s.handshake_refusals, 0u);
   EXPECT_EQ(s.resyncs, 0u);
   EXPECT_EQ(s.decode_errors, 0u);
-  EXPECT_GE(s.telemetry, 25u);                 // 10 Hz
-  EXPECT_GE(s.pongs, 10u);                     // 4 Hz pings answered
-  EXPECT_TRUE(app::app_status().link_up);      // keepalive: the firmware sees a live link
+  EXPECT_GE(s.telemetry, 25u);             // 10 Hz
+  EXPECT_GE(s.pongs, 10u);                 // 4 Hz pings answered
+  EXPECT_TRUE(app::app_status().link_up);  // keepalive: the firmware sees a live link
   EXPECT_EQ(app::app_status().robot_mode, static_cast<uint8_t>(proto::RobotMode::Explore));
-  EXPECT_GE(s.pose_corrections_applied, 4u);   // 2 Hz, accepted (time_ms matched a snapshot)
+  EXPECT_GE(s.pose_corrections_applied, 4u);  // 2 Hz, accepted (time_ms matched a snapshot)
   EXPECT_EQ(s.pose_corrections_rejected, 0u);
   EXPECT_EQ(s.commands_rejected, 0u);
   EXPECT_EQ(app::app_status().rx_rejected, 0u);
@@ -172,7 +173,8 @@ TEST(LinkFirmware, RealBridgeBinaryOverPty) {
   bool link_seen = false;
   while (std::chrono::steady_clock::now() - start < std::chrono::seconds(4)) {
     const auto elapsed_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-        std::chrono::steady_clock::now() - start).count();
+                                std::chrono::steady_clock::now() - start)
+                                .count();
     while (fw_ms < static_cast<uint32_t>(elapsed_ms)) {
       uint8_t buf[256];
       const ssize_t n = ::read(master, buf, sizeof(buf));

@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <deque>
 #include <vector>
 
@@ -30,7 +30,9 @@ constexpr double kBase_m = 0.150;
 constexpr double kMmPerCount = 2.75;  // 42 mm wheels, 48 counts a turn
 constexpr double kMotorTau_s = 0.05;
 
-double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
+double wrap(double a) {
+  return std::remainder(a, 2.0 * kPi);
+}
 
 /// One commanded segment: body speed and yaw rate for a duration; both zero = motors off.
 struct Segment {
@@ -46,7 +48,7 @@ std::vector<Segment> drive() {
     d.push_back({0.0, 0.0, 0.3});
     d.push_back({0.0, 2.5, 0.7});  // spin ~100 degrees
     d.push_back({0.0, 0.0, 0.25});
-    d.push_back({0.25, 0.8, 2.0});  // arc left
+    d.push_back({0.25, 0.8, 2.0});   // arc left
     d.push_back({0.20, -1.1, 1.5});  // arc right, no stop between
     d.push_back({0.0, 0.0, lap % 2 == 0 ? 1.5 : 0.2});
     d.push_back({-0.15, 0.0, 1.0});  // reverse
@@ -63,8 +65,8 @@ class Rig {
  public:
   struct Options {
     double clock_offset_s = 1234.5678;  ///< bridge clock - firmware clock
-    uint32_t send_delay_ms = 4;         ///< sensing -> Telemetry task -> end of the frame on the wire
-    uint32_t link_delay_ms = 2;         ///< one way, Pings, Pongs, corrections and Acks
+    uint32_t send_delay_ms = 4;  ///< sensing -> Telemetry task -> end of the frame on the wire
+    uint32_t link_delay_ms = 2;  ///< one way, Pings, Pongs, corrections and Acks
     double gyro_bias_rad_s = 0.0;
     double pose_correction_hz = 0.0;
   };
@@ -83,13 +85,17 @@ class Rig {
       const uint32_t end_ms = t_ms + static_cast<uint32_t>(std::lround(seg.duration_s * 1000.0));
       for (; t_ms < end_ms; ++t_ms) step(t_ms, seg, e);
     }
-    e.end_pos_m = std::hypot(core_.fused_pose().x_m - truth_at_stamp_.x, core_.fused_pose().y_m - truth_at_stamp_.y);
-    e.end_odo_m = std::hypot(odo_at_stamp_.x - truth_at_stamp_.x, odo_at_stamp_.y - truth_at_stamp_.y);
-    std::printf("[ fusion ] %.0f s: fused heading error max %.2e rad, position max %.4f m, end %.4f m "
-                "(odometry %.4f m), bias %.2e rad/s, %llu rest intervals, %llu corrections\n",
-                t_ms / 1000.0, e.max_theta_rad, e.max_pos_m, e.end_pos_m, e.end_odo_m,
-                core_.ekf().gyro_bias_rad_s(), static_cast<unsigned long long>(core_.stats().rest_intervals),
-                static_cast<unsigned long long>(core_.stats().pose_corrections_applied));
+    e.end_pos_m = std::hypot(core_.fused_pose().x_m - truth_at_stamp_.x,
+                             core_.fused_pose().y_m - truth_at_stamp_.y);
+    e.end_odo_m =
+        std::hypot(odo_at_stamp_.x - truth_at_stamp_.x, odo_at_stamp_.y - truth_at_stamp_.y);
+    std::printf(
+        "[ fusion ] %.0f s: fused heading error max %.2e rad, position max %.4f m, end %.4f m "
+        "(odometry %.4f m), bias %.2e rad/s, %llu rest intervals, %llu corrections\n",
+        t_ms / 1000.0, e.max_theta_rad, e.max_pos_m, e.end_pos_m, e.end_odo_m,
+        core_.ekf().gyro_bias_rad_s(),
+        static_cast<unsigned long long>(core_.stats().rest_intervals),
+        static_cast<unsigned long long>(core_.stats().pose_corrections_applied));
     return e;
   }
   const BridgeCore& core() const { return core_; }
@@ -116,7 +122,9 @@ class Rig {
     return c;
   }
   double bridge_s(uint32_t t_ms) const { return t_ms / 1000.0 + o_.clock_offset_s; }
-  void feed(const std::vector<uint8_t>& b, uint32_t t_ms) { core_.on_bytes(b.data(), b.size(), bridge_s(t_ms)); }
+  void feed(const std::vector<uint8_t>& b, uint32_t t_ms) {
+    core_.on_bytes(b.data(), b.size(), bridge_s(t_ms));
+  }
 
   void step(uint32_t t_ms, const Segment& seg, Error& e) {
     physics(seg);
@@ -163,7 +171,8 @@ class Rig {
   void sense() {
     const int32_t cl = static_cast<int32_t>(std::floor(wheel_l_m_ * 1000.0 / kMmPerCount));
     const int32_t cr = static_cast<int32_t>(std::floor(wheel_r_m_ * 1000.0 / kMmPerCount));
-    const double dl = (cl - counts_l_) * kMmPerCount / 1000.0, dr = (cr - counts_r_) * kMmPerCount / 1000.0;
+    const double dl = (cl - counts_l_) * kMmPerCount / 1000.0,
+                 dr = (cr - counts_r_) * kMmPerCount / 1000.0;
     counts_l_ = cl;
     counts_r_ = cr;
     const double ds = 0.5 * (dl + dr), dth = (dr - dl) / kBase_m;
@@ -177,12 +186,14 @@ class Rig {
     const int32_t y_mm = static_cast<int32_t>(std::lround(odo_.y * 1000.0));
     double turns = odo_.th / (2.0 * kPi);
     turns -= std::floor(turns);
-    const uint16_t bam = static_cast<uint16_t>(static_cast<uint32_t>(std::lround(turns * 65536.0)) & 0xFFFFu);
+    const uint16_t bam =
+        static_cast<uint16_t>(static_cast<uint32_t>(std::lround(turns * 65536.0)) & 0xFFFFu);
     proto::Telemetry t = FakeFirmware::telemetry(t_ms, x_mm, y_mm, bam);
     t.enc_left_counts = counts_l_;
     t.enc_right_counts = counts_r_;
     const int16_t duty = motors_on_ ? 500 : 0;
-    t.motor_left_permille = seg.omega_rad_s > 0.0 && seg.v_m_s == 0.0 ? static_cast<int16_t>(-duty) : duty;
+    t.motor_left_permille =
+        seg.omega_rad_s > 0.0 && seg.v_m_s == 0.0 ? static_cast<int16_t>(-duty) : duty;
     t.motor_right_permille = duty;
     history_.push_back(Snapshot{t_ms, x_mm, y_mm, bam});
     if (history_.size() > 4) history_.pop_front();
@@ -238,7 +249,8 @@ class Rig {
     pending_truth_.pop_front();
     pending_odo_.pop_front();
     const mapping::Pose2 f = core_.fused_pose();
-    e.max_pos_m = std::max(e.max_pos_m, std::hypot(f.x_m - truth_at_stamp_.x, f.y_m - truth_at_stamp_.y));
+    e.max_pos_m =
+        std::max(e.max_pos_m, std::hypot(f.x_m - truth_at_stamp_.x, f.y_m - truth_at_stamp_.y));
     e.max_theta_rad = std::max(e.max_theta_rad, std::fabs(wrap(f.theta_rad - truth_at_stamp_.th)));
   }
 
@@ -267,7 +279,7 @@ TEST(LinkFusion, PerfectInputsGiveThePoseOfTheTruth) {
   EXPECT_LT(e.max_pos_m, 0.01);
   EXPECT_LT(e.end_pos_m, e.end_odo_m + 0.005);
   EXPECT_LT(std::fabs(rig.core().ekf().gyro_bias_rad_s()), 1e-6);
-  EXPECT_GT(rig.core().stats().rest_intervals, 30u);   // the long rests, not the coasting stops
+  EXPECT_GT(rig.core().stats().rest_intervals, 30u);  // the long rests, not the coasting stops
   EXPECT_LT(rig.core().stats().rest_intervals, 100u);
 }
 

@@ -19,8 +19,8 @@ namespace {
 
 struct StripCase {
   const char* name;
-  std::vector<int> seqs;          ///< strip numbers in arrival order; -1 = board reset
-  std::vector<bool> applied;      ///< on_strip()'s answer per strip (resets skipped)
+  std::vector<int> seqs;      ///< strip numbers in arrival order; -1 = board reset
+  std::vector<bool> applied;  ///< on_strip()'s answer per strip (resets skipped)
   uint64_t missing, gaps, duplicates;
 };
 
@@ -127,9 +127,10 @@ TEST(ScanRegistration, ReadingsWithoutAMountAreSkipped) {
   const mapping::RangeReading r[] = {{0, 1.0, true}, {1, 0.0, false}, {5, 1.0, true}};
   EXPECT_EQ(reg.integrate(map, 0, at, r, 3), 2u);
   double best = -1.0;  // sensor 0's echo, 1 m ahead of it (x = 1.09 m, within a cell or so)
-  for (double x = 1.0; x <= 1.2; x += 0.05) best = std::max(best, map.logodds(map.cell_of(x, 0.025)));
+  for (double x = 1.0; x <= 1.2; x += 0.05)
+    best = std::max(best, map.logodds(map.cell_of(x, 0.025)));
   EXPECT_GT(best, 0.0);
-  EXPECT_LT(map.logodds(map.cell_of(-0.5, 0.025)), 0.0);  // sensor 1 (180 deg): no echo, clears
+  EXPECT_LT(map.logodds(map.cell_of(-0.5, 0.025)), 0.0);    // sensor 1 (180 deg): no echo, clears
   EXPECT_FALSE(map.logodds_seen(map.cell_of(1.09, -1.0)));  // index 5 has no mount: nothing there
 }
 
@@ -159,7 +160,8 @@ TEST(Wire, ReadingStatusesAndStripUnpacking) {
   EXPECT_EQ(c.axis, proto::StripAxis::Column);
   EXPECT_EQ(c.codes, (std::vector<uint8_t>{1, 2, 15}));
 
-  const std::vector<mapping::SonarMount> m = sonar_mounts(proto::SonarMounts{8, 0, 0, 90, 0, 8192}, 0.26);
+  const std::vector<mapping::SonarMount> m =
+      sonar_mounts(proto::SonarMounts{8, 0, 0, 90, 0, 8192}, 0.26);
   ASSERT_EQ(m.size(), 8u);
   EXPECT_NEAR(m[2].y_m, 0.09, 1e-12);
   EXPECT_NEAR(m[4].theta_rad, -geo::kPi, 1e-12);  // 180 deg wraps to -pi

@@ -92,7 +92,11 @@ TEST(LinkSerial, UnsupportedBaudListsTheSupportedRates) {
 
 TEST(LinkSerial, RegularFileIsNotASerialPort) {
   const std::string path = ::testing::TempDir() + "link_not_a_port";
-  { FILE* f = std::fopen(path.c_str(), "w"); ASSERT_NE(f, nullptr); std::fclose(f); }
+  {
+    FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fclose(f);
+  }
   SerialTransport t;
   EXPECT_EQ(t.open(path, 115200), Status::Invalid);
   EXPECT_EQ(t.error_kind(), SerialError::NotASerialPort);
@@ -106,7 +110,8 @@ TEST(LinkSerial, PtyCarriesBytesBothWays) {
   ASSERT_EQ(t.open(pty.slave, 115200), Status::Ok) << t.last_error();
   EXPECT_TRUE(t.uses_termios_fallback());  // libserialport 0.1.1 has no sysfs entry for a pty
   std::vector<uint8_t> sent(300);
-  for (size_t i = 0; i < sent.size(); ++i) sent[i] = static_cast<uint8_t>(i * 7);  // includes 0x00, 0x0d
+  for (size_t i = 0; i < sent.size(); ++i)
+    sent[i] = static_cast<uint8_t>(i * 7);  // includes 0x00, 0x0d
   ASSERT_EQ(::write(pty.master, sent.data(), sent.size()), static_cast<ssize_t>(sent.size()));
   EXPECT_EQ(read_transport(t, sent.size()), sent);  // raw mode: no CR/LF or echo mangling
   size_t n = 0;
@@ -264,7 +269,8 @@ TEST(LinkSerial, BinaryExportsOnDemandAndOnSigint) {
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
-  for (const char* f : {"map.pgm", "map.yaml", "map.png", "counts.pgm", "cells.csv", "report.json"}) {
+  for (const char* f :
+       {"map.pgm", "map.yaml", "map.png", "counts.pgm", "cells.csv", "report.json"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   }
   std::filesystem::remove_all(out);

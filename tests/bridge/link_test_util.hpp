@@ -32,7 +32,8 @@ inline std::vector<RxFrame> parse_frames(const std::vector<uint8_t>& bytes) {
   for (uint8_t b : bytes) {
     proto::Frame f;
     if (dec.push(b, &f) == Status::Ok) {
-      out.push_back(RxFrame{f.type, f.seq, std::vector<uint8_t>(f.payload, f.payload + f.payload_bytes)});
+      out.push_back(
+          RxFrame{f.type, f.seq, std::vector<uint8_t>(f.payload, f.payload + f.payload_bytes)});
     }
   }
   return out;
@@ -73,11 +74,13 @@ class FakeFirmware {
     h.sonar_count = 8;
     return h;
   }
-  /// The Mega's geometry: a ring of count sonars 90 mm from the centre, sensor i at i * 360 / count.
+  /// The Mega's geometry: a ring of count sonars 90 mm from the centre, sensor i at i * 360 /
+  /// count.
   static proto::SonarMounts ring(uint8_t count = 8) {
     return proto::SonarMounts{count, 0, 0, 90, 0, static_cast<uint16_t>(65536u / count)};
   }
-  static proto::Telemetry telemetry(uint32_t time_ms, int32_t x_mm, int32_t y_mm, uint16_t heading_bam) {
+  static proto::Telemetry telemetry(uint32_t time_ms, int32_t x_mm, int32_t y_mm,
+                                    uint16_t heading_bam) {
     proto::Telemetry t{};
     t.time_ms = time_ms;
     t.x_mm = x_mm;

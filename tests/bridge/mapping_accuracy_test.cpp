@@ -198,7 +198,8 @@ TEST(CoverageProbe, AgreesWithScoreMap) {
   t.resolution_m = 0.02;
   t.cells.assign(size_t(t.width * t.height), F);
   for (auto& c : t.cells) c = rng() % 9 == 0 ? O : F;
-  for (int32_t y = 0; y < t.height; ++y) t.cells[size_t(y * t.width + 80)] = O;  // x >= 80 unreachable
+  for (int32_t y = 0; y < t.height; ++y)
+    t.cells[size_t(y * t.width + 80)] = O;  // x >= 80 unreachable
   GlobalMap map;
   for (int32_t y = -2; y < 40; ++y) {
     for (int32_t x = -2; x < 50; ++x) {

@@ -152,7 +152,8 @@ class DfsRoom : public ::testing::Test {
 
 TEST_F(DfsRoom, VisitsEveryReachableCoarseCell) {
   DfsExplorer dfs;
-  Pose2 pose{0.27, 0.03, 0.0};  // inside coarse cell (0, 0), farther than the reach tolerance from its centre
+  Pose2 pose{0.27, 0.03,
+             0.0};  // inside coarse cell (0, 0), farther than the reach tolerance from its centre
   std::vector<std::pair<int32_t, int32_t>> moves;
   bool done = false;
   for (int steps = 0; steps < 1000 && !done; ++steps) {
@@ -220,7 +221,7 @@ TEST_F(DfsRoom, GivesUpTargetsTheRobotNeverReaches) {
   // At most 8 neighbours of the start, then the viewpoint rule's sweeps in place before "done"
   // (the DFS now stops on the frontier explorer's condition; it used to stop on an empty stack).
   EXPECT_LE(steps, 8 * (cfg.max_steps_per_target + 2) + 4 * cfg.finish.final_sweeps);
-  EXPECT_GE(steps, cfg.max_steps_per_target);            // nothing was given up early
+  EXPECT_GE(steps, cfg.max_steps_per_target);  // nothing was given up early
 }
 
 TEST_F(DfsRoom, DropsTargetFoundBlockedOnTheWay) {
@@ -228,7 +229,7 @@ TEST_F(DfsRoom, DropsTargetFoundBlockedOnTheWay) {
   Pose2 pose{0.15, 0.15, 0.0};  // centre of (0, 0)
   ExploreStep s = dfs.step(map_, pose);
   ASSERT_FALSE(s.done);
-  EXPECT_NEAR(s.waypoint.y_m, 0.45, 1e-9);  // north first: (0, 1)
+  EXPECT_NEAR(s.waypoint.y_m, 0.45, 1e-9);           // north first: (0, 1)
   map_.add_logodds(map_.cell_of(0.15, 0.45), 10.0);  // an obstacle appears in (0, 1)
   s = dfs.step(map_, pose);
   ASSERT_FALSE(s.done);

@@ -121,7 +121,8 @@ TEST(Export, DecodesWithMapServerTrinaryRule) {
 
 // The nav2 map_server fixture testmap.pgm is what we write for its expected grid, byte for byte.
 TEST(Export, MatchesNav2FixtureBytes) {
-  const std::string dir = std::string(HM_SHARED_DIR) + "/cases/external/ros-mapserver-testmaps/nav2_map_server/";
+  const std::string dir =
+      std::string(HM_SHARED_DIR) + "/cases/external/ros-mapserver-testmaps/nav2_map_server/";
   std::ifstream expected(dir + "expected_testmap_grid.txt");
   std::ifstream fixture(dir + "testmap.pgm", std::ios::binary);
   if (!expected || !fixture) {
@@ -145,7 +146,8 @@ TEST(Export, MatchesNav2FixtureBytes) {
   }
   ASSERT_EQ(y, 10);
   const std::string out = temp_path("nav2.pgm");
-  ASSERT_TRUE(write_map_pgm_yaml(map, out, temp_path("nav2.yaml"), ExportRegion{{0, 0}, {9, 9}}).ok);
+  ASSERT_TRUE(
+      write_map_pgm_yaml(map, out, temp_path("nav2.yaml"), ExportRegion{{0, 0}, {9, 9}}).ok);
   std::ifstream mine(out, std::ios::binary);
   const std::string a((std::istreambuf_iterator<char>(mine)), std::istreambuf_iterator<char>());
   const std::string b((std::istreambuf_iterator<char>(fixture)), std::istreambuf_iterator<char>());
@@ -165,10 +167,10 @@ TEST(Export, CountsPgm) {
   const std::string path = temp_path("counts.pgm");
   ASSERT_TRUE(write_counts_pgm(map, path, export_region(map, 0)).ok);
   const Pgm p = read_pgm(path);
-  EXPECT_EQ(p.at(0, 5), 0);     // code 15 = count 14: black
-  EXPECT_EQ(p.at(5, 0), 254);   // code 1 = count 0: white
+  EXPECT_EQ(p.at(0, 5), 0);          // code 15 = count 14: black
+  EXPECT_EQ(p.at(5, 0), 254);        // code 1 = count 0: white
   EXPECT_EQ(p.at(4, 2), 254 - 127);  // cell (0, 0): code 8 = count 7 -> 254 - 7 * 254 / 14
-  EXPECT_EQ(p.at(1, 1), 205);   // never observed
+  EXPECT_EQ(p.at(1, 1), 205);        // never observed
 }
 
 TEST(Export, PngReadsBackWithLibpng) {
@@ -197,12 +199,12 @@ TEST(Export, PngReadsBackWithLibpng) {
     const size_t i = size_t((y * 60 + x) * 3);
     return std::array<int, 3>{buf[i], buf[i + 1], buf[i + 2]};
   };
-  EXPECT_EQ(px(2, 57), (std::array<int, 3>{0, 0, 0}));        // occupied lower-left cell
-  EXPECT_EQ(px(1, 1), (std::array<int, 3>{255, 255, 255}));   // free top-left cell (-4, 2)
-  EXPECT_EQ(px(15, 15), (std::array<int, 3>{205, 205, 205})); // unknown (-3, 1)
-  EXPECT_EQ(px(35, 15), (std::array<int, 3>{30, 110, 255}));  // frontier cell (-1, 1)
-  EXPECT_EQ(px(45, 55), (std::array<int, 3>{220, 0, 0}));     // start disc at cell (0, -3) centre
-  EXPECT_EQ(px(55, 5), (std::array<int, 3>{220, 0, 0}));      // end square at cell (1, 2) centre
+  EXPECT_EQ(px(2, 57), (std::array<int, 3>{0, 0, 0}));         // occupied lower-left cell
+  EXPECT_EQ(px(1, 1), (std::array<int, 3>{255, 255, 255}));    // free top-left cell (-4, 2)
+  EXPECT_EQ(px(15, 15), (std::array<int, 3>{205, 205, 205}));  // unknown (-3, 1)
+  EXPECT_EQ(px(35, 15), (std::array<int, 3>{30, 110, 255}));   // frontier cell (-1, 1)
+  EXPECT_EQ(px(45, 55), (std::array<int, 3>{220, 0, 0}));      // start disc at cell (0, -3) centre
+  EXPECT_EQ(px(55, 5), (std::array<int, 3>{220, 0, 0}));       // end square at cell (1, 2) centre
 }
 
 TEST(Export, CellsCsv) {

@@ -30,7 +30,9 @@ struct TextGrid {
       }
     }
   }
-  ClassGridView view(int32_t ox = 0, int32_t oy = 0) const { return ClassGridView{cells.data(), w, h, ox, oy}; }
+  ClassGridView view(int32_t ox = 0, int32_t oy = 0) const {
+    return ClassGridView{cells.data(), w, h, ox, oy};
+  }
 };
 
 TEST(Frontiers, RoomWithOpenDoor) {
@@ -67,8 +69,8 @@ TEST(Frontiers, FourNeighbourRuleAndEightConnectedGrouping) {
   for (const auto& f : fs) {
     total += f.cells.size();
   }
-  // Free cells not on the border and without an unknown side neighbour: (1,1),(1,2),(1,3),(4,3),(4,1)... count
-  // by brute force from the definition instead.
+  // Free cells not on the border and without an unknown side neighbour:
+  // (1,1),(1,2),(1,3),(4,3),(4,1)... count by brute force from the definition instead.
   size_t expected = 0;
   for (int32_t y = 0; y < g.h; ++y) {
     for (int32_t x = 0; x < g.w; ++x) {
@@ -80,7 +82,8 @@ TEST(Frontiers, FourNeighbourRuleAndEightConnectedGrouping) {
       for (const auto& k : d) {
         const int32_t nx = x + k[0];
         const int32_t ny = y + k[1];
-        fr = fr || nx < 0 || ny < 0 || nx >= g.w || ny >= g.h || g.cells[size_t(ny * g.w + nx)] == U;
+        fr =
+            fr || nx < 0 || ny < 0 || nx >= g.w || ny >= g.h || g.cells[size_t(ny * g.w + nx)] == U;
       }
       expected += fr ? 1 : 0;
     }
@@ -123,7 +126,8 @@ TEST(Frontiers, TwoSeparateFrontiersSortedByFirstCell) {
   EXPECT_EQ(fs[1].cells, (std::vector<Cell>{{8, 1}}));
 }
 
-void expect_same(const std::vector<Frontier>& a, const std::vector<Frontier>& b, const std::string& what) {
+void expect_same(const std::vector<Frontier>& a, const std::vector<Frontier>& b,
+                 const std::string& what) {
   ASSERT_EQ(a.size(), b.size()) << what;
   for (size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a[i].cells, b[i].cells) << what << " frontier " << i;
@@ -155,7 +159,8 @@ TEST(Frontiers, IncrementalMatchesFullOnRandomUpdateSequences) {
     const ClassGridView view{cells.data(), w, h, -int32_t(seed), 7};
     IncrementalFrontiers inc;
     inc.rebuild(view);
-    expect_same(inc.frontiers(), detect_frontiers_full(view), "rebuild seed " + std::to_string(seed));
+    expect_same(inc.frontiers(), detect_frontiers_full(view),
+                "rebuild seed " + std::to_string(seed));
     for (int step = 0; step < 120; ++step) {
       std::vector<Cell> changed;
       const int32_t cx = rnd(w);
@@ -222,7 +227,8 @@ TEST(Frontiers, IncrementalFollowsGlobalMapGrowth) {
     } else {
       inc.update(map.class_view(), changes);
     }
-    expect_same(inc.frontiers(), detect_frontiers_full(map.class_view()), "reading " + std::to_string(i));
+    expect_same(inc.frontiers(), detect_frontiers_full(map.class_view()),
+                "reading " + std::to_string(i));
   }
   EXPECT_GT(inc.frontier_count(), 0u);
 }

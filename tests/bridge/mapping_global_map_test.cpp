@@ -144,8 +144,10 @@ TEST(SonarModel, TableMatchesTheFormulas) {
   for (double r : {0.05, 0.5, 1.37, 2.9, 3.99}) {
     for (double a : {0.0, 0.05, 0.13, 0.25}) {
       // One range step (0.025 m) and one tangent step of error at most.
-      EXPECT_NEAR(t.free_delta(r, std::tan(a)), sonar_free_delta(p, 0.26, r, a), 0.03) << r << " " << a;
-      EXPECT_NEAR(t.detect(r, std::tan(a)), sonar_detection_prob(p, 0.26, r, a), 0.02) << r << " " << a;
+      EXPECT_NEAR(t.free_delta(r, std::tan(a)), sonar_free_delta(p, 0.26, r, a), 0.03)
+          << r << " " << a;
+      EXPECT_NEAR(t.detect(r, std::tan(a)), sonar_detection_prob(p, 0.26, r, a), 0.02)
+          << r << " " << a;
     }
   }
   for (double x : {-5.0, -1.3, 0.0, 0.4, 2.2, 5.0}) {
@@ -237,7 +239,8 @@ TEST_F(SonarMap, EchoesFromSeveralPosesClassify) {
   const double s = std::sin(1.2);
   const Cell post = map_.cell_of(tx, ty);
   const Cell behind = map_.cell_of(tx + 0.05 * c, ty + 0.05 * s);
-  EXPECT_TRUE(map_.cell_class(post) == CellClass::Occupied || map_.cell_class(behind) == CellClass::Occupied);
+  EXPECT_TRUE(map_.cell_class(post) == CellClass::Occupied ||
+              map_.cell_class(behind) == CellClass::Occupied);
   EXPECT_EQ(map_.cell_class(map_.cell_of(0.3 + 0.5 * c, -0.2 + 0.5 * s)), CellClass::Free);
   EXPECT_EQ(map_.cell_class(map_.cell_of(0.3 + 1.3 * c, -0.2 + 1.3 * s)), CellClass::Unknown);
 }
@@ -263,7 +266,8 @@ TEST_F(SonarMap, NoEchoNeverMarksObstacles) {
       ASSERT_LE(map_.logodds(Cell{x, y}), 0.0) << x << "," << y;
     }
   }
-  EXPECT_EQ(map_.cell_class(map_.cell_of(kX + 1.5 * std::cos(0.7), kY + 1.5 * std::sin(0.7))), CellClass::Free);
+  EXPECT_EQ(map_.cell_class(map_.cell_of(kX + 1.5 * std::cos(0.7), kY + 1.5 * std::sin(0.7))),
+            CellClass::Free);
   EXPECT_EQ(at(2.2, 0.7), 0.0);  // beyond the free limit: untouched
 }
 

@@ -53,8 +53,8 @@ TEST(ClearanceField, WithinChamferErrorOfEuclidean) {
         }
       }
       const double got = clear[size_t(y * 40 + x)] / double(kStepCost);
-      if (best * kStepCost >= 255.0) continue;  // saturated
-      EXPECT_GE(got, best * 0.98) << x << "," << y;  // 14 for a diagonal: 1 % under
+      if (best * kStepCost >= 255.0) continue;              // saturated
+      EXPECT_GE(got, best * 0.98) << x << "," << y;         // 14 for a diagonal: 1 % under
       EXPECT_LE(got, best * 1.09 + 1e-9) << x << "," << y;  // at most 8 % over
     }
   }
@@ -69,13 +69,15 @@ std::vector<uint32_t> reference(const CostGrid& g, Cell start) {
   std::vector<bool> done(n, false);
   const int32_t s = start.y * w + start.x;
   auto ok = [&](int32_t x, int32_t y) {
-    return x >= 0 && y >= 0 && x < w && y < p.height && (y * w + x == s || p.blocked[size_t(y * w + x)] == 0);
+    return x >= 0 && y >= 0 && x < w && y < p.height &&
+           (y * w + x == s || p.blocked[size_t(y * w + x)] == 0);
   };
   d[size_t(s)] = 0;
   for (;;) {
     int32_t b = -1;
     for (int32_t i = 0; i < int32_t(n); ++i) {
-      if (!done[size_t(i)] && d[size_t(i)] != kUnreached && (b < 0 || d[size_t(i)] < d[size_t(b)])) b = i;
+      if (!done[size_t(i)] && d[size_t(i)] != kUnreached && (b < 0 || d[size_t(i)] < d[size_t(b)]))
+        b = i;
     }
     if (b < 0) break;
     done[size_t(b)] = true;
@@ -86,7 +88,8 @@ std::vector<uint32_t> reference(const CostGrid& g, Cell start) {
         if ((dx == 0 && dy == 0) || !ok(x + dx, y + dy)) continue;
         if (dx != 0 && dy != 0 && (!ok(x + dx, y) || !ok(x, y + dy))) continue;
         const size_t ni = size_t((y + dy) * w + x + dx);
-        const uint32_t c = d[size_t(b)] + (dx != 0 && dy != 0 ? kDiagCost : kStepCost) + g.penalty[ni];
+        const uint32_t c =
+            d[size_t(b)] + (dx != 0 && dy != 0 ? kDiagCost : kStepCost) + g.penalty[ni];
         if (c < d[ni]) d[ni] = c;
       }
     }
@@ -157,10 +160,7 @@ TEST(CostGrid, DoorOfSixtyCentimetresStaysOpenForTheRobot) {
 }
 
 TEST(CarveEscape, RobotInsideTheBlockedBandGetsOut) {
-  const TextGrid t({"..........",
-                    "..........",
-                    "..........",
-                    "##########"});
+  const TextGrid t({"..........", "..........", "..........", "##########"});
   std::vector<uint8_t> clear;
   clearance_field(t.view, clear);
   CostParams p;
@@ -204,9 +204,13 @@ INSTANTIATE_TEST_SUITE_P(
         SightCase{"three-cell gap", {".....", "#...#", "....."}, {2, 1}, Sight::Blocked},
         SightCase{"four-cell gap", {"......", "#....#", "......"}, {1, 1}, Sight::Clear},
         SightCase{"floor along a wall", {"#####", ".....", "....."}, {2, 1}, Sight::Clear},
-        SightCase{"leak in a diagonal wall", {"....#", "...#.", ".....", ".#...", "#...."}, {2, 2},
+        SightCase{"leak in a diagonal wall",
+                  {"....#", "...#.", ".....", ".#...", "#...."},
+                  {2, 2},
                   Sight::Blocked},
-        SightCase{"beside a diagonal wall", {"....#", "...#.", "..#..", ".#...", "#...."}, {3, 1},
+        SightCase{"beside a diagonal wall",
+                  {"....#", "...#.", "..#..", ".#...", "#...."},
+                  {3, 1},
                   Sight::Clear},
         SightCase{"unknown speckle", {"...", ". .", "..."}, {1, 1}, Sight::Unknown},
         SightCase{"occupied", {"...", ".#.", "..."}, {1, 1}, Sight::Blocked}),
@@ -217,11 +221,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(MarkLooked, RecordsDistanceThroughFreeAndShortUnknownNotThroughWalls) {
-  const TextGrid t({"..........",
-                    "..........",
-                    "##########",
-                    "..........",
-                    "R........."});
+  const TextGrid t({"..........", "..........", "##########", "..........", "R........."});
   SightGrid s;
   s.reset(t.view, 4.0, 2);
   CellLayer<uint8_t> looked(255);

@@ -20,7 +20,8 @@ std::vector<double> reference(const PlannerGrid& g, Cell start) {
   std::vector<bool> done(size_t(w * h), false);
   const int32_t s = (start.y - g.origin_y) * w + (start.x - g.origin_x);
   auto ok = [&](int32_t x, int32_t y) {
-    return x >= 0 && y >= 0 && x < w && y < h && (y * w + x == s || g.blocked[size_t(y * w + x)] == 0);
+    return x >= 0 && y >= 0 && x < w && y < h &&
+           (y * w + x == s || g.blocked[size_t(y * w + x)] == 0);
   };
   d[size_t(s)] = 0.0;
   for (;;) {
@@ -73,7 +74,8 @@ TEST(Planner, AStarAndDijkstraMatchReferenceOnRandomGrids) {
   for (uint32_t seed = 1; seed <= 40; ++seed) {
     std::mt19937 rng(seed);
     const PlannerGrid g = random_grid(rng, 18 + int32_t(seed % 7), 14 + int32_t(seed % 5), 0.28);
-    const Cell start{g.origin_x + int32_t(rng() % uint32_t(g.width)), g.origin_y + int32_t(rng() % uint32_t(g.height))};
+    const Cell start{g.origin_x + int32_t(rng() % uint32_t(g.width)),
+                     g.origin_y + int32_t(rng() % uint32_t(g.height))};
     const std::vector<double> ref = reference(g, start);
     const std::vector<double> dj = dijkstra_distances(g, start);
     ASSERT_EQ(ref.size(), dj.size());
@@ -85,7 +87,8 @@ TEST(Planner, AStarAndDijkstraMatchReferenceOnRandomGrids) {
       }
     }
     for (int k = 0; k < 10; ++k) {
-      const Cell goal{g.origin_x + int32_t(rng() % uint32_t(g.width)), g.origin_y + int32_t(rng() % uint32_t(g.height))};
+      const Cell goal{g.origin_x + int32_t(rng() % uint32_t(g.width)),
+                      g.origin_y + int32_t(rng() % uint32_t(g.height))};
       const size_t gi = size_t((goal.y - g.origin_y) * g.width + goal.x - g.origin_x);
       double cost = -1.0;
       const auto path = plan_astar(g, start, goal, &cost);

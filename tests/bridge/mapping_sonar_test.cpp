@@ -17,7 +17,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kHalfAngle = 15.0 * kDeg;  // HC-SR04: 30 degree cone
 
-SonarReading reading(double x, double y, double theta, double range, bool echo, double half = kHalfAngle) {
+SonarReading reading(double x, double y, double theta, double range, bool echo,
+                     double half = kHalfAngle) {
   SonarReading r;
   r.x_m = x;
   r.y_m = y;
@@ -31,13 +32,15 @@ SonarReading reading(double x, double y, double theta, double range, bool echo, 
 TEST(SonarIntegration, FreeEvidenceOnlyInTheInnerConeAndTheArcSpansIt) {
   GlobalMap map;
   map.integrate_sonar(reading(0.025, 0.025, 0.0, 2.0, true, 0.25));
-  auto at = [&](double r, double a) { return map.logodds(map.cell_of(0.025 + r * std::cos(a), 0.025 + r * std::sin(a))); };
-  EXPECT_LT(at(1.0, 0.1), 0.0);   // inner cone: free
-  EXPECT_EQ(at(1.0, 0.2), 0.0);   // outer cone: nothing
-  EXPECT_GT(at(2.0, 0.2), 0.0);   // the arc spans the cone, strongest on the axis
+  auto at = [&](double r, double a) {
+    return map.logodds(map.cell_of(0.025 + r * std::cos(a), 0.025 + r * std::sin(a)));
+  };
+  EXPECT_LT(at(1.0, 0.1), 0.0);  // inner cone: free
+  EXPECT_EQ(at(1.0, 0.2), 0.0);  // outer cone: nothing
+  EXPECT_GT(at(2.0, 0.2), 0.0);  // the arc spans the cone, strongest on the axis
   EXPECT_GT(std::max(at(2.05, 0.0), at(2.1, 0.0)), at(2.0, 0.2));
   EXPECT_LT(at(0.4, 0.0), at(1.2, 0.0));  // free evidence is strongest near the sensor
-  EXPECT_EQ(at(2.3, 0.0), 0.0);   // beyond the echo
+  EXPECT_EQ(at(2.3, 0.0), 0.0);           // beyond the echo
 }
 
 // A wall along y = 1.0 m (cells y = 20) with occupied evidence; a sensor below it looking along it
@@ -89,7 +92,8 @@ TEST(SonarIntegration, FreeRayStopsAtAnOccupiedCell) {
     }
     size_t k = 0;
     for (double r = 1.1; r < 1.9; r += 0.05, ++k) {
-      ASSERT_EQ(map.logodds(map.cell_of(0.025 + r, 0.025)), behind[k]) << "reading " << i << " r " << r;
+      ASSERT_EQ(map.logodds(map.cell_of(0.025 + r, 0.025)), behind[k])
+          << "reading " << i << " r " << r;
     }
     EXPECT_LT(map.logodds(map.cell_of(0.5, 0.025)), 0.0);
   }
@@ -100,9 +104,9 @@ TEST(SonarIntegration, NoEchoClearsOnlyTheAxisBand) {
   map.integrate_sonar(reading(0.025, 0.025, 0.0, 0.0, false));
   EXPECT_LT(map.logodds(map.cell_of(0.5, 0.025)), 0.0);
   EXPECT_LT(map.logodds(map.cell_of(1.2, 0.025)), 0.0);
-  EXPECT_EQ(map.logodds(map.cell_of(1.0, 0.125)), 0.0);   // 10 cm off the axis, inside the cone
+  EXPECT_EQ(map.logodds(map.cell_of(1.0, 0.125)), 0.0);  // 10 cm off the axis, inside the cone
   EXPECT_EQ(map.logodds(map.cell_of(1.0, -0.075)), 0.0);
-  EXPECT_EQ(map.logodds(map.cell_of(1.6, 0.025)), 0.0);   // beyond free_limit_m
+  EXPECT_EQ(map.logodds(map.cell_of(1.6, 0.025)), 0.0);  // beyond free_limit_m
   // Any occupied evidence on the band stops it, and is itself left alone.
   const Cell weak = map.cell_of(0.8, 0.025);
   map.add_logodds(weak, 0.1 - map.logodds(weak));

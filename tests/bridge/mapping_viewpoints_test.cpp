@@ -30,7 +30,9 @@ GlobalMap paint(double x0, double y0, double x1, double y1, const Painter& f) {
   return map;
 }
 
-bool in(double v, double lo, double hi) { return v >= lo && v < hi; }
+bool in(double v, double lo, double hi) {
+  return v >= lo && v < hi;
+}
 
 const FrontierReport* report_near(const ExplorationSummary& s, double x, double y, double r) {
   for (const FrontierReport& f : s.frontiers) {
@@ -73,7 +75,8 @@ TEST_P(DoorTest, ViewpointBehindDoor) {
   EXPECT_EQ(crosses, c.through) << s.reason;
   const FrontierReport* b = report_near(*ex.summary(), 2.0, 3.55, 1.0);
   ASSERT_NE(b, nullptr);
-  EXPECT_EQ(b->state, c.through ? FrontierState::Goal : FrontierState::Blocked) << state_name(b->state);
+  EXPECT_EQ(b->state, c.through ? FrontierState::Goal : FrontierState::Blocked)
+      << state_name(b->state);
   if (c.through) {
     // The path enters room B through the opening, well clear of the jambs.
     for (size_t i = 1; i < s.waypoints.size(); ++i) {
@@ -88,10 +91,11 @@ TEST_P(DoorTest, ViewpointBehindDoor) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Mapping, DoorTest,
-                         ::testing::Values(DoorCase{0.6, true}, DoorCase{0.5, true}, DoorCase{0.3, true},
-                                           DoorCase{0.2, false}),
+                         ::testing::Values(DoorCase{0.6, true}, DoorCase{0.5, true},
+                                           DoorCase{0.3, true}, DoorCase{0.2, false}),
                          [](const ::testing::TestParamInfo<DoorCase>& i) {
-                           return "door_" + std::to_string(int(std::lround(i.param.door_m * 100))) + "cm";
+                           return "door_" + std::to_string(int(std::lround(i.param.door_m * 100))) +
+                                  "cm";
                          });
 
 // A closed, fully known room [0, 3) x [0, 2) whose top wall has a one-cell leak at x = 1.5; behind
@@ -101,7 +105,8 @@ GlobalMap leak_room() {
     if (x < 0.0 || x >= 3.0 || y < 0.0) return CellClass::Occupied;
     if (y < 2.0) return CellClass::Free;
     if (y < 2.1) return in(x, 1.5, 1.55) ? CellClass::Free : CellClass::Occupied;
-    return (y < 2.5 && std::abs(x - 1.525) < (y - 2.0) * 0.6 + 0.05) ? CellClass::Free : CellClass::Unknown;
+    return (y < 2.5 && std::abs(x - 1.525) < (y - 2.0) * 0.6 + 0.05) ? CellClass::Free
+                                                                     : CellClass::Unknown;
   });
 }
 
@@ -120,7 +125,8 @@ TEST(FrontierExplorer, LeakedFrontierIsNoGoalButIsApproachedBeforeDone) {
       ASSERT_NE(f->state, FrontierState::Reachable);
     }
     if (s.done) break;
-    for (const Point2& w : s.waypoints) ASSERT_LT(w.y_m, 2.0) << "planned through the leak: " << s.reason;
+    for (const Point2& w : s.waypoints)
+      ASSERT_LT(w.y_m, 2.0) << "planned through the leak: " << s.reason;
     if (s.reason.find("approaching") != std::string::npos) {
       approached = true;
       EXPECT_GT(s.waypoints.back().y_m, 1.3);  // the nearest reachable place, under the leak
@@ -160,8 +166,8 @@ TEST(FrontierExplorer, DoneOnlyWhenNoFrontierHasAReachableViewpoint) {
     const ExplorationSummary& sum = *ex.summary();
     bool reachable = false;
     for (const FrontierReport& f : sum.frontiers) {
-      reachable = reachable || f.state == FrontierState::Goal || f.state == FrontierState::Reachable ||
-                  f.state == FrontierState::Unevaluated;
+      reachable = reachable || f.state == FrontierState::Goal ||
+                  f.state == FrontierState::Reachable || f.state == FrontierState::Unevaluated;
     }
     if (s.done) {
       EXPECT_FALSE(reachable) << "done with a reachable viewpoint left";
@@ -240,7 +246,8 @@ INSTANTIATE_TEST_SUITE_P(Mapping, HysteresisTest,
                          ::testing::Values(HysteresisCase{0.05, false}, HysteresisCase{0.15, false},
                                            HysteresisCase{0.6, true}),
                          [](const ::testing::TestParamInfo<HysteresisCase>& i) {
-                           return "moved_" + std::to_string(int(std::lround(i.param.offset_m * 100))) + "cm";
+                           return "moved_" +
+                                  std::to_string(int(std::lround(i.param.offset_m * 100))) + "cm";
                          });
 
 TEST(ExplorationSummary, JsonNamesTheFrontiersLeftAndWhy) {

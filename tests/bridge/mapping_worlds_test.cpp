@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -82,9 +81,11 @@ bool load_world(const std::string& yaml_path, World& w) {
   w.truth.cells.resize(px.size());
   for (int32_t row = 0; row < w.truth.height; ++row) {
     for (int32_t x = 0; x < w.truth.width; ++x) {
-      const double v = negate != 0 ? 255.0 - px[size_t(row * w.truth.width + x)] : px[size_t(row * w.truth.width + x)];
+      const double v = negate != 0 ? 255.0 - px[size_t(row * w.truth.width + x)]
+                                   : px[size_t(row * w.truth.width + x)];
       const double prob = (255.0 - v) / 255.0;
-      const CellClass k = prob > occ ? CellClass::Occupied : (prob < fre ? CellClass::Free : CellClass::Unknown);
+      const CellClass k =
+          prob > occ ? CellClass::Occupied : (prob < fre ? CellClass::Free : CellClass::Unknown);
       w.truth.cells[size_t((w.truth.height - 1 - row) * w.truth.width + x)] = uint8_t(k);
     }
   }
@@ -164,7 +165,8 @@ RunResult explore(const World& w, Explorer& ex, const std::string& world_name) {
 
 struct Case {
   const char* world;
-  bool dfs;  // the DFS baseline needs ~2 steps per coarse cell: too slow for a unit test on office_loop
+  bool dfs;  // the DFS baseline needs ~2 steps per coarse cell: too slow for a unit test on
+             // office_loop
 };
 
 class SharedWorlds : public ::testing::TestWithParam<Case> {};
@@ -188,11 +190,13 @@ TEST_P(SharedWorlds, FrontierAndDfsExplore) {
   for (Explorer* ex : explorers) {
     const auto t0 = std::chrono::steady_clock::now();
     const RunResult r = explore(w, *ex, c.world);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("[ world    ] %-12s %-8s done=%d steps=%4d path=%6.1f m coverage=%.3f accuracy=%.3f "
-                "occ_recall=%.3f occ_precision=%.3f walls_as_free=%.4f (%.0f ms)\n",
-                c.world, ex->name().c_str(), r.done ? 1 : 0, r.steps, r.distance_m, r.acc.coverage,
-                r.acc.accuracy, r.acc.occupied_recall, r.acc.occupied_precision, r.acc.walls_as_free, ms);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::printf(
+        "[ world    ] %-12s %-8s done=%d steps=%4d path=%6.1f m coverage=%.3f accuracy=%.3f "
+        "occ_recall=%.3f occ_precision=%.3f walls_as_free=%.4f (%.0f ms)\n",
+        c.world, ex->name().c_str(), r.done ? 1 : 0, r.steps, r.distance_m, r.acc.coverage,
+        r.acc.accuracy, r.acc.occupied_recall, r.acc.occupied_precision, r.acc.walls_as_free, ms);
     EXPECT_TRUE(r.done) << ex->name();
     if (ex == &frontier) {
       EXPECT_GT(r.acc.coverage, 0.85);
@@ -204,7 +208,9 @@ TEST_P(SharedWorlds, FrontierAndDfsExplore) {
 INSTANTIATE_TEST_SUITE_P(Mapping, SharedWorlds,
                          ::testing::Values(Case{"thesis_room", true}, Case{"lab_square", true},
                                            Case{"office_loop", false}),
-                         [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.world); });
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return std::string(i.param.world);
+                         });
 
 }  // namespace
 }  // namespace hm::mapping

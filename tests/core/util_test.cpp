@@ -132,7 +132,8 @@ TEST(UtilI32, Abs32AndSatSubAtBounds) {
   EXPECT_EQ(hm::sat_sub_i32(INT32_MIN, 1), INT32_MIN);
   EXPECT_EQ(hm::sat_sub_i32(INT32_MAX, -1), INT32_MAX);
   EXPECT_EQ(hm::sat_sub_i32(0, INT32_MIN), INT32_MAX);
-  const int32_t samples[] = {INT32_MIN, INT32_MIN + 1, -65536, -1, 0, 1, 65535, INT32_MAX - 1, INT32_MAX};
+  const int32_t samples[] = {INT32_MIN, INT32_MIN + 1, -65536,        -1,       0,
+                             1,         65535,         INT32_MAX - 1, INT32_MAX};
   for (int32_t a : samples) {
     for (int32_t b : samples) {
       const int64_t ref = static_cast<int64_t>(a) - b;

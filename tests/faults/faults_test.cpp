@@ -24,7 +24,9 @@ const std::string kSrc = HM_SOURCE_DIR;
 /// Records what reaches it; sends nothing.
 class SinkPeer final : public LinkPeer {
  public:
-  void from_firmware(const uint8_t* d, size_t n, double) override { got.insert(got.end(), d, d + n); }
+  void from_firmware(const uint8_t* d, size_t n, double) override {
+    got.insert(got.end(), d, d + n);
+  }
   void to_firmware(double, std::vector<uint8_t>&) override {}
   std::vector<uint8_t> got;
 };
@@ -68,7 +70,8 @@ TEST(FaultPeer, SameSeedSameFaultsAndRatesAsConfigured) {
   c.burst_rate = 1e-3;
   c.burst_bytes = 16;
   SinkPeer a, b, other;
-  FaultPeer fa(&a, c, FaultConfig{}, 11), fb(&b, c, FaultConfig{}, 11), fo(&other, c, FaultConfig{}, 12);
+  FaultPeer fa(&a, c, FaultConfig{}, 11), fb(&b, c, FaultConfig{}, 11),
+      fo(&other, c, FaultConfig{}, 12);
   fa.from_firmware(s.data(), s.size(), 0.0);
   fb.from_firmware(s.data(), s.size(), 0.0);
   fo.from_firmware(s.data(), s.size(), 0.0);
@@ -80,7 +83,7 @@ TEST(FaultPeer, SameSeedSameFaultsAndRatesAsConfigured) {
     EXPECT_NEAR(static_cast<double>(k), n * 2.5e-3, 6.0 * std::sqrt(n * 2.5e-3)) << "fault count";
   }
   EXPECT_GT(fa.up().bursts, 0u);
-  EXPECT_LE(fa.up().burst_bytes, fa.up().bursts * 16u);       // the last burst may be cut short
+  EXPECT_LE(fa.up().burst_bytes, fa.up().bursts * 16u);  // the last burst may be cut short
   EXPECT_GT(fa.up().burst_bytes, (fa.up().bursts - 1) * 16u);
   EXPECT_EQ(fa.up().bytes_out, a.got.size());
   EXPECT_GT(fa.up_watch().frames_lost(), 0u);
@@ -108,7 +111,8 @@ TEST(FaultPeer, BridgeResynchronisesWithinOneFrameAfterGarbage) {
     core.on_bytes(a.data(), a.size(), trial);
     const uint64_t after_a = core.stats().frames_ok;
     core.on_bytes(b.data(), b.size(), trial);
-    ASSERT_EQ(core.stats().frames_ok, after_a + 1) << "trial " << trial << ": " << len << " bytes of garbage";
+    ASSERT_EQ(core.stats().frames_ok, after_a + 1)
+        << "trial " << trial << ": " << len << " bytes of garbage";
     EXPECT_LE(ok0 + 1, after_a + 1);
     core.poll(trial, out);
   }
@@ -135,7 +139,9 @@ const FaultRunResult& baseline() {
   return r;
 }
 
-uint64_t bstat(const FaultRunResult& r, const char* key) { return r.bridge.at("link").at(key).get<uint64_t>(); }
+uint64_t bstat(const FaultRunResult& r, const char* key) {
+  return r.bridge.at("link").at(key).get<uint64_t>();
+}
 
 /// The checks every fault run without a bridge restart must pass (@p check_unsent: also that
 /// the firmware sent every strip it evicted).
@@ -146,14 +152,16 @@ void expect_complete(const FaultRunResult& r, double coverage_margin, bool check
   // Every evicted strip (numbers 0..highest of each boot) was sent and received intact; the
   // firmware may still drop a queued strip that was sent and is waiting for its ack.
   std::string unsent;
-  for (const auto& [boot, seq] : r.unsent) unsent += " " + std::to_string(boot) + ":" + std::to_string(seq);
+  for (const auto& [boot, seq] : r.unsent)
+    unsent += " " + std::to_string(boot) + ":" + std::to_string(seq);
   if (check_unsent) {
-    EXPECT_EQ(r.strips_never_sent, 0u) << "the firmware dropped evicted strips before sending them (boot:strip)"
-                                     << unsent;
+    EXPECT_EQ(r.strips_never_sent, 0u)
+        << "the firmware dropped evicted strips before sending them (boot:strip)" << unsent;
   }
   EXPECT_EQ(r.strips_never_delivered, 0u) << "strips sent but never received intact";
   EXPECT_EQ(bstat(r, "strips_missing"), 0u);
-  EXPECT_EQ(r.bridge_strips_applied_total, r.strips_sent) << "every strip sent applied exactly once";
+  EXPECT_EQ(r.bridge_strips_applied_total, r.strips_sent)
+      << "every strip sent applied exactly once";
   EXPECT_EQ(r.loop_overruns, 0);
   EXPECT_GE(r.coverage, baseline().coverage - coverage_margin);
   EXPECT_TRUE(r.bridge.at("linked").get<bool>());
@@ -173,7 +181,8 @@ TEST(FaultMissionTest, FaultFreeBaselineIsClean) {
 /// One mission with byte faults at @p rate both ways; @p check_strips: also the strip checks.
 void byte_fault_run(double rate, double coverage_margin, bool check_strips) {
   SCOPED_TRACE("rate " + std::to_string(rate));
-  const FaultRunResult r = run_fault_mission(mission(FaultConfig::uniform(rate), FaultConfig::uniform(rate)));
+  const FaultRunResult r =
+      run_fault_mission(mission(FaultConfig::uniform(rate), FaultConfig::uniform(rate)));
   EXPECT_GT(r.up.faults(), 0u);  // (the downlink carries ~10 kB: at 1e-4 it may see no fault)
   if (check_strips) {
     expect_complete(r, coverage_margin);
@@ -189,7 +198,8 @@ void byte_fault_run(double rate, double coverage_margin, bool check_strips) {
   // after garbage would lose far more.
   EXPECT_LE(r.up_watch.frames_lost(), 2 * r.up.faults());
   EXPECT_LE(r.down_watch.frames_lost(), 2 * r.down.faults());
-  EXPECT_LE(r.up_watch.frames_lost(), r.up_watch.frames_sent / 2) << "too many frames lost to test anything";
+  EXPECT_LE(r.up_watch.frames_lost(), r.up_watch.frames_sent / 2)
+      << "too many frames lost to test anything";
 }
 
 TEST(FaultMissionTest, ByteFaultsAt1em4And1em3) {
@@ -198,7 +208,9 @@ TEST(FaultMissionTest, ByteFaultsAt1em4And1em3) {
 }
 
 // At 1e-2 the run, the resynchronisation and the coverage hold; the strip checks do not (below).
-TEST(FaultMissionTest, ByteFaultsAt1em2NoHangAndCoverage) { byte_fault_run(1e-2, 0.15, false); }
+TEST(FaultMissionTest, ByteFaultsAt1em2NoHangAndCoverage) {
+  byte_fault_run(1e-2, 0.15, false);
+}
 
 // A reset under byte faults once lost the new boot's first strips: the re-registering
 // PoseCorrection moved the pose far from the new origin and the window evicted a burst of strips
@@ -222,7 +234,8 @@ TEST(FaultMissionTest, BridgeRestartRelinksAndMapsAgain) {
   EXPECT_TRUE(r.bridge.at("linked").get<bool>()) << "the new bridge never got a Hello";
   EXPECT_GE(bstat(r, "hellos"), 1u);
   EXPECT_GT(bstat(r, "telemetry"), 0u);
-  EXPECT_GT(bstat(r, "strips_applied") + bstat(r, "sonar_readings_used"), 0u) << "no mapping after the restart";
+  EXPECT_GT(bstat(r, "strips_applied") + bstat(r, "sonar_readings_used"), 0u)
+      << "no mapping after the restart";
   EXPECT_GT(r.coverage, 0.1);
   EXPECT_EQ(r.loop_overruns, 0);
 }

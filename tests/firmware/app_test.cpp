@@ -10,13 +10,13 @@
 #include <random>
 #include <vector>
 
+#include "app_rig.hpp"
 #include "hm/app/app.hpp"
 #include "hm/app/delta_tracker.hpp"
 #include "hm/app/strip_queue.hpp"
 #include "hm/core/grid.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/sim/sim_board.hpp"
-#include "app_rig.hpp"
 
 namespace {
 
@@ -41,7 +41,8 @@ TEST(App, BootSendsHelloFirst) {
   const auto h = r.decode<proto::Hello>(r.frames_[0]);
   EXPECT_EQ(h.protocol_version, proto::kProtocolVersion);
   EXPECT_EQ(h.schema_hash, proto::kSchemaHash);
-  EXPECT_EQ(std::string(h.board_name, strnlen(h.board_name, sizeof(h.board_name))), HM_CFG_BOARD_NAME);
+  EXPECT_EQ(std::string(h.board_name, strnlen(h.board_name, sizeof(h.board_name))),
+            HM_CFG_BOARD_NAME);
   EXPECT_EQ(h.grid_w_cells, hm::kGridW);
   EXPECT_EQ(h.grid_h_cells, hm::kGridH);
   EXPECT_EQ(h.cell_mm, hm::kGridCellMm);
@@ -50,7 +51,8 @@ TEST(App, BootSendsHelloFirst) {
   // A Boot StatusLog follows.
   const auto logs = r.take(proto::MsgType::StatusLog);
   ASSERT_FALSE(logs.empty());
-  EXPECT_EQ(r.decode<proto::StatusLog>(logs[0]).event_id, static_cast<uint16_t>(proto::EventId::Boot));
+  EXPECT_EQ(r.decode<proto::StatusLog>(logs[0]).event_id,
+            static_cast<uint16_t>(proto::EventId::Boot));
 }
 
 TEST(App, IdleAtBootMotorsOffWatchdogFed) {
@@ -111,7 +113,8 @@ TEST(App, ManualVelocityAndItsTimeout) {
   v.timeout_ms = 300;
   r.send(v);
   r.run_ms(50);
-  const int16_t expect = static_cast<int16_t>(std::lround(200.0 * 255 / hm::kDefaultBehaviourConfig.full_speed_mm_s));
+  const int16_t expect =
+      static_cast<int16_t>(std::lround(200.0 * 255 / hm::kDefaultBehaviourConfig.full_speed_mm_s));
   EXPECT_EQ(AppRig::board().motor_left_duty, expect);
   EXPECT_EQ(AppRig::board().motor_right_duty, expect);
   // Keep the link alive with pings but send no new velocity: the command lapses after 300 ms.
@@ -185,7 +188,8 @@ TEST(App, WaypointsAdvanceAndReportGoalReached) {
   bool reported = false;
   for (const auto& f : r.take(proto::MsgType::StatusLog)) {
     const auto s = r.decode<proto::StatusLog>(f);
-    if (s.event_id == static_cast<uint16_t>(proto::EventId::GoalReached) && s.value == 0) reported = true;
+    if (s.event_id == static_cast<uint16_t>(proto::EventId::GoalReached) && s.value == 0)
+      reported = true;
   }
   EXPECT_TRUE(reported);
   // The second point is to the right (-90 deg): pivot clockwise.
@@ -207,8 +211,9 @@ TEST(App, SquareModeDrivesTheLabSquareAndReturns) {
   r.send(mode_msg(proto::RobotMode::Square));
   // Ideal wheels: encoder counts follow the duty (full duty = 400 mm/s), no slip. Truth is
   // integrated independently in double from the same wheel motion.
-  const double mm_per_count = M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
-                              (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
+  const double mm_per_count =
+      M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
+      (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
   const double base_mm = HM_CFG_APP_WHEEL_BASE_UM / 1000.0;
   double acc_l = 0, acc_r = 0, x = 0, y = 0, th = 0;
   int ms = 0;
@@ -225,7 +230,9 @@ TEST(App, SquareModeDrivesTheLabSquareAndReturns) {
     y += d * std::sin(th + dth / 2);
     th += dth;
     r.run_ms(1);
-    if (ms > 100 && hm::app::app_status().robot_mode == static_cast<uint8_t>(proto::RobotMode::Idle)) break;
+    if (ms > 100 &&
+        hm::app::app_status().robot_mode == static_cast<uint8_t>(proto::RobotMode::Idle))
+      break;
   }
   EXPECT_LT(ms, 60000) << "square did not finish";
   r.run_ms(100);  // the completion event goes out with the next map/status tick
@@ -244,14 +251,17 @@ TEST(App, SquareModeDrivesTheLabSquareAndReturns) {
   bool done = false;
   for (const auto& f : r.take(proto::MsgType::StatusLog)) {
     const auto st = r.decode<proto::StatusLog>(f);
-    if (st.event_id == static_cast<uint16_t>(proto::EventId::GoalReached) && st.value == -1) done = true;
+    if (st.event_id == static_cast<uint16_t>(proto::EventId::GoalReached) && st.value == -1)
+      done = true;
   }
   EXPECT_TRUE(done);
   EXPECT_EQ(AppRig::board().motor_left_duty, 0);
   // Telemetry during the square names it.
   bool named = false;
   for (const auto& f : r.take(proto::MsgType::Telemetry)) {
-    if (r.decode<proto::Telemetry>(f).behaviour_id == static_cast<uint8_t>(proto::BehaviourId::Square)) named = true;
+    if (r.decode<proto::Telemetry>(f).behaviour_id ==
+        static_cast<uint8_t>(proto::BehaviourId::Square))
+      named = true;
   }
   EXPECT_TRUE(named);
 }
@@ -265,13 +275,15 @@ TEST(App, GoalWithHeadingEndsWithAFinalTurn) {
   g.heading_bam = 16384;  // face +y
   g.flags = proto::kGoalHasHeading;
   r.send(g);
-  const double mm_per_count = M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
-                              (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
+  const double mm_per_count =
+      M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
+      (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
   double acc_l = 0, acc_r = 0;
   bool turned_left = false;
   for (int ms = 0; ms < 5000; ++ms) {
     if (ms % 300 == 0) r.send(proto::Ping{});
-    turned_left = turned_left || (AppRig::board().motor_left_duty < 0 && AppRig::board().motor_right_duty > 0);
+    turned_left = turned_left ||
+                  (AppRig::board().motor_left_duty < 0 && AppRig::board().motor_right_duty > 0);
     acc_l += AppRig::board().motor_left_duty / 255.0 * 0.4 / mm_per_count;
     acc_r += AppRig::board().motor_right_duty / 255.0 * 0.4 / mm_per_count;
     const int32_t dl = static_cast<int32_t>(acc_l), dr = static_cast<int32_t>(acc_r);
@@ -366,8 +378,9 @@ TEST(App, DrivingScrollsWindowStripsAreResentUntilAcked) {
   // Drive +x at ~0.5 m/s for 6 s by injecting encoder counts. The window's trailing edge (half a
   // window behind the robot) reaches the mapped area after ~2 m. The bridge acks every strip but
   // the first one, which must then come again every resend period.
-  const double mm_per_count = M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
-                              (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
+  const double mm_per_count =
+      M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
+      (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
   double acc = 0;
   int first_seq = -1;
   int first_sends = 0;
@@ -377,7 +390,8 @@ TEST(App, DrivingScrollsWindowStripsAreResentUntilAcked) {
     for (; handled < r.frames_.size(); ++handled) {
       if (r.frames_[handled].type != proto::MsgType::GridStrip) continue;
       const auto st = r.decode<proto::GridStrip>(r.frames_[handled]);
-      EXPECT_EQ(st.axis, static_cast<uint8_t>(proto::StripAxis::Column));  // moving +x evicts columns
+      EXPECT_EQ(st.axis,
+                static_cast<uint8_t>(proto::StripAxis::Column));  // moving +x evicts columns
       ++sends[st.strip_seq];
       if (first_seq < 0) first_seq = st.strip_seq;
       if (st.strip_seq == first_seq) {
@@ -429,14 +443,15 @@ TEST(App, ScrollWaitsForRoomInTheStripQueueUntilNearTheEdge) {
   AppRig r;
   echo_wall(600);
   r.run_ms(500);
-  const double mm_per_count = M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
-                              (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
+  const double mm_per_count =
+      M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
+      (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
   const int32_t cell_mm = HM_CFG_GRID_CELL_MM;
   // Evicted columns carry cells once the trailing edge (half a window behind) reaches the mapped
   // start; past that, one column per queue slot fills the queue and further scrolls must wait.
-  const int32_t wait_mm =
-      (static_cast<int32_t>(HM_CFG_GRID_W) / 2 + 2 + static_cast<int32_t>(hm::app::kStripQueueLen) + 4) *
-      cell_mm;
+  const int32_t wait_mm = (static_cast<int32_t>(HM_CFG_GRID_W) / 2 + 2 +
+                           static_cast<int32_t>(hm::app::kStripQueueLen) + 4) *
+                          cell_mm;
   double acc = 0;
   auto drive_mm = [&](int32_t mm) {
     const int steps = static_cast<int>(mm / 0.5);
@@ -517,8 +532,9 @@ TEST(App, LandmarkCrossingCorrectsPose) {
   const hm::Landmark lines[] = {{hm::LandmarkAxis::X, 300, -1000, 1000}};
   ASSERT_EQ(hm::app::app_set_landmarks(lines, 1), hm::Status::Ok);
   // Drive +x at ~0.5 m/s; the odometry over-reads by 10 % (estimate runs ahead of the truth).
-  const double mm_per_count = M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
-                              (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
+  const double mm_per_count =
+      M_PI * HM_CFG_APP_WHEEL_DIAMETER_UM / 1000.0 /
+      (HM_CFG_APP_COUNTS_PER_MOTOR_REV * HM_CFG_APP_GEAR_NUM / HM_CFG_APP_GEAR_DEN);
   double true_x = 0;
   double counts_acc = 0;
   for (int i = 0; i < 1400; ++i) {
@@ -528,7 +544,8 @@ TEST(App, LandmarkCrossingCorrectsPose) {
     counts_acc -= c;
     AppRig::board().add_encoder_counts(c, c);
     const double sensor_x = true_x + HM_CFG_APP_GROUND_SENSOR_FWD_MM;
-    AppRig::board().set_adc(hm::hal::AdcChannel::Ground, std::fabs(sensor_x - 300) <= 10 ? 900 : 100);
+    AppRig::board().set_adc(hm::hal::AdcChannel::Ground,
+                            std::fabs(sensor_x - 300) <= 10 ? 900 : 100);
     r.run_ms(1);
   }
   EXPECT_EQ(hm::app::app_status().landmark_fixes, 1u);

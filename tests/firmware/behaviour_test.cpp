@@ -58,13 +58,16 @@ TEST(Prioritize, RandomAgainstSortReference) {
     std::shuffle(prios.begin(), prios.end(), rng);
     std::vector<hm::Process> procs;
     for (uint8_t i = 0; i < n; ++i) {
-      procs.push_back({"p", prios[i], (rng() & 1u) != 0,
-                       {static_cast<int16_t>(rng() % 511) , static_cast<int16_t>(rng() % 511)}});
+      procs.push_back({"p",
+                       prios[i],
+                       (rng() & 1u) != 0,
+                       {static_cast<int16_t>(rng() % 511), static_cast<int16_t>(rng() % 511)}});
     }
     // Reference: sort indices by priority descending, take the first enabled.
     std::vector<uint8_t> idx(n);
     for (uint8_t i = 0; i < n; ++i) idx[i] = i;
-    std::sort(idx.begin(), idx.end(), [&](uint8_t a, uint8_t b) { return procs[a].priority > procs[b].priority; });
+    std::sort(idx.begin(), idx.end(),
+              [&](uint8_t a, uint8_t b) { return procs[a].priority > procs[b].priority; });
     uint8_t expect = hm::kNoProcess;
     for (uint8_t i : idx) {
       if (procs[i].enabled) {
@@ -147,12 +150,15 @@ TEST(Behaviours, ModeMasks) {
   EXPECT_EQ(hm::behaviour_mask(DriveMode::Stop), bit(BehaviourId::Stop));
   EXPECT_EQ(hm::behaviour_mask(DriveMode::Manual),
             bit(BehaviourId::Stop) | bit(BehaviourId::Collision) | bit(BehaviourId::Manual));
-  EXPECT_EQ(hm::behaviour_mask(DriveMode::Goal), bit(BehaviourId::Stop) | bit(BehaviourId::Collision) |
-                                                     bit(BehaviourId::Avoid) | bit(BehaviourId::Goal));
-  EXPECT_EQ(hm::behaviour_mask(DriveMode::Light), bit(BehaviourId::Stop) | bit(BehaviourId::Collision) |
-                                                      bit(BehaviourId::Avoid) | bit(BehaviourId::Light));
-  EXPECT_EQ(hm::behaviour_mask(DriveMode::Explore), bit(BehaviourId::Stop) | bit(BehaviourId::Collision) |
-                                                        bit(BehaviourId::Avoid) | bit(BehaviourId::Wander));
+  EXPECT_EQ(hm::behaviour_mask(DriveMode::Goal),
+            bit(BehaviourId::Stop) | bit(BehaviourId::Collision) | bit(BehaviourId::Avoid) |
+                bit(BehaviourId::Goal));
+  EXPECT_EQ(hm::behaviour_mask(DriveMode::Light),
+            bit(BehaviourId::Stop) | bit(BehaviourId::Collision) | bit(BehaviourId::Avoid) |
+                bit(BehaviourId::Light));
+  EXPECT_EQ(hm::behaviour_mask(DriveMode::Explore),
+            bit(BehaviourId::Stop) | bit(BehaviourId::Collision) | bit(BehaviourId::Avoid) |
+                bit(BehaviourId::Wander));
   EXPECT_EQ(hm::behaviour_mask(static_cast<DriveMode>(77)), bit(BehaviourId::Stop));
 }
 
@@ -304,7 +310,8 @@ TEST(Behaviours, GoalSeekSteeringMatchesDoubleReference) {
     double err = std::atan2(dy, dx) - r.in.heading_bam * (2 * M_PI / 65536.0);
     err = std::remainder(err, 2 * M_PI);
     const double err_bam = err * 65536.0 / (2 * M_PI);
-    if (std::fabs(std::fabs(err_bam) - r.cfg.goal_pivot_bam) < 40) continue;  // atan2 rounding at the edge
+    if (std::fabs(std::fabs(err_bam) - r.cfg.goal_pivot_bam) < 40)
+      continue;  // atan2 rounding at the edge
     if (std::fabs(err_bam) > r.cfg.goal_pivot_bam) {
       EXPECT_EQ(m.left_duty, err > 0 ? -r.cfg.turn_duty : r.cfg.turn_duty);
       continue;

@@ -32,15 +32,16 @@ hm::LandmarkConfig base_config() {
 bool on_tape(const hm::Landmark& lm, double x, double y) {
   const bool is_x = lm.axis == hm::LandmarkAxis::X;
   const double across = is_x ? x : y, along = is_x ? y : x;
-  return std::fabs(across - lm.coord_mm) <= kTapeHalfWidthMm && along >= lm.from_mm && along <= lm.to_mm;
+  return std::fabs(across - lm.coord_mm) <= kTapeHalfWidthMm && along >= lm.from_mm &&
+         along <= lm.to_mm;
 }
 
 struct Drive {
   double x0, y0, heading_rad;  // true start pose
   double length_mm;
-  double step_mm;              // distance between samples
-  double err_x_mm, err_y_mm;   // estimate = truth + error
-  std::vector<int> spikes;     // sample indices whose reading is flipped (glitches)
+  double step_mm;             // distance between samples
+  double err_x_mm, err_y_mm;  // estimate = truth + error
+  std::vector<int> spikes;    // sample indices whose reading is flipped (glitches)
 };
 
 struct Result {
@@ -63,8 +64,9 @@ Result run_drive(hm::LandmarkDetector& det, const hm::LandmarkConfig& cfg,
     for (const auto& lm : table) tape = tape || on_tape(lm, sx, sy);
     for (int k : d.spikes) tape = (k == i) ? !tape : tape;
     hm::LandmarkCorrection corr{};
-    const auto ev = det.update(tape ? kTapeAdc : kFloorAdc, static_cast<int32_t>(std::lround(x + d.err_x_mm)),
-                               static_cast<int32_t>(std::lround(y + d.err_y_mm)), heading_bam, &corr);
+    const auto ev =
+        det.update(tape ? kTapeAdc : kFloorAdc, static_cast<int32_t>(std::lround(x + d.err_x_mm)),
+                   static_cast<int32_t>(std::lround(y + d.err_y_mm)), heading_bam, &corr);
     if (ev != hm::LandmarkEvent::None) {
       r.events.push_back(ev);
       r.corrections.push_back(corr);
@@ -134,7 +136,8 @@ TEST(Landmark, TwoLinesInGateAreAmbiguous) {
                                            {hm::LandmarkAxis::Y, 1150, -5000, 5000}};
   const auto cfg = base_config();
   hm::LandmarkDetector det(cfg, table.data(), 2);
-  // True crossing of y=1000 only (stop before 1150), estimate +70 -> 1070: 70 from one, 80 from other.
+  // True crossing of y=1000 only (stop before 1150), estimate +70 -> 1070: 70 from one, 80 from
+  // other.
   const Result r = run_drive(det, cfg, table, {0, 900, M_PI / 2, 200, 2, 0, 70, {}});
   ASSERT_EQ(r.events.size(), 1u);
   EXPECT_EQ(r.events[0], hm::LandmarkEvent::Ambiguous);
@@ -179,7 +182,8 @@ TEST(Landmark, GlitchesShorterThanDebounceAreIgnored) {
   hm::LandmarkDetector det(cfg, table.data(), 1);
   // Single- and double-sample spikes before the line and inside the tape (samples every 2 mm
   // from y=910: the tape, y in [990, 1010], is samples 40..50).
-  const Result r = run_drive(det, cfg, table, {0, 910, M_PI / 2, 200, 2, 0, 15, {5, 20, 21, 44, 45}});
+  const Result r =
+      run_drive(det, cfg, table, {0, 910, M_PI / 2, 200, 2, 0, 15, {5, 20, 21, 44, 45}});
   ASSERT_EQ(r.events.size(), 1u);
   ASSERT_EQ(r.events[0], hm::LandmarkEvent::Corrected);
   EXPECT_NEAR(r.corrections[0].delta_mm, -15, 2.5);

@@ -79,7 +79,9 @@ TEST(StripQueue, FullDropsOldestAndFreshStripsGoFirst) {
   EXPECT_EQ(q.push(too_long, &dropped), hm::Status::Invalid);
 }
 
-hm::Status accept_strip(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
+hm::Status accept_strip(void*, const hm::EvictedStrip&) {
+  return hm::Status::Ok;
+}
 
 // Bridge model: world cell -> count, fed with GridDelta messages.
 using WorldMap = std::map<std::pair<int, int>, int>;
@@ -156,7 +158,8 @@ TEST(DeltaTracker, RandomEditsAndScrollsReachTheBridgeExactly) {
   size_t observed = 0;
   for (int y = g.origin_y(); y < g.origin_y() + hm::kGridH; ++y) {
     for (int x = g.origin_x(); x < g.origin_x() + hm::kGridW; ++x) {
-      if (hm::code_observed(g.code_at(static_cast<int16_t>(x), static_cast<int16_t>(y)))) ++observed;
+      if (hm::code_observed(g.code_at(static_cast<int16_t>(x), static_cast<int16_t>(y))))
+        ++observed;
     }
   }
   EXPECT_EQ(fresh.size(), observed);

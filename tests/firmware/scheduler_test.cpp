@@ -12,8 +12,12 @@ namespace {
 struct Log {
   std::vector<uint32_t> times;
 };
-void record(void* ctx, uint32_t now_ms) { static_cast<Log*>(ctx)->times.push_back(now_ms); }
-void count_feed(void* ctx) { ++*static_cast<int*>(ctx); }
+void record(void* ctx, uint32_t now_ms) {
+  static_cast<Log*>(ctx)->times.push_back(now_ms);
+}
+void count_feed(void* ctx) {
+  ++*static_cast<int*>(ctx);
+}
 
 // Reference: a task of period p first due at d, ticked at the times in `ticks`, runs once at the
 // first tick inside each slot [d + k p, d + (k+1) p) that contains a tick, provided no overrun
@@ -105,7 +109,8 @@ TEST(Scheduler, WrapAroundKeepsRate) {
   s.add("a", record, &a, 10, t0);
   for (uint32_t k = 0; k < 100; ++k) s.run(t0 + k);  // crosses 2^32
   ASSERT_EQ(a.times.size(), 10u);
-  for (size_t i = 0; i < a.times.size(); ++i) EXPECT_EQ(a.times[i], static_cast<uint32_t>(t0 + 10 * i));
+  for (size_t i = 0; i < a.times.size(); ++i)
+    EXPECT_EQ(a.times[i], static_cast<uint32_t>(t0 + 10 * i));
   EXPECT_EQ(s.total_overruns(), 0u);
 }
 

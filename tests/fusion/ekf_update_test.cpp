@@ -120,8 +120,9 @@ TEST(EkfPredict, GyroTurnsByTheRateLessBiasAndPlacesTheWheelsDisplacement) {
   // Wheels: an arc of 0.1 m chord turning 0.08 rad (chord at 0.04 rad in their start frame).
   // Gyro: 0.51 rad/s for 0.1 s less the bias 0.01 = 0.05 rad of turn.
   const double chord = 0.1;
-  ASSERT_EQ(ekf.predict_gyro(10.1, chord * std::cos(0.04), chord * std::sin(0.04), 0.08, 0.51, 1e-6),
-            Outcome::Applied);
+  ASSERT_EQ(
+      ekf.predict_gyro(10.1, chord * std::cos(0.04), chord * std::sin(0.04), 0.08, 0.51, 1e-6),
+      Outcome::Applied);
   EXPECT_NEAR(ekf.theta_rad(), 0.55, 1e-12);
   EXPECT_NEAR(ekf.omega_rad_s(), 0.5, 1e-12);
   // The chord lies at half the gyro's turn from the start heading: 0.5 + 0.025.
@@ -163,10 +164,10 @@ TEST(EkfPredict, GyroCovarianceFollowsTheChainRuleThroughTheBias) {
   Ekf::Vec Gs = Ekf::Vec::Zero();  // d/d(ds): along the mid-interval heading, and v
   const double mid = s(kTheta) + 0.5 * (g - s(kBias)) * dt;
   Gs << std::cos(mid), std::sin(mid), 0.0, 1.0 / dt, 0.0, 0.0;
-  const double ds_var = c.ds_var_floor_m2 + c.ds_var_per_m * std::fabs(u0.ds_m) +
-                        c.ds_scale_var * u0.ds_m * u0.ds_m;
-  Ekf::Mat expected = F * P0 * F.transpose() + Gs * Gs.transpose() * ds_var +
-                      Gg * Gg.transpose() * gvar;
+  const double ds_var =
+      c.ds_var_floor_m2 + c.ds_var_per_m * std::fabs(u0.ds_m) + c.ds_scale_var * u0.ds_m * u0.ds_m;
+  Ekf::Mat expected =
+      F * P0 * F.transpose() + Gs * Gs.transpose() * ds_var + Gg * Gg.transpose() * gvar;
   expected(kBias, kBias) += c.gyro_bias_rw_rad2_s3 * dt;
   EXPECT_LT((ekf.covariance() - expected).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_NEAR(F(kTheta, kBias), -dt, 1e-6);

@@ -77,7 +77,8 @@ TEST(OdometryFusion, GyroCarriesTheHeadingOverScaledWheelOdometry) {
   for (int k = 1; k <= 400; ++k) f.push_imu(gyro(0.005 * k, 0.5, 4e-6));
   for (int i = 0; i <= 20; ++i) {
     const double t_s = f.sync_clock(100u * static_cast<uint32_t>(i), 0.1 * i);
-    f.on_odometry(t_s, geo::Pose2{0.0, 0.0, geo::wrap_rad(1.05 * 0.5 * 0.1 * i)}, WheelReport{i, -i, false});
+    f.on_odometry(t_s, geo::Pose2{0.0, 0.0, geo::wrap_rad(1.05 * 0.5 * 0.1 * i)},
+                  WheelReport{i, -i, false});
   }
   EXPECT_EQ(f.ekf().counters(Meas::Gyro).gated, 0u);
   EXPECT_NEAR(f.pose().theta_rad, 1.0, 0.01);  // the wheels say 1.05

@@ -48,13 +48,31 @@ Status roundtrip_payload(const uint8_t* data, size_t size) {
 
 Status roundtrip_any(MsgType t, const uint8_t* data, size_t size) {
   switch (t) {
+// clang-format off
 #define HM_CASE(M) \
-  case MsgType::M: return roundtrip_payload<M>(data, size);
-    HM_CASE(Hello) HM_CASE(Telemetry) HM_CASE(SonarScan) HM_CASE(GridDelta) HM_CASE(GridStrip)
-    HM_CASE(StatusLog) HM_CASE(Ack) HM_CASE(Pong) HM_CASE(SonarMounts) HM_CASE(HelloRequest) HM_CASE(Goal)
-    HM_CASE(Waypoints) HM_CASE(Velocity) HM_CASE(Mode) HM_CASE(PoseCorrection)
-    HM_CASE(MapSnapshotRequest) HM_CASE(StripAck) HM_CASE(StripRestore) HM_CASE(Ping)
+  case MsgType::M: \
+    return roundtrip_payload<M>(data, size);
+    HM_CASE(Hello)
+    HM_CASE(Telemetry)
+    HM_CASE(SonarScan)
+    HM_CASE(GridDelta)
+    HM_CASE(GridStrip)
+    HM_CASE(StatusLog)
+    HM_CASE(Ack)
+    HM_CASE(Pong)
+    HM_CASE(SonarMounts)
+    HM_CASE(HelloRequest)
+    HM_CASE(Goal)
+    HM_CASE(Waypoints)
+    HM_CASE(Velocity)
+    HM_CASE(Mode)
+    HM_CASE(PoseCorrection)
+    HM_CASE(MapSnapshotRequest)
+    HM_CASE(StripAck)
+    HM_CASE(StripRestore)
+    HM_CASE(Ping)
 #undef HM_CASE
+    // clang-format on
   }
   check(false);
   return Status::BadType;

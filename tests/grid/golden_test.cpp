@@ -38,7 +38,8 @@ TEST(GridGolden, TraceReplaysToTheCommittedHash) {
   EXPECT_GT(replay.strips(), 100);
   char hex[16];
   std::snprintf(hex, sizeof hex, "%08x", hash);
-  std::printf("golden grid trace: %zu bytes, hash %s, %u strips\n", trace.size(), hex, replay.strips());
+  std::printf("golden grid trace: %zu bytes, hash %s, %u strips\n", trace.size(), hex,
+              replay.strips());
   if (std::getenv("HM_GOLDEN_WRITE") != nullptr) {
     std::ofstream(kDir + "grid_trace.hash") << hex << "\n";
     GTEST_SKIP() << "wrote " << kDir << "grid_trace.hash";
@@ -55,7 +56,8 @@ TEST(GridGolden, ChunkedFeedEqualsWholeAndBadTracesFail) {
   hm::Grid<96, 96> a, b;
   const uint32_t whole = hm::replay_trace(a.view(), trace.data(), trace.size());
   hm::TraceReplay r(b.view());
-  for (size_t off = 0; off < trace.size(); off += 7) r.feed(trace.data() + off, std::min<size_t>(7, trace.size() - off));
+  for (size_t off = 0; off < trace.size(); off += 7)
+    r.feed(trace.data() + off, std::min<size_t>(7, trace.size() - off));
   EXPECT_EQ(r.finish(), whole);
   EXPECT_NE(whole, 0u);
   hm::Grid<96, 96> c;

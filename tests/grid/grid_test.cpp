@@ -46,7 +46,8 @@ TEST(Grid, SetAndReadEveryCell) {
   hm::GridView& g = grid.view();
   EXPECT_EQ((hm::Grid<10, 6>::kBytes), 30);
   for (int y = 7; y < 13; ++y)
-    for (int x = -3; x < 7; ++x) ASSERT_EQ(g.set_code(int16_t(x), int16_t(y), uint8_t((x * 7 + y * 3) & 15)), hm::Status::Ok);
+    for (int x = -3; x < 7; ++x)
+      ASSERT_EQ(g.set_code(int16_t(x), int16_t(y), uint8_t((x * 7 + y * 3) & 15)), hm::Status::Ok);
   for (int y = 7; y < 13; ++y)
     for (int x = -3; x < 7; ++x) EXPECT_EQ(g.code_at(int16_t(x), int16_t(y)), (x * 7 + y * 3) & 15);
   EXPECT_EQ(g.set_code(7, 7, 1), hm::Status::OutOfWindow);
@@ -86,9 +87,9 @@ TEST(GridScroll, StripsEmittedExactlyOnceInAllDirections) {
       window[{x, y}] = code;
     }
   };
-  const std::vector<std::pair<int, int>> moves = {{1, 0},  {0, 1},   {-1, 0}, {0, -1},  {3, 2},   {-2, 5},
-                                                  {-7, -3}, {1, 1},  {-1, -1}, {25, 0},  {0, -30}, {-13, 17},
-                                                  {5, -5}, {0, 0},   {11, 7}, {-12, -8}};
+  const std::vector<std::pair<int, int>> moves = {
+      {1, 0},   {0, 1},  {-1, 0},  {0, -1},   {3, 2},  {-2, 5}, {-7, -3}, {1, 1},
+      {-1, -1}, {25, 0}, {0, -30}, {-13, 17}, {5, -5}, {0, 0},  {11, 7},  {-12, -8}};
   for (int round = 0; round < 3; ++round) {
     for (auto [dx, dy] : moves) {
       fill();
@@ -101,7 +102,8 @@ TEST(GridScroll, StripsEmittedExactlyOnceInAllDirections) {
       EXPECT_EQ(g.origin_y(), ny);
       std::map<Cell, uint8_t> stay;
       for (auto& [cell, code] : window) {
-        const bool inside = cell.first >= nx && cell.first < nx + W && cell.second >= ny && cell.second < ny + H;
+        const bool inside =
+            cell.first >= nx && cell.first < nx + W && cell.second >= ny && cell.second < ny + H;
         if (inside) {
           stay[cell] = code;
         } else {
@@ -112,7 +114,8 @@ TEST(GridScroll, StripsEmittedExactlyOnceInAllDirections) {
         EXPECT_EQ(s.len, s.axis == hm::kStripAlongX ? W : H);
         for (uint8_t i = 0; i < s.len; ++i) {
           const uint8_t code = hm::strip_code(s, i);
-          const Cell cell = s.axis == hm::kStripAlongX ? Cell{s.x0_cells + i, s.y0_cells} : Cell{s.x0_cells, s.y0_cells + i};
+          const Cell cell = s.axis == hm::kStripAlongX ? Cell{s.x0_cells + i, s.y0_cells}
+                                                       : Cell{s.x0_cells, s.y0_cells + i};
           if (code == hm::kCodeUnknown) {
             EXPECT_EQ(window.count(cell), 0u) << "observed cell reported unknown";
             continue;
@@ -215,7 +218,8 @@ TEST(Grid, GrowthRateOperatorAddsHalfTheNeighbours) {
   g.set_code(2, 2, hm::kCodeFree);
   ASSERT_EQ(g.grow(3, 3), hm::Status::Ok);
   // Reference: 2 + (3 + 4 + 0) / 2 = 5 (shift 1 = weight 1/2).
-  EXPECT_EQ(hm::count_from_code(g.code_at(3, 3)), std::min<int>(2 + (7 >> hm::kGridGroShift), hm::kGridCeiling));
+  EXPECT_EQ(hm::count_from_code(g.code_at(3, 3)),
+            std::min<int>(2 + (7 >> hm::kGridGroShift), hm::kGridCeiling));
   EXPECT_EQ(g.grow(50, 3), hm::Status::OutOfWindow);
   g.set_code(5, 5, hm::code_from_count(hm::kGridCeiling));
   g.set_code(5, 6, hm::code_from_count(hm::kGridCeiling));

@@ -38,7 +38,9 @@ std::vector<Cell> reference_line(int x0, int y0, int x1, int y1, int ox, int oy)
   return out;
 }
 
-hm::Status no_sink(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
+hm::Status no_sink(void*, const hm::EvictedStrip&) {
+  return hm::Status::Ok;
+}
 
 // Fills the window with random codes and returns them. A cell is confidently occupied (at or
 // above the clearing stop) with probability stops_per_256 / 256, else it holds a code below it.
@@ -62,7 +64,8 @@ void check_ray(hm::GridView& g, std::mt19937& rng, int x0, int y0, int x1, int y
                unsigned stops_per_256 = 8) {
   auto before = randomize(g, rng, stops_per_256);
   uint16_t cells = 0;
-  ASSERT_EQ(hm::ray_update(g, int16_t(x0), int16_t(y0), int16_t(x1), int16_t(y1), end, &cells), hm::Status::Ok);
+  ASSERT_EQ(hm::ray_update(g, int16_t(x0), int16_t(y0), int16_t(x1), int16_t(y1), end, &cells),
+            hm::Status::Ok);
   const auto line = reference_line(x0, y0, x1, y1, g.origin_x(), g.origin_y());
   const bool reached = !line.empty() && line.back() == Cell{x1, y1};
   auto expect = before;
@@ -79,8 +82,8 @@ void check_ray(hm::GridView& g, std::mt19937& rng, int x0, int y0, int x1, int y
   EXPECT_EQ(cells, written) << x0 << "," << y0 << " -> " << x1 << "," << y1;
   for (const auto& [cell, code] : expect) {
     ASSERT_EQ(g.code_at(int16_t(cell.first), int16_t(cell.second)), code)
-        << "cell " << cell.first << "," << cell.second << " ray " << x0 << "," << y0 << " -> " << x1 << "," << y1
-        << " origin " << g.origin_x() << "," << g.origin_y();
+        << "cell " << cell.first << "," << cell.second << " ray " << x0 << "," << y0 << " -> " << x1
+        << "," << y1 << " origin " << g.origin_x() << "," << g.origin_y();
   }
 }
 
@@ -90,11 +93,13 @@ TEST(SonarRay, ExactCellsInAllOctants) {
   std::mt19937 rng(3);
   // Octant representatives (including the axes and diagonals), from the window centre.
   const int cx = 20, cy = 15;
-  const std::vector<Cell> ends = {{9, 3},  {3, 9},   {-3, 9}, {-9, 3}, {-9, -3}, {-3, -9}, {3, -9}, {9, -3},
-                                  {9, 0},  {0, 9},   {-9, 0}, {0, -9}, {7, 7},   {-7, 7},  {-7, -7}, {7, -7},
-                                  {12, 1}, {1, -12}, {0, 0},  {1, 0},  {2, 1},   {-1, 2}};
+  const std::vector<Cell> ends = {{9, 3},  {3, 9},  {-3, 9},  {-9, 3}, {-9, -3}, {-3, -9},
+                                  {3, -9}, {9, -3}, {9, 0},   {0, 9},  {-9, 0},  {0, -9},
+                                  {7, 7},  {-7, 7}, {-7, -7}, {7, -7}, {12, 1},  {1, -12},
+                                  {0, 0},  {1, 0},  {2, 1},   {-1, 2}};
   for (const auto& e : ends)
-    for (auto end : {hm::RayEnd::Hit, hm::RayEnd::Free}) check_ray(g, rng, cx, cy, cx + e.first, cy + e.second, end);
+    for (auto end : {hm::RayEnd::Hit, hm::RayEnd::Free})
+      check_ray(g, rng, cx, cy, cx + e.first, cy + e.second, end);
 }
 
 TEST(SonarRay, RandomRaysAcrossTorusWrapsAndClipping) {
@@ -104,13 +109,16 @@ TEST(SonarRay, RandomRaysAcrossTorusWrapsAndClipping) {
   for (int i = 0; i < 1200; ++i) {
     if (i % 25 == 0) {
       // Rotate the torus: a new origin puts the physical wrap anywhere.
-      g.scroll_to(int16_t(int(rng() % 200) - 100), int16_t(int(rng() % 200) - 100), no_sink, nullptr);
+      g.scroll_to(int16_t(int(rng() % 200) - 100), int16_t(int(rng() % 200) - 100), no_sink,
+                  nullptr);
     }
     const int x0 = g.origin_x() + int(rng() % W), y0 = g.origin_y() + int(rng() % H);
     const int len = int(rng() % 90);
-    const int x1 = x0 + int(rng() % unsigned(2 * len + 1)) - len, y1 = y0 + int(rng() % unsigned(2 * len + 1)) - len;
+    const int x1 = x0 + int(rng() % unsigned(2 * len + 1)) - len,
+              y1 = y0 + int(rng() % unsigned(2 * len + 1)) - len;
     // Every third ray over a map without confident cells: full-length walks through the wraps.
-    check_ray(g, rng, x0, y0, x1, y1, (i & 1) ? hm::RayEnd::Hit : hm::RayEnd::Free, i % 3 == 0 ? 0 : 8);
+    check_ray(g, rng, x0, y0, x1, y1, (i & 1) ? hm::RayEnd::Hit : hm::RayEnd::Free,
+              i % 3 == 0 ? 0 : 8);
     if (HasFatalFailure()) return;
   }
 }
@@ -118,14 +126,16 @@ TEST(SonarRay, RandomRaysAcrossTorusWrapsAndClipping) {
 // A line of cells along one of the four walkers' directions with both nibble phases: the ray
 // decrements the cells before the first confidently occupied one and nothing behind it (the hit
 // cell is not incremented); the stop cell itself loses one count to a Hit ray (an echo from
-// farther away) and nothing to a Free ray (no echo); one count below the stop does not stop it. Host: the C twin; the
-// AVR assembly gives the same bits in tests/target (stage "rays") and the golden grid trace.
+// farther away) and nothing to a Free ray (no echo); one count below the stop does not stop it.
+// Host: the C twin; the AVR assembly gives the same bits in tests/target (stage "rays") and the
+// golden grid trace.
 TEST(SonarRay, ClearingStopsAtAConfidentlyOccupiedCell) {
   if (hm::kGridClearStop == 0) GTEST_SKIP() << "clearing stop off in this configuration";
   struct Case {
     int dx, dy;  // ray from the window centre, 12 major steps
   };
-  const Case cases[] = {{12, 5}, {-12, 5}, {12, -5}, {-12, -5}, {5, 12}, {-5, 12}, {5, -12}, {-5, -12}};
+  const Case cases[] = {{12, 5}, {-12, 5}, {12, -5}, {-12, -5},
+                        {5, 12}, {-5, 12}, {5, -12}, {-5, -12}};
   const uint8_t stop = hm::kCodeClearStop;
   const uint8_t weak = uint8_t(stop - 1);
   for (const Case& c : cases) {
@@ -136,17 +146,21 @@ TEST(SonarRay, ClearingStopsAtAConfidentlyOccupiedCell) {
         const int x0 = 20, y0 = 15;
         const auto line = reference_line(x0, y0, x0 + c.dx, y0 + c.dy, 0, 0);
         ASSERT_EQ(line.size(), 13u);
-        for (const Cell& k : line) g.set_code(int16_t(k.first), int16_t(k.second), hm::code_from_count(2));
+        for (const Cell& k : line)
+          g.set_code(int16_t(k.first), int16_t(k.second), hm::code_from_count(2));
         // A weaker cell before the stop cell is passed like any other.
         g.set_code(int16_t(line[size_t(at - 1)].first), int16_t(line[size_t(at - 1)].second), weak);
         g.set_code(int16_t(line[size_t(at)].first), int16_t(line[size_t(at)].second), stop);
         uint16_t cells = 0;
-        ASSERT_EQ(hm::ray_update(g, int16_t(x0), int16_t(y0), int16_t(x0 + c.dx), int16_t(y0 + c.dy), end, &cells),
+        ASSERT_EQ(hm::ray_update(g, int16_t(x0), int16_t(y0), int16_t(x0 + c.dx),
+                                 int16_t(y0 + c.dy), end, &cells),
                   hm::Status::Ok);
         const size_t decremented = end == hm::RayEnd::Hit ? size_t(at) + 1 : size_t(at);
         EXPECT_EQ(cells, decremented) << c.dx << "," << c.dy << " stop at " << at;
         for (size_t i = 0; i < line.size(); ++i) {
-          const uint8_t was = i == size_t(at) ? stop : i + 1 == size_t(at) ? weak : hm::code_from_count(2);
+          const uint8_t was = i == size_t(at)       ? stop
+                              : i + 1 == size_t(at) ? weak
+                                                    : hm::code_from_count(2);
           const uint8_t want = i < decremented ? hm::himm_dec(was) : was;
           EXPECT_EQ(g.code_at(int16_t(line[i].first), int16_t(line[i].second)), want)
               << "ray " << c.dx << "," << c.dy << " stop at " << at << " cell " << i;
@@ -195,13 +209,15 @@ TEST(SonarUpdate, GeometryMatchesDoublePrecision) {
   std::mt19937 rng(5);
   for (int i = 0; i < 400; ++i) {
     Scene s;
-    const hm::PoseMm pose{int32_t(rng() % 1000) - 500, int32_t(rng() % 1000) - 500, hm::bam16_t(rng())};
-    const hm::SonarMount m = hm::make_sonar_mount(int16_t(int(rng() % 300) - 150), int16_t(int(rng() % 300) - 150),
-                                                  hm::bam16_t(rng()));
+    const hm::PoseMm pose{int32_t(rng() % 1000) - 500, int32_t(rng() % 1000) - 500,
+                          hm::bam16_t(rng())};
+    const hm::SonarMount m = hm::make_sonar_mount(
+        int16_t(int(rng() % 300) - 150), int16_t(int(rng() % 300) - 150), hm::bam16_t(rng()));
     const uint16_t range = uint16_t(200 + rng() % 1500);  // stays inside the 96-cell window
-    ASSERT_EQ(hm::sonar_update(s.grid.view(), hm::make_pose_frame(pose), m, hm::RangeSample{range, hm::Status::Ok},
-                               hm::kDefaultSonarModel, s.stats),
-              hm::Status::Ok);
+    ASSERT_EQ(
+        hm::sonar_update(s.grid.view(), hm::make_pose_frame(pose), m,
+                         hm::RangeSample{range, hm::Status::Ok}, hm::kDefaultSonarModel, s.stats),
+        hm::Status::Ok);
     const double h = pose.heading_bam * 2 * M_PI / 65536, a = h + m.angle_bam * 2 * M_PI / 65536;
     const double sx = pose.x_mm + m.x_mm * std::cos(h) - m.y_mm * std::sin(h);
     const double sy = pose.y_mm + m.x_mm * std::sin(h) + m.y_mm * std::cos(h);
@@ -213,9 +229,9 @@ TEST(SonarUpdate, GeometryMatchesDoublePrecision) {
     ASSERT_EQ(hits.size(), 1u) << "exactly one cell incremented";
     EXPECT_LE(std::abs(hits[0].first - int(std::floor(ex / cell))), 1);
     EXPECT_LE(std::abs(hits[0].second - int(std::floor(ey / cell))), 1)
-        << "pose " << pose.x_mm << "," << pose.y_mm << "," << pose.heading_bam << " mount " << m.x_mm << "," << m.y_mm
-        << "," << m.angle_bam << " range " << range << " hit " << hits[0].first << "," << hits[0].second << " ex " << ex
-        << " ey " << ey;
+        << "pose " << pose.x_mm << "," << pose.y_mm << "," << pose.heading_bam << " mount "
+        << m.x_mm << "," << m.y_mm << "," << m.angle_bam << " range " << range << " hit "
+        << hits[0].first << "," << hits[0].second << " ex " << ex << " ey " << ey;
     const int sxc = int(std::floor(sx / cell)), syc = int(std::floor(sy / cell));
     const int cheb = std::max(std::abs(hits[0].first - sxc), std::abs(hits[0].second - syc));
     EXPECT_LE(std::abs(observed - (cheb + 1)), 1) << "one cell per major step";
@@ -231,14 +247,19 @@ TEST(SonarUpdate, RejectsInvalidReadingsWithoutWriting) {
   const hm::SonarMount m = hm::make_sonar_mount(0, 0, 0);
   const uint32_t empty = g.hash();
   const hm::SonarModel& model = hm::kDefaultSonarModel;
-  EXPECT_EQ(hm::sonar_update(g, f, m, {uint16_t(model.min_range_mm - 1), hm::Status::Ok}, model, s.stats),
-            hm::Status::BelowMinRange);
-  EXPECT_EQ(hm::sonar_update(g, f, m, {uint16_t(model.max_range_mm + 1), hm::Status::Ok}, model, s.stats),
-            hm::Status::AboveMaxRange);
-  EXPECT_EQ(hm::sonar_update(g, f, m, {1000, hm::Status::Invalid}, model, s.stats), hm::Status::Invalid);
-  EXPECT_EQ(hm::sonar_update(g, f, m, {1000, hm::Status::BadCrc}, model, s.stats), hm::Status::Invalid);
+  EXPECT_EQ(
+      hm::sonar_update(g, f, m, {uint16_t(model.min_range_mm - 1), hm::Status::Ok}, model, s.stats),
+      hm::Status::BelowMinRange);
+  EXPECT_EQ(
+      hm::sonar_update(g, f, m, {uint16_t(model.max_range_mm + 1), hm::Status::Ok}, model, s.stats),
+      hm::Status::AboveMaxRange);
+  EXPECT_EQ(hm::sonar_update(g, f, m, {1000, hm::Status::Invalid}, model, s.stats),
+            hm::Status::Invalid);
+  EXPECT_EQ(hm::sonar_update(g, f, m, {1000, hm::Status::BadCrc}, model, s.stats),
+            hm::Status::Invalid);
   const hm::PoseFrame far = hm::make_pose_frame(hm::PoseMm{100000, 0, 0});
-  EXPECT_EQ(hm::sonar_update(g, far, m, {1000, hm::Status::Ok}, model, s.stats), hm::Status::OutOfWindow);
+  EXPECT_EQ(hm::sonar_update(g, far, m, {1000, hm::Status::Ok}, model, s.stats),
+            hm::Status::OutOfWindow);
   hm::SonarModel bad = model;
   bad.cone_rays = 0;
   EXPECT_EQ(hm::sonar_update(g, f, m, {1000, hm::Status::Ok}, bad, s.stats), hm::Status::Invalid);
@@ -250,8 +271,10 @@ TEST(SonarUpdate, RejectsInvalidReadingsWithoutWriting) {
   EXPECT_EQ(s.stats.hits, 0);
   EXPECT_EQ(s.stats.cells, 0u);
   // Exactly at the limits: accepted.
-  EXPECT_EQ(hm::sonar_update(g, f, m, {model.min_range_mm, hm::Status::Ok}, model, s.stats), hm::Status::Ok);
-  EXPECT_EQ(hm::sonar_update(g, f, m, {model.max_range_mm, hm::Status::Ok}, model, s.stats), hm::Status::Ok);
+  EXPECT_EQ(hm::sonar_update(g, f, m, {model.min_range_mm, hm::Status::Ok}, model, s.stats),
+            hm::Status::Ok);
+  EXPECT_EQ(hm::sonar_update(g, f, m, {model.max_range_mm, hm::Status::Ok}, model, s.stats),
+            hm::Status::Ok);
 }
 
 TEST(SonarUpdate, NoEchoClearsOnlyUpToTheFreeRange) {
@@ -259,19 +282,22 @@ TEST(SonarUpdate, NoEchoClearsOnlyUpToTheFreeRange) {
   hm::GridView& g = s.grid.view();
   const hm::PoseFrame f = hm::make_pose_frame(hm::PoseMm{25, 25, 0});
   const hm::SonarMount m = hm::make_sonar_mount(0, 0, 0);
-  EXPECT_EQ(hm::sonar_update(g, f, m, {0, hm::Status::NoEcho}, hm::kDefaultSonarModel, s.stats), hm::Status::Ok);
+  EXPECT_EQ(hm::sonar_update(g, f, m, {0, hm::Status::NoEcho}, hm::kDefaultSonarModel, s.stats),
+            hm::Status::Ok);
   std::vector<Cell> hits;
   int observed = 0;
   summarize(g, hits, observed);
   EXPECT_TRUE(hits.empty()) << "no-echo never increments";
   EXPECT_EQ(observed, (25 + hm::kHimmFreeRangeMm) / hm::kGridCellMm + 1);
   EXPECT_EQ(g.code_at(int16_t((25 + hm::kHimmFreeRangeMm) / hm::kGridCellMm), 0), hm::kCodeFree);
-  EXPECT_EQ(g.code_at(int16_t((25 + hm::kHimmFreeRangeMm) / hm::kGridCellMm + 1), 0), hm::kCodeUnknown);
+  EXPECT_EQ(g.code_at(int16_t((25 + hm::kHimmFreeRangeMm) / hm::kGridCellMm + 1), 0),
+            hm::kCodeUnknown);
   EXPECT_EQ(s.stats.no_echo, 1);
   hm::SonarModel none = hm::kDefaultSonarModel;
   none.free_range_mm = 0;
   const uint32_t h = g.hash();
-  hm::sonar_update(g, hm::make_pose_frame(hm::PoseMm{25, 1025, 0}), m, {0, hm::Status::NoEcho}, none, s.stats);
+  hm::sonar_update(g, hm::make_pose_frame(hm::PoseMm{25, 1025, 0}), m, {0, hm::Status::NoEcho},
+                   none, s.stats);
   EXPECT_NE(g.hash(), h) << "free range 0 still marks the sensor's own cell free";
 }
 
@@ -285,15 +311,18 @@ TEST(SonarUpdate, NoEchoClearingStopsAtAConfidentlyOccupiedCell) {
     const int16_t wall_x = 10;  // 525 mm from the sensor at x = 25 mm, well inside the free range
     g.set_code(wall_x, 0, hm::code_from_count(count));
     const hm::PoseFrame f = hm::make_pose_frame(hm::PoseMm{25, 25, 0});
-    ASSERT_EQ(hm::sonar_update(g, f, hm::make_sonar_mount(0, 0, 0), {0, hm::Status::NoEcho}, hm::kDefaultSonarModel,
-                               s.stats),
+    ASSERT_EQ(hm::sonar_update(g, f, hm::make_sonar_mount(0, 0, 0), {0, hm::Status::NoEcho},
+                               hm::kDefaultSonarModel, s.stats),
               hm::Status::Ok);
     const bool stops = count >= hm::kGridClearStop;
-    for (int16_t x = 0; x < wall_x; ++x) EXPECT_EQ(g.code_at(x, 0), hm::kCodeFree) << "cleared before the wall";
-    EXPECT_EQ(g.code_at(wall_x, 0), stops ? hm::code_from_count(count) : hm::himm_dec(hm::code_from_count(count)))
+    for (int16_t x = 0; x < wall_x; ++x)
+      EXPECT_EQ(g.code_at(x, 0), hm::kCodeFree) << "cleared before the wall";
+    EXPECT_EQ(g.code_at(wall_x, 0),
+              stops ? hm::code_from_count(count) : hm::himm_dec(hm::code_from_count(count)))
         << int(count);
     const int16_t last = int16_t((25 + hm::kHimmFreeRangeMm) / hm::kGridCellMm);
-    EXPECT_EQ(g.code_at(int16_t(wall_x + 1), 0), stops ? hm::kCodeUnknown : hm::kCodeFree) << int(count);
+    EXPECT_EQ(g.code_at(int16_t(wall_x + 1), 0), stops ? hm::kCodeUnknown : hm::kCodeFree)
+        << int(count);
     EXPECT_EQ(g.code_at(last, 0), stops ? hm::kCodeUnknown : hm::kCodeFree) << int(count);
     EXPECT_EQ(s.stats.cells, stops ? uint32_t(wall_x) : uint32_t(last + 1)) << int(count);
   }
@@ -307,11 +336,14 @@ TEST(SonarUpdate, EchoBehindAConfidentlyOccupiedCellIsNotMarked) {
   Scene s;
   hm::GridView& g = s.grid.view();
   g.set_code(10, 0, hm::code_from_count(hm::kGridClearStop));
-  ASSERT_EQ(hm::sonar_update(g, hm::make_pose_frame(hm::PoseMm{25, 25, 0}), hm::make_sonar_mount(0, 0, 0),
-                             {1000, hm::Status::Ok}, hm::kDefaultSonarModel, s.stats),
-            hm::Status::Ok);
-  for (int16_t x = 0; x < 10; ++x) EXPECT_EQ(g.code_at(x, 0), hm::kCodeFree) << "cleared before the wall";
-  EXPECT_EQ(g.code_at(10, 0), hm::code_from_count(uint8_t(hm::kGridClearStop - 1))) << "one count off the wall";
+  ASSERT_EQ(
+      hm::sonar_update(g, hm::make_pose_frame(hm::PoseMm{25, 25, 0}), hm::make_sonar_mount(0, 0, 0),
+                       {1000, hm::Status::Ok}, hm::kDefaultSonarModel, s.stats),
+      hm::Status::Ok);
+  for (int16_t x = 0; x < 10; ++x)
+    EXPECT_EQ(g.code_at(x, 0), hm::kCodeFree) << "cleared before the wall";
+  EXPECT_EQ(g.code_at(10, 0), hm::code_from_count(uint8_t(hm::kGridClearStop - 1)))
+      << "one count off the wall";
   EXPECT_EQ(g.code_at(11, 0), hm::kCodeUnknown);
   EXPECT_EQ(g.code_at(20, 0), hm::kCodeUnknown) << "the echo's cell (1025 mm) is behind the stop";
   EXPECT_EQ(s.stats.hits, 1);
@@ -323,8 +355,8 @@ TEST(SonarUpdate, ConeRaysSpreadAcrossTheBeam) {
   hm::SonarModel cone = hm::kDefaultSonarModel;
   cone.cone_rays = 3;
   cone.cone_step_bam = hm::bam_from_deg(15);
-  ASSERT_EQ(hm::sonar_update(s.grid.view(), hm::make_pose_frame(hm::PoseMm{25, 25, 0}), hm::make_sonar_mount(0, 0, 0),
-                             {2000, hm::Status::Ok}, cone, s.stats),
+  ASSERT_EQ(hm::sonar_update(s.grid.view(), hm::make_pose_frame(hm::PoseMm{25, 25, 0}),
+                             hm::make_sonar_mount(0, 0, 0), {2000, hm::Status::Ok}, cone, s.stats),
             hm::Status::Ok);
   std::vector<Cell> hits;
   int observed = 0;

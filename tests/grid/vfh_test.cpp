@@ -71,14 +71,16 @@ TEST(Vfh, HistogramSmoothingAndHysteresisAgainstBruteForce) {
       g.set_code(int16_t(int(rng() % 41) - 20), int16_t(int(rng() % 41) - 20), uint8_t(rng() % 16));
     hm::VfhResult out{};
     const int rx = int(rng() % 9) - 4, ry = int(rng() % 9) - 4;
-    const hm::Status st = vfh.evaluate(g, int16_t(rx), int16_t(ry), hm::bam16_t(rng()), hm::bam16_t(rng()), p, out);
+    const hm::Status st =
+        vfh.evaluate(g, int16_t(rx), int16_t(ry), hm::bam16_t(rng()), hm::bam16_t(rng()), p, out);
     ASSERT_TRUE(st == hm::Status::Ok || st == hm::Status::Full);
     const auto ref = reference_histogram(g, rx, ry);
     for (int k = 0; k < N; ++k) ASSERT_EQ(vfh.histogram()[k], ref[size_t(k)]) << "sector " << k;
     const int l = hm::kVfhSmoothL;
     for (int k = 0; k < N; ++k) {
       uint32_t sum = 0;
-      for (int j = -l; j <= l; ++j) sum += uint32_t(l + 1 - std::abs(j)) * ref[size_t((k + j + N) % N)];
+      for (int j = -l; j <= l; ++j)
+        sum += uint32_t(l + 1 - std::abs(j)) * ref[size_t((k + j + N) % N)];
       ASSERT_EQ(vfh.smoothed()[k], sum) << "sector " << k;
       const bool expect_blocked = sum > p.tau_high || (sum >= p.tau_low && prev[size_t(k)]);
       ASSERT_EQ(vfh.blocked(uint8_t(k)), expect_blocked) << "sector " << k;
@@ -89,16 +91,20 @@ TEST(Vfh, HistogramSmoothingAndHysteresisAgainstBruteForce) {
 
 // A wall of certain cells across the robot's path with a gap.
 void wall(hm::GridView& g, int x, int y_from, int y_to, uint8_t count) {
-  for (int y = y_from; y <= y_to; ++y) g.set_code(int16_t(x), int16_t(y), hm::code_from_count(count));
+  for (int y = y_from; y <= y_to; ++y)
+    g.set_code(int16_t(x), int16_t(y), hm::code_from_count(count));
 }
 
-double deg_of(hm::bam16_t a) { return a * 360.0 / 65536.0; }
+double deg_of(hm::bam16_t a) {
+  return a * 360.0 / 65536.0;
+}
 
 TEST(Vfh, FreeTargetIsTakenAsIsAtFullSpeed) {
   VGrid grid(-48, -48);
   hm::Vfh vfh;
   hm::VfhResult out{};
-  ASSERT_EQ(vfh.evaluate(grid.view(), 0, 0, 12345, 12000, hm::kDefaultVfhParams, out), hm::Status::Ok);
+  ASSERT_EQ(vfh.evaluate(grid.view(), 0, 0, 12345, 12000, hm::kDefaultVfhParams, out),
+            hm::Status::Ok);
   EXPECT_EQ(out.steer_bam, 12345);
   EXPECT_EQ(out.speed_mm_s, hm::kDefaultVfhParams.v_max_mm_s);
 }
@@ -129,16 +135,19 @@ TEST(Vfh, PicksTheValleyNearestTheTarget) {
     const bool south_east = a > 285 && a < 345;
     if (west || south_east) continue;
     const double r = 10.0;
-    g.set_code(int16_t(std::lround(r * std::cos(a * M_PI / 180))), int16_t(std::lround(r * std::sin(a * M_PI / 180))),
+    g.set_code(int16_t(std::lround(r * std::cos(a * M_PI / 180))),
+               int16_t(std::lround(r * std::sin(a * M_PI / 180))),
                hm::code_from_count(hm::kGridCeiling));
   }
   hm::Vfh vfh;
   hm::VfhResult out{};
-  ASSERT_EQ(vfh.evaluate(g, 0, 0, hm::bam_from_deg(290), hm::bam_from_deg(290), hm::kDefaultVfhParams, out),
+  ASSERT_EQ(vfh.evaluate(g, 0, 0, hm::bam_from_deg(290), hm::bam_from_deg(290),
+                         hm::kDefaultVfhParams, out),
             hm::Status::Ok);
   EXPECT_NEAR(deg_of(out.steer_bam), 315.0, 12.0);
   vfh.reset();
-  ASSERT_EQ(vfh.evaluate(g, 0, 0, hm::bam_from_deg(100), hm::bam_from_deg(100), hm::kDefaultVfhParams, out),
+  ASSERT_EQ(vfh.evaluate(g, 0, 0, hm::bam_from_deg(100), hm::bam_from_deg(100),
+                         hm::kDefaultVfhParams, out),
             hm::Status::Ok);
   EXPECT_NEAR(deg_of(out.steer_bam), 180.0, 12.0);
 }
@@ -147,7 +156,8 @@ TEST(Vfh, AllBlockedStops) {
   VGrid grid(-48, -48);
   hm::GridView& g = grid.view();
   for (int a = 0; a < 360; a += 2)
-    g.set_code(int16_t(std::lround(5 * std::cos(a * M_PI / 180))), int16_t(std::lround(5 * std::sin(a * M_PI / 180))),
+    g.set_code(int16_t(std::lround(5 * std::cos(a * M_PI / 180))),
+               int16_t(std::lround(5 * std::sin(a * M_PI / 180))),
                hm::code_from_count(hm::kGridCeiling));
   hm::Vfh vfh;
   hm::VfhResult out{};
@@ -160,7 +170,8 @@ TEST(Vfh, RegionMustBeInsideTheWindow) {
   VGrid grid(-48, -48);
   hm::Vfh vfh;
   hm::VfhResult out{};
-  EXPECT_EQ(vfh.evaluate(grid.view(), 40, 0, 0, 0, hm::kDefaultVfhParams, out), hm::Status::OutOfWindow);
+  EXPECT_EQ(vfh.evaluate(grid.view(), 40, 0, 0, 0, hm::kDefaultVfhParams, out),
+            hm::Status::OutOfWindow);
 }
 
 TEST(Obstacles, LabStatesFromTheRing) {
@@ -172,11 +183,12 @@ TEST(Obstacles, LabStatesFromTheRing) {
     uint16_t range;
     hm::ObstacleSummary want;
   };
-  const Case cases[] = {{-1, 0, hm::ObstacleSummary::Clear},         {0, 200, hm::ObstacleSummary::FrontClose},
-                        {0, 600, hm::ObstacleSummary::FrontFar},     {1, 250, hm::ObstacleSummary::LeftClose},
-                        {2, 700, hm::ObstacleSummary::LeftFar},      {7, 100, hm::ObstacleSummary::RightClose},
-                        {6, 800, hm::ObstacleSummary::RightFar},     {4, 100, hm::ObstacleSummary::Clear},
-                        {0, 801, hm::ObstacleSummary::Clear},        {3, 100, hm::ObstacleSummary::LeftClose}};
+  const Case cases[] = {
+      {-1, 0, hm::ObstacleSummary::Clear},     {0, 200, hm::ObstacleSummary::FrontClose},
+      {0, 600, hm::ObstacleSummary::FrontFar}, {1, 250, hm::ObstacleSummary::LeftClose},
+      {2, 700, hm::ObstacleSummary::LeftFar},  {7, 100, hm::ObstacleSummary::RightClose},
+      {6, 800, hm::ObstacleSummary::RightFar}, {4, 100, hm::ObstacleSummary::Clear},
+      {0, 801, hm::ObstacleSummary::Clear},    {3, 100, hm::ObstacleSummary::LeftClose}};
   for (const auto& c : cases) {
     hm::RangeSample r[8];
     for (auto& s : r) s = {0, hm::Status::NoEcho};

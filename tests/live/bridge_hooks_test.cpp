@@ -74,7 +74,8 @@ TEST(BridgeHooks, FirmwareHealthAndTheSeriesSample) {
   };
   feed(fw.frame(FakeFirmware::hello()), 0.0);
   ASSERT_TRUE(core.linked());
-  EXPECT_TRUE(core.report_json()["firmware_health"]["min_free_stack_bytes"].is_null());  // nothing reported yet
+  EXPECT_TRUE(core.report_json()["firmware_health"]["min_free_stack_bytes"]
+                  .is_null());  // nothing reported yet
   const auto status = [](uint16_t event, uint16_t stack, uint16_t overruns, uint16_t worst_us) {
     hm::proto::StatusLog s{};
     s.event_id = event;
@@ -100,7 +101,8 @@ TEST(BridgeHooks, FirmwareHealthAndTheSeriesSample) {
   hm::live::LiveServerConfig scfg;
   scfg.port = 0;
   hm::live::LiveSession live(scfg);
-  hm::live::publish_bridge(live, core, nullptr, true, {{"coverage", 0.5}, {"estimate_error_m", 0.04}}, 12.5);
+  hm::live::publish_bridge(live, core, nullptr, true,
+                           {{"coverage", 0.5}, {"estimate_error_m", 0.04}}, 12.5);
   live.view.tick();
   const json s = json::parse(live.view.snapshot_json());
   EXPECT_EQ(s["stats"]["coverage"], 0.5);  // the figures join the report
@@ -111,7 +113,8 @@ TEST(BridgeHooks, FirmwareHealthAndTheSeriesSample) {
   EXPECT_EQ(p["coverage"], 0.5);
   EXPECT_EQ(p["pose_error_m"], 0.04);
   const json& l = s["stats"]["link"];
-  EXPECT_EQ(p["link_errors"], l["crc_errors"].get<int>() + l["frames_lost"].get<int>() + l["resyncs"].get<int>());
+  EXPECT_EQ(p["link_errors"],
+            l["crc_errors"].get<int>() + l["frames_lost"].get<int>() + l["resyncs"].get<int>());
   EXPECT_FALSE(p.contains("accuracy"));  // not measured, not zero
 }
 

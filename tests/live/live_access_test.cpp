@@ -31,13 +31,16 @@ using nlohmann::json;
 const std::string kToken = "test-token-0123456789";
 
 TEST(HttpAccess, BindAddressesMustBeNumeric) {
-  for (const char* ok : {"127.0.0.1", "127.0.0.2", "0.0.0.0", "192.168.1.20", "::", "::1", "fe80::1"}) {
+  for (const char* ok :
+       {"127.0.0.1", "127.0.0.2", "0.0.0.0", "192.168.1.20", "::", "::1", "fe80::1"}) {
     EXPECT_EQ(hm::live::check_bind_address(ok), "") << ok;
   }
-  for (const char* bad : {"localhost", "pi.local", "", "127.0.0", "256.1.1.1", "0.0.0.0:8080", " 127.0.0.1"}) {
+  for (const char* bad :
+       {"localhost", "pi.local", "", "127.0.0", "256.1.1.1", "0.0.0.0:8080", " 127.0.0.1"}) {
     EXPECT_EQ(hm::live::check_bind_address(bad),
               std::string("--http-bind ") + bad +
-                  ": not a numeric IP address (0.0.0.0 serves every interface of this machine, or give one of "
+                  ": not a numeric IP address (0.0.0.0 serves every interface of this machine, or "
+                  "give one of "
                   "its addresses)")
         << bad;
   }
@@ -56,9 +59,11 @@ TEST(HttpAccess, OptionCombinationsHaveClearMessages) {
       {{8080, true, "127.0.0.1", true, kToken}, ""},  // a token on the default address is allowed
       {{-1, true, "0.0.0.0", false, ""}, "--http-bind needs --http PORT"},
       {{8080, false, "", true, kToken},
-       "--http-token needs --http-bind ADDR (on the default 127.0.0.1 the live view is served without a token)"},
+       "--http-token needs --http-bind ADDR (on the default 127.0.0.1 the live view is served "
+       "without a token)"},
       {{8080, true, "pi.local", false, ""},
-       "--http-bind pi.local: not a numeric IP address (0.0.0.0 serves every interface of this machine, or give "
+       "--http-bind pi.local: not a numeric IP address (0.0.0.0 serves every interface of this "
+       "machine, or give "
        "one of its addresses)"},
       {{8080, true, "0.0.0.0", true, "short"},
        "--http-token: 16 to 256 characters (got 5); leave it out to have one generated"},
@@ -71,7 +76,8 @@ TEST(HttpAccess, OptionCombinationsHaveClearMessages) {
     EXPECT_EQ(hm::live::check_http_options(c.o), c.message) << c.o.bind << " / " << c.o.token;
   }
   EXPECT_FALSE(hm::live::bind_needs_token("127.0.0.1"));
-  for (const char* a : {"127.0.0.2", "0.0.0.0", "::1", "::", "10.0.0.5"}) EXPECT_TRUE(hm::live::bind_needs_token(a)) << a;
+  for (const char* a : {"127.0.0.2", "0.0.0.0", "::1", "::", "10.0.0.5"})
+    EXPECT_TRUE(hm::live::bind_needs_token(a)) << a;
 }
 
 TEST(HttpAccess, TokenComparisonAndGeneration) {
@@ -135,7 +141,9 @@ TEST(HttpAccess, DataNeedsTheTokenThePageDoesNot) {
     ASSERT_TRUE(r) << api;
     EXPECT_EQ(r->status, 401) << api;
     EXPECT_EQ(r->get_header_value("WWW-Authenticate"), "Bearer realm=\"handymap\"");
-    EXPECT_EQ(json::parse(r->body)["error"].get<std::string>().rfind("access token required", 0), 0U) << r->body;
+    EXPECT_EQ(json::parse(r->body)["error"].get<std::string>().rfind("access token required", 0),
+              0U)
+        << r->body;
   }
   struct Try {
     httplib::Headers headers;
@@ -157,10 +165,12 @@ TEST(HttpAccess, DataNeedsTheTokenThePageDoesNot) {
   for (const Try& t : tries) {
     auto r = c.Get(("/api/state" + t.query).c_str(), t.headers);
     ASSERT_TRUE(r) << t.query;
-    EXPECT_EQ(r->status, t.status) << t.query << (t.headers.empty() ? "" : " " + t.headers.begin()->second);
+    EXPECT_EQ(r->status, t.status)
+        << t.query << (t.headers.empty() ? "" : " " + t.headers.begin()->second);
     if (t.status == 401) {
       const std::string error = json::parse(r->body)["error"];
-      EXPECT_EQ(error.rfind(t.refused ? "access token refused" : "access token required", 0), 0U) << error;
+      EXPECT_EQ(error.rfind(t.refused ? "access token refused" : "access token required", 0), 0U)
+          << error;
     }
   }
   // The event stream with the token in its query (as EventSource sends it).
@@ -213,9 +223,11 @@ TEST(HttpAccess, StartLiveSessionMakesATokenAndSaysWhyItCannotListen) {
   // a given token is used as it is
   cfg.host = "127.0.0.2";
   cfg.token = kToken;
-  std::unique_ptr<hm::live::LiveSession> b = hm::live::start_live_session(cfg, nullptr, "prog", &error);
+  std::unique_ptr<hm::live::LiveSession> b =
+      hm::live::start_live_session(cfg, nullptr, "prog", &error);
   ASSERT_TRUE(b) << error;
-  EXPECT_EQ(b->server.url(), "http://127.0.0.2:" + std::to_string(b->server.port()) + "/?token=" + kToken);
+  EXPECT_EQ(b->server.url(),
+            "http://127.0.0.2:" + std::to_string(b->server.port()) + "/?token=" + kToken);
 }
 
 }  // namespace

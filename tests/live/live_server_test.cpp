@@ -53,12 +53,16 @@ TEST(LiveServer, ServesThePageAndItsAssets) {
   ASSERT_GT(f.server.port(), 0);
   EXPECT_EQ(f.server.url(), "http://127.0.0.1:" + std::to_string(f.server.port()) + "/");
   auto c = f.client();
-  struct Case { const char* path; const char* type; const char* needle; };
-  for (const Case& k : {Case{"/", "text/html", "HandyMap live view"},
-                        Case{"/index.html", "text/html", "<canvas"},
-                        Case{"/app.js", "text/javascript", "EventSource"},
-                        Case{"/panels.js", "text/javascript", "hmPanels"},
-                        Case{"/style.css", "text/css", "#map"}}) {
+  struct Case {
+    const char* path;
+    const char* type;
+    const char* needle;
+  };
+  for (const Case& k :
+       {Case{"/", "text/html", "HandyMap live view"}, Case{"/index.html", "text/html", "<canvas"},
+        Case{"/app.js", "text/javascript", "EventSource"},
+        Case{"/panels.js", "text/javascript", "hmPanels"},
+        Case{"/style.css", "text/css", "#map"}}) {
     auto r = c.Get(k.path);
     ASSERT_TRUE(r) << k.path;
     EXPECT_EQ(r->status, 200) << k.path;
@@ -154,7 +158,8 @@ TEST(LiveServer, EventStreamSendsSnapshotThenDeltas) {
   EXPECT_LT(snap, delta);
   // the server notices the closed stream and releases its slot
   const auto end = Clock::now() + std::chrono::seconds(4);
-  while (f.clients() != 0 && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (f.clients() != 0 && Clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(f.clients(), 0);
 }
 
@@ -165,13 +170,15 @@ TEST(LiveServer, TooManyStreamsGet503) {
   RawSocket s(f.server.port());
   ASSERT_TRUE(s.ok());
   s.send_text("GET /api/events HTTP/1.1\r\nHost: x\r\n\r\n");
-  EXPECT_NE(s.read_until("snapshot", std::chrono::milliseconds(3000)).find("text/event-stream"), std::string::npos);
+  EXPECT_NE(s.read_until("snapshot", std::chrono::milliseconds(3000)).find("text/event-stream"),
+            std::string::npos);
   auto r = f.client().Get("/api/events");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 503);
   s.close();  // vanishes without a word: the keepalive write fails and frees the slot
   const auto end = Clock::now() + std::chrono::seconds(5);
-  while (f.clients() != 0 && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (f.clients() != 0 && Clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(f.clients(), 0);
 }
 
@@ -207,7 +214,8 @@ TEST(LiveServer, BusyPortIsReportedAndStopIsPrompt) {
   LiveServer second(other, cfg);
   std::string error;
   EXPECT_FALSE(second.start(&error));
-  EXPECT_EQ(error, "cannot listen on 127.0.0.1:" + std::to_string(cfg.port) + ": address already in use");
+  EXPECT_EQ(error,
+            "cannot listen on 127.0.0.1:" + std::to_string(cfg.port) + ": address already in use");
   EXPECT_EQ(second.port(), 0);
 
   RawSocket s(f.server.port());  // an open stream must not hold stop() up

@@ -80,20 +80,24 @@ TEST(LiveStress, MalformedAndOversizedRequestsAreRefused) {
       {"garbage", "\x16\x03\x01\x02\x00garbage that is not HTTP\r\n\r\n"},
       {"no version", "GET /api/state\r\n\r\n"},
       {"bad version", "GET /api/state HTTP/9.9\r\nHost: x\r\n\r\n"},
-      {"URL of 100 kB", "GET /api/state?" + std::string(100000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n"},
-      {"header of 100 kB", "GET /api/state HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(100000, 'b') + "\r\n\r\n"},
+      {"URL of 100 kB",
+       "GET /api/state?" + std::string(100000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n"},
+      {"header of 100 kB",
+       "GET /api/state HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(100000, 'b') + "\r\n\r\n"},
       {"5000 headers", "GET /api/state HTTP/1.1\r\nHost: x\r\n" + auth + many_headers + "\r\n"},
       {"body of 10 MB announced", "POST /api/state HTTP/1.1\r\nHost: x\r\n" + auth +
-                                      "Content-Length: 10000000\r\n\r\n" + std::string(200000, 'c')},
+                                      "Content-Length: 10000000\r\n\r\n" +
+                                      std::string(200000, 'c')},
       {"GET with a body", "GET /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 5000000\r\n\r\n" +
                               std::string(100000, 'd')},
-      {"chunked garbage", "POST /api/state HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n"},
+      {"chunked garbage",
+       "POST /api/state HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n"},
       {"negative length", "GET /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: -5\r\n\r\n"},
       {"path traversal", "GET /../../etc/passwd HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n"},
       {"unknown method", "BREW /api/state HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n"},
       {"no token", "GET /api/state HTTP/1.1\r\nHost: x\r\n\r\n"},
-      {"token of 100 kB", "GET /api/state HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + std::string(100000, 't') +
-                              "\r\n\r\n"},
+      {"token of 100 kB", "GET /api/state HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                              std::string(100000, 't') + "\r\n\r\n"},
   };
   for (const Case& c : cases) {
     const std::string first = answer_to(port, c.raw);
@@ -114,7 +118,8 @@ TEST(LiveStress, ARequestIsReadWithinItsBudgetAndDeadline) {
     r.try_send("GET /api/state HTTP/1.1\r\nHost: x\r\n");
     const std::string lines = [] {
       std::string l;
-      for (int i = 0; i < 1000; ++i) l += "X-A" + std::to_string(i) + ": " + std::string(60, 'v') + "\r\n";
+      for (int i = 0; i < 1000; ++i)
+        l += "X-A" + std::to_string(i) + ": " + std::string(60, 'v') + "\r\n";
       return l;
     }();
     std::size_t sent = 0;
@@ -123,12 +128,14 @@ TEST(LiveStress, ARequestIsReadWithinItsBudgetAndDeadline) {
   }
   {  // a byte every 100 ms: cut off at the deadline
     RawSocket r(server.port(), kAddr);
-    const std::string req = "GET /api/state HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(100, 's');
+    const std::string req =
+        "GET /api/state HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(100, 's');
     const Clock::time_point t0 = Clock::now();
     for (std::size_t k = 0; k < req.size() && r.try_send(req.substr(k, 1)); ++k) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(2500)) << "a slow client held its worker past the deadline";
+    EXPECT_LT(Clock::now() - t0, std::chrono::milliseconds(2500))
+        << "a slow client held its worker past the deadline";
   }
 }
 
@@ -210,7 +217,8 @@ TEST(LiveStress, FiftyClientsOfEveryKindLeaveThePublisherFlat) {
           httplib::Client c(kAddr, port);
           c.set_read_timeout(2, 0);
           while (running()) {
-            c.Get(("/api/events?token=" + kToken).c_str(), [&](const char*, size_t) { return running(); });
+            c.Get(("/api/events?token=" + kToken).c_str(),
+                  [&](const char*, size_t) { return running(); });
           }
           break;
         }
@@ -247,7 +255,8 @@ TEST(LiveStress, FiftyClientsOfEveryKindLeaveThePublisherFlat) {
         }
         case 4: {  // slowloris: a header a byte at a time
           RawSocket r(port, kAddr);
-          const std::string req = "GET /api/state HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(4000, 's');
+          const std::string req =
+              "GET /api/state HTTP/1.1\r\nHost: x\r\nX-Slow: " + std::string(4000, 's');
           for (std::size_t k = 0; running() && k < req.size(); ++k) {
             if (!r.try_send(req.substr(k, 1))) break;
             std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -256,10 +265,13 @@ TEST(LiveStress, FiftyClientsOfEveryKindLeaveThePublisherFlat) {
         }
         case 5: {  // oversized: headers, URL, body
           while (running()) {
-            answer_to(port, "GET /api/state?" + std::string(70000, 'u') + " HTTP/1.1\r\nHost: x\r\n\r\n");
-            answer_to(port, "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 50000000\r\n\r\n" +
-                                std::string(300000, 'p'));
-            answer_to(port, "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(70000, 'h') + "\r\n\r\n");
+            answer_to(port,
+                      "GET /api/state?" + std::string(70000, 'u') + " HTTP/1.1\r\nHost: x\r\n\r\n");
+            answer_to(port,
+                      "POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Length: 50000000\r\n\r\n" +
+                          std::string(300000, 'p'));
+            answer_to(port, "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(70000, 'h') +
+                                "\r\n\r\n");
           }
           break;
         }
@@ -281,10 +293,12 @@ TEST(LiveStress, FiftyClientsOfEveryKindLeaveThePublisherFlat) {
   const double alone_p50 = quantile(alone, 0.5), crowded_p50 = quantile(crowded, 0.5);
   const double alone_p99 = quantile(alone, 0.99), crowded_p99 = quantile(crowded, 0.99);
   const double crowded_max = quantile(crowded, 1.0);
-  std::printf("publish time, ms: alone p50 %.3f p99 %.3f (%zu calls); 50 clients p50 %.3f p99 %.3f max %.3f "
-              "(%zu calls); %d state answers, %d guesses refused, at most %d streams\n",
-              alone_p50, alone_p99, alone.size(), crowded_p50, crowded_p99, crowded_max, crowded.size(),
-              ok_answers.load(), refused_answers.load(), max_streams.load());
+  std::printf(
+      "publish time, ms: alone p50 %.3f p99 %.3f (%zu calls); 50 clients p50 %.3f p99 %.3f max "
+      "%.3f "
+      "(%zu calls); %d state answers, %d guesses refused, at most %d streams\n",
+      alone_p50, alone_p99, alone.size(), crowded_p50, crowded_p99, crowded_max, crowded.size(),
+      ok_answers.load(), refused_answers.load(), max_streams.load());
   // Flat: the typical call is as fast as alone (the clients share the 2 cores, hence the margin),
   // and no call waited for a client (a socket timeout would show as seconds).
   EXPECT_LT(crowded_p50, 3.0 * alone_p50 + 1.0);

@@ -27,7 +27,9 @@ class RawSocket {
   RawSocket(const RawSocket&) = delete;
   RawSocket& operator=(const RawSocket&) = delete;
   bool ok() const { return ok_; }
-  void send_text(const std::string& s) { ASSERT_EQ(::send(fd_, s.data(), s.size(), MSG_NOSIGNAL), ssize_t(s.size())); }
+  void send_text(const std::string& s) {
+    ASSERT_EQ(::send(fd_, s.data(), s.size(), MSG_NOSIGNAL), ssize_t(s.size()));
+  }
   /// Sends what the peer takes of s; false once it stops taking it (closed the connection).
   bool try_send(const std::string& s) {
     std::size_t done = 0;

@@ -129,12 +129,17 @@ void scribble(GlobalMap& map, std::mt19937& rng, int n, int32_t span) {
 }
 
 TEST(LiveView, Base64MatchesRfc4648Vectors) {
-  const std::pair<const char*, const char*> cases[] = {
-      {"", ""}, {"f", "Zg=="}, {"fo", "Zm8="}, {"foo", "Zm9v"}, {"foob", "Zm9vYg=="},
-      {"fooba", "Zm9vYmE="}, {"foobar", "Zm9vYmFy"}};
+  const std::pair<const char*, const char*> cases[] = {{"", ""},
+                                                       {"f", "Zg=="},
+                                                       {"fo", "Zm8="},
+                                                       {"foo", "Zm9v"},
+                                                       {"foob", "Zm9vYg=="},
+                                                       {"fooba", "Zm9vYmE="},
+                                                       {"foobar", "Zm9vYmFy"}};
   for (const auto& c : cases) {
     const std::string in(c.first);
-    EXPECT_EQ(hm::live::base64_encode(reinterpret_cast<const uint8_t*>(in.data()), in.size()), c.second);
+    EXPECT_EQ(hm::live::base64_encode(reinterpret_cast<const uint8_t*>(in.data()), in.size()),
+              c.second);
   }
   const uint8_t all[3] = {0xff, 0xef, 0x00};
   EXPECT_EQ(hm::live::base64_encode(all, 3), "/+8A");
@@ -178,9 +183,9 @@ TEST(LiveView, SnapshotPlusDeltasReproduceTheMapWhileItGrows) {
 
 TEST(LiveView, KnownAndCountedCellsAreCounted) {
   GlobalMap map;
-  map.add_logodds({1, 1}, 3.0);    // occupied
-  map.add_logodds({2, 1}, -3.0);   // free
-  map.add_logodds({3, 1}, 0.1);    // touched but unknown
+  map.add_logodds({1, 1}, 3.0);   // occupied
+  map.add_logodds({2, 1}, -3.0);  // free
+  map.add_logodds({3, 1}, 0.1);   // touched but unknown
   map.set_count_code({5, 5}, 4);
   map.set_count_code({1, 1}, 2);
   LiveView view;
@@ -325,7 +330,8 @@ TEST(LiveView, TimeSeriesIsBoundedAndTheDeltasRebuildIt) {
   EXPECT_EQ(client.back()["coverage"], 1.0);
   EXPECT_EQ(client.back()["link_errors"], 10);
   EXPECT_EQ(client.back()["known_cells"], 1);
-  for (size_t i = 1; i < client.size(); ++i) EXPECT_GT(client[i]["t"].get<double>(), client[i - 1]["t"].get<double>());
+  for (size_t i = 1; i < client.size(); ++i)
+    EXPECT_GT(client[i]["t"].get<double>(), client[i - 1]["t"].get<double>());
   // another clock (an earlier time) starts the series over
   view.publish_sample(3.0, json::object());
   view.tick();
@@ -344,7 +350,7 @@ TEST(LiveView, PublishDueLimitsTheRate) {
     hits += view.publish_due() ? 1 : 0;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  EXPECT_GE(hits, 3);   // 300 ms at 20 Hz: about 7
+  EXPECT_GE(hits, 3);  // 300 ms at 20 Hz: about 7
   EXPECT_LE(hits, 8);
 }
 

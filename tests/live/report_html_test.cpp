@@ -36,7 +36,8 @@ TEST(ReportHtml, TablesEscapingAndInlineImage) {
   EXPECT_NE(html.find("<title>Run &lt;1&gt;</title>"), std::string::npos);
   EXPECT_NE(html.find("office &lt;A&amp;B&gt;"), std::string::npos);
   EXPECT_EQ(html.find("<A&B>"), std::string::npos);
-  EXPECT_NE(html.find("<th>accuracy.coverage</th><td>81.2 %</td>"), std::string::npos);  // 81.25 -> %.1f
+  EXPECT_NE(html.find("<th>accuracy.coverage</th><td>81.2 %</td>"),
+            std::string::npos);  // 81.25 -> %.1f
   EXPECT_NE(html.find("<th>accuracy.walls_as_free</th><td>0.0 %</td>"), std::string::npos);
   EXPECT_NE(html.find("<th>bridge.frames_ok</th><td>1234</td>"), std::string::npos);
   EXPECT_NE(html.find("<th>bridge.handshake.ok</th><td>true</td>"), std::string::npos);
@@ -44,7 +45,8 @@ TEST(ReportHtml, TablesEscapingAndInlineImage) {
   EXPECT_NE(html.find("<th>long</th><td>[50 items]</td>"), std::string::npos);
   // "\x89PNG\r\n\x1a\n" in base64 is iVBORw0KGgo (the well-known PNG data URI prefix)
   EXPECT_NE(html.find("src=\"data:image/png;base64,iVBORw0KGgo"), std::string::npos);
-  const std::string b64 = hm::live::base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size());
+  const std::string b64 =
+      hm::live::base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size());
   EXPECT_NE(html.find(b64), std::string::npos);
   // offline: nothing fetched from anywhere
   EXPECT_EQ(html.find("http://"), std::string::npos);
@@ -68,8 +70,9 @@ TEST(ReportHtml, WritesBesideReportJsonWithTheRealMapPng) {
   const std::string html = slurp((dir / "report.html").string());
   const std::string png = slurp((dir / "map.png").string());
   ASSERT_FALSE(png.empty());
-  EXPECT_NE(html.find(hm::live::base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size())),
-            std::string::npos);
+  EXPECT_NE(
+      html.find(hm::live::base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size())),
+      std::string::npos);
   EXPECT_NE(html.find("<td>50.0 %</td>"), std::string::npos);
 
   // no PNG: still a page, saying so
@@ -77,7 +80,8 @@ TEST(ReportHtml, WritesBesideReportJsonWithTheRealMapPng) {
   ASSERT_TRUE(hm::live::write_report_html(dir.string(), report).ok);
   EXPECT_NE(slurp((dir / "report.html").string()).find("id=\"no-map\""), std::string::npos);
   // unwritable folder: an error naming the file
-  const hm::mapping::IoResult bad = hm::live::write_report_html((dir / "missing" / "x").string(), report);
+  const hm::mapping::IoResult bad =
+      hm::live::write_report_html((dir / "missing" / "x").string(), report);
   EXPECT_FALSE(bad.ok);
   EXPECT_NE(bad.error.find("report.html"), std::string::npos);
   std::filesystem::remove_all(dir);

@@ -34,7 +34,8 @@ const std::string kSrc = HM_SOURCE_DIR;
 
 /// A fresh empty directory under the system temp folder.
 std::string fresh_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("hm_sim_live_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("hm_sim_live_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p.string();
 }
@@ -105,7 +106,8 @@ TEST(SimLive, BusyPortIsARuntimeErrorBeforeTheRun) {
   const int port = other.port();
   ASSERT_GT(port, 0);
   httplib::Client c("127.0.0.1", port);
-  for (int i = 0; i < 100 && !c.Get("/api/health"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 100 && !c.Get("/api/health"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
 
   const std::string out = fresh_dir("busy");
   SimSettings s = short_run(out, 5.0);
@@ -115,7 +117,8 @@ TEST(SimLive, BusyPortIsARuntimeErrorBeforeTheRun) {
   const int rc = hm::sim::run_sim_main(s, o.f, e.f);
   EXPECT_EQ(rc, hm::sim::kExitRuntime);
   const std::string err = e.text();
-  EXPECT_NE(err.find("cannot listen on 127.0.0.1:" + std::to_string(port)), std::string::npos) << err;
+  EXPECT_NE(err.find("cannot listen on 127.0.0.1:" + std::to_string(port)), std::string::npos)
+      << err;
   EXPECT_NE(err.find("--http " + std::to_string(port)), std::string::npos) << err;
   EXPECT_EQ(o.text().find("live view at"), std::string::npos);
   EXPECT_FALSE(fs::exists(out + "/report.json")) << "the run went ahead";
@@ -145,10 +148,12 @@ TEST(SimLive, ReportHtmlCarriesTheAccuracyFigures) {
   const std::string html = read_file(out + "/report.html");
   ASSERT_FALSE(html.empty());
   EXPECT_NE(html.find("<h2>Map accuracy</h2>"), std::string::npos);
-  for (const char* key : {"coverage", "accuracy", "occupied_recall", "occupied_precision", "walls_as_free"}) {
+  for (const char* key :
+       {"coverage", "accuracy", "occupied_recall", "occupied_precision", "walls_as_free"}) {
     ASSERT_TRUE(report.contains(key)) << key;
     char cell[96];
-    std::snprintf(cell, sizeof cell, "<tr><th>%s</th><td>%.1f %%</td></tr>", key, report[key].get<double>() * 100.0);
+    std::snprintf(cell, sizeof cell, "<tr><th>%s</th><td>%.1f %%</td></tr>", key,
+                  report[key].get<double>() * 100.0);
     EXPECT_NE(html.find(cell), std::string::npos) << "report.html lacks " << cell;
   }
   EXPECT_GT(report["coverage"].get<double>(), 0.05);  // a real map, not an empty one
@@ -173,7 +178,8 @@ TEST(SimLive, ServesTheRunThenTheFinalReportDuringTheLinger) {
     // Answered once before it stops (cpp-httplib 0.11 loses a stop() that comes before its
     // listening thread runs).
     httplib::Client c("127.0.0.1", port);
-    for (int i = 0; i < 100 && !c.Get("/api/health"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 100 && !c.Get("/api/health"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const std::string out = fresh_dir("serve");
   SimSettings s = short_run(out, 20.0);
@@ -231,10 +237,12 @@ TEST(SimLive, ServesTheRunThenTheFinalReportDuringTheLinger) {
   run.join();
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - stop_at).count(), 3.0);
   EXPECT_EQ(rc, hm::sim::kExitOk) << e.text();
-  EXPECT_NE(o.text().find("handymap-sim: live view at http://127.0.0.1:" + std::to_string(port) + "/"),
-            std::string::npos);
+  EXPECT_NE(
+      o.text().find("handymap-sim: live view at http://127.0.0.1:" + std::to_string(port) + "/"),
+      std::string::npos);
   const json report = json::parse(read_file(out + "/report.json"));
-  EXPECT_DOUBLE_EQ(final_state["stats"]["coverage"].get<double>(), report["coverage"].get<double>());
+  EXPECT_DOUBLE_EQ(final_state["stats"]["coverage"].get<double>(),
+                   report["coverage"].get<double>());
   // the time series ran on simulated time, its last point is the report's
   ASSERT_GT(final_state["series"].size(), 3u);
   const json& last = final_state["series"].back();

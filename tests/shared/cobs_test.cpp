@@ -32,10 +32,10 @@ struct Vector {
 
 // The eleven examples from the Wikipedia COBS article (derived from the paper's definition).
 std::vector<Vector> vectors() {
-  const Bytes r01_fe = seq_bytes(0x01, 254);        // 01 02 .. FE
-  const Bytes r00_fe = seq_bytes(0x00, 255);        // 00 01 .. FE
-  const Bytes r01_ff = seq_bytes(0x01, 255);        // 01 .. FF
-  const Bytes r02_ff_00 = cat({seq_bytes(0x02, 254), {0x00}});   // 02 .. FF 00
+  const Bytes r01_fe = seq_bytes(0x01, 254);                             // 01 02 .. FE
+  const Bytes r00_fe = seq_bytes(0x00, 255);                             // 00 01 .. FE
+  const Bytes r01_ff = seq_bytes(0x01, 255);                             // 01 .. FF
+  const Bytes r02_ff_00 = cat({seq_bytes(0x02, 254), {0x00}});           // 02 .. FF 00
   const Bytes r03_ff_00_01 = cat({seq_bytes(0x03, 253), {0x00, 0x01}});  // 03 .. FF 00 01
   return {
       {{0x00}, {0x01, 0x01}},
@@ -63,7 +63,8 @@ std::vector<Status> stream(const Bytes& wire, size_t cap, Bytes* last) {
     const Status s = cobs_rx_push(&st, buf.data(), buf.size(), b);
     if (s == Status::Empty) continue;
     out.push_back(s);
-    if (s == Status::Ok && last) last->assign(buf.begin(), buf.begin() + static_cast<long>(st.size_bytes));
+    if (s == Status::Ok && last)
+      last->assign(buf.begin(), buf.begin() + static_cast<long>(st.size_bytes));
   }
   return out;
 }

@@ -26,24 +26,48 @@ int64_t at(const Values& v, const std::string& k) {
   }
   return it->second;
 }
-std::string idx(const char* name, size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+std::string idx(const char* name, size_t i) {
+  return std::string(name) + "[" + std::to_string(i) + "]";
+}
 
 #define F(field) EXPECT_EQ(static_cast<int64_t>(m.field), at(v, #field)) << #field
 
 void check(const Values& v, const Hello& m) {
-  F(protocol_version); F(schema_hash); F(mcu_id);
+  F(protocol_version);
+  F(schema_hash);
+  F(mcu_id);
   for (size_t i = 0; i < Hello::kBoardNameBytes; ++i)
     EXPECT_EQ(static_cast<uint8_t>(m.board_name[i]), at(v, idx("board_name", i)));
-  F(grid_w_cells); F(grid_h_cells); F(cell_mm); F(count_max); F(sonar_count); F(build_id);
-  F(reset_cause_flags); F(last_assert_id);
+  F(grid_w_cells);
+  F(grid_h_cells);
+  F(cell_mm);
+  F(count_max);
+  F(sonar_count);
+  F(build_id);
+  F(reset_cause_flags);
+  F(last_assert_id);
 }
 void check(const Values& v, const Telemetry& m) {
-  F(time_ms); F(x_mm); F(y_mm); F(heading_bam); F(enc_left_counts); F(enc_right_counts);
-  F(motor_left_permille); F(motor_right_permille); F(behaviour_id); F(mode); F(obstacle_flags);
-  F(v_mm_s); F(omega_mrad_s);
+  F(time_ms);
+  F(x_mm);
+  F(y_mm);
+  F(heading_bam);
+  F(enc_left_counts);
+  F(enc_right_counts);
+  F(motor_left_permille);
+  F(motor_right_permille);
+  F(behaviour_id);
+  F(mode);
+  F(obstacle_flags);
+  F(v_mm_s);
+  F(omega_mrad_s);
 }
 void check(const Values& v, const SonarScan& m) {
-  F(time_ms); F(x_mm); F(y_mm); F(heading_bam); F(count);
+  F(time_ms);
+  F(x_mm);
+  F(y_mm);
+  F(heading_bam);
+  F(count);
   for (size_t i = 0; i < SonarScan::kMaxReadings; ++i) {
     const SonarReading& r = m.readings[i];
     if (i < m.count) {
@@ -57,7 +81,9 @@ void check(const Values& v, const SonarScan& m) {
   }
 }
 void check(const Values& v, const GridDelta& m) {
-  F(origin_x_cells); F(origin_y_cells); F(count);
+  F(origin_x_cells);
+  F(origin_y_cells);
+  F(count);
   for (size_t i = 0; i < GridDelta::kMaxCells; ++i) {
     if (i < m.count) {
       EXPECT_EQ(m.cells[i].cell_index, at(v, idx("cells", i) + ".cell_index"));
@@ -69,7 +95,11 @@ void check(const Values& v, const GridDelta& m) {
 }
 template <typename S>
 void check_strip(const Values& v, const S& m) {
-  F(strip_seq); F(origin_x_cells); F(origin_y_cells); F(axis); F(length_cells);
+  F(strip_seq);
+  F(origin_x_cells);
+  F(origin_y_cells);
+  F(axis);
+  F(length_cells);
   for (size_t i = 0; i < S::kMaxCells; ++i) {
     const int cell = (m.cells_packed[i / 2] >> (4 * (i % 2))) & 0xF;
     if (i < m.length_cells) {
@@ -79,21 +109,55 @@ void check_strip(const Values& v, const S& m) {
     }
   }
 }
-void check(const Values& v, const GridStrip& m) { check_strip(v, m); }
-void check(const Values& v, const StripRestore& m) { check_strip(v, m); }
+void check(const Values& v, const GridStrip& m) {
+  check_strip(v, m);
+}
+void check(const Values& v, const StripRestore& m) {
+  check_strip(v, m);
+}
 void check(const Values& v, const StatusLog& m) {
-  F(time_ms); F(event_id); F(value); F(free_stack_bytes); F(loop_overruns); F(worst_tick_us);
-  F(rejected_readings); F(rx_crc_errors); F(rx_seq_gaps); F(rx_framing_errors); F(tx_dropped_frames);
+  F(time_ms);
+  F(event_id);
+  F(value);
+  F(free_stack_bytes);
+  F(loop_overruns);
+  F(worst_tick_us);
+  F(rejected_readings);
+  F(rx_crc_errors);
+  F(rx_seq_gaps);
+  F(rx_framing_errors);
+  F(tx_dropped_frames);
 }
-void check(const Values& v, const Ack& m) { F(acked_type); F(acked_seq); F(result); }
-void check(const Values& v, const Pong& m) { F(token); F(time_ms); }
+void check(const Values& v, const Ack& m) {
+  F(acked_type);
+  F(acked_seq);
+  F(result);
+}
+void check(const Values& v, const Pong& m) {
+  F(token);
+  F(time_ms);
+}
 void check(const Values& v, const SonarMounts& m) {
-  F(count); F(origin_x_mm); F(origin_y_mm); F(radius_mm); F(first_bearing_bam); F(step_bam);
+  F(count);
+  F(origin_x_mm);
+  F(origin_y_mm);
+  F(radius_mm);
+  F(first_bearing_bam);
+  F(step_bam);
 }
-void check(const Values& v, const HelloRequest& m) { F(protocol_version); F(schema_hash); }
-void check(const Values& v, const Goal& m) { F(x_mm); F(y_mm); F(heading_bam); F(flags); }
+void check(const Values& v, const HelloRequest& m) {
+  F(protocol_version);
+  F(schema_hash);
+}
+void check(const Values& v, const Goal& m) {
+  F(x_mm);
+  F(y_mm);
+  F(heading_bam);
+  F(flags);
+}
 void check(const Values& v, const Waypoints& m) {
-  F(flags); F(count);
+  F(flags);
+  F(count);
   for (size_t i = 0; i < Waypoints::kMaxPoints; ++i) {
     if (i < m.count) {
       EXPECT_EQ(m.points[i].x_mm, at(v, idx("points", i) + ".x_mm"));
@@ -104,12 +168,29 @@ void check(const Values& v, const Waypoints& m) {
     }
   }
 }
-void check(const Values& v, const Velocity& m) { F(v_mm_s); F(omega_mrad_s); F(timeout_ms); }
-void check(const Values& v, const Mode& m) { F(mode); }
-void check(const Values& v, const PoseCorrection& m) { F(time_ms); F(x_mm); F(y_mm); F(heading_bam); }
-void check(const Values& v, const MapSnapshotRequest& m) { F(flags); }
-void check(const Values& v, const StripAck& m) { F(strip_seq); }
-void check(const Values& v, const Ping& m) { F(token); }
+void check(const Values& v, const Velocity& m) {
+  F(v_mm_s);
+  F(omega_mrad_s);
+  F(timeout_ms);
+}
+void check(const Values& v, const Mode& m) {
+  F(mode);
+}
+void check(const Values& v, const PoseCorrection& m) {
+  F(time_ms);
+  F(x_mm);
+  F(y_mm);
+  F(heading_bam);
+}
+void check(const Values& v, const MapSnapshotRequest& m) {
+  F(flags);
+}
+void check(const Values& v, const StripAck& m) {
+  F(strip_seq);
+}
+void check(const Values& v, const Ping& m) {
+  F(token);
+}
 #undef F
 
 struct Case {
@@ -143,13 +224,25 @@ Case make_case() {
 }
 
 std::vector<Case> all_cases() {
-  return {make_case<Hello>(),        make_case<Telemetry>(),      make_case<SonarScan>(),
-          make_case<GridDelta>(),    make_case<GridStrip>(),      make_case<StatusLog>(),
-          make_case<Ack>(),          make_case<Pong>(),           make_case<SonarMounts>(),
+  return {make_case<Hello>(),
+          make_case<Telemetry>(),
+          make_case<SonarScan>(),
+          make_case<GridDelta>(),
+          make_case<GridStrip>(),
+          make_case<StatusLog>(),
+          make_case<Ack>(),
+          make_case<Pong>(),
+          make_case<SonarMounts>(),
           make_case<HelloRequest>(),
-          make_case<Goal>(),         make_case<Waypoints>(),      make_case<Velocity>(),
-          make_case<Mode>(),         make_case<PoseCorrection>(), make_case<MapSnapshotRequest>(),
-          make_case<StripAck>(),     make_case<StripRestore>(),   make_case<Ping>()};
+          make_case<Goal>(),
+          make_case<Waypoints>(),
+          make_case<Velocity>(),
+          make_case<Mode>(),
+          make_case<PoseCorrection>(),
+          make_case<MapSnapshotRequest>(),
+          make_case<StripAck>(),
+          make_case<StripRestore>(),
+          make_case<Ping>()};
 }
 
 const hm_test::MsgSchema& schema_of(MsgType t) {
@@ -205,7 +298,12 @@ TEST(Codec, TruncatedOrExtendedPayloadIsBadLength) {
 
 TEST(Codec, CountAboveCapacityIsBadLength) {
   // count byte offsets from the schema: SonarScan at 14, GridDelta at 4, Waypoints at 1.
-  struct Over { MsgType type; size_t count_offset; size_t capacity; size_t elem_bytes; };
+  struct Over {
+    MsgType type;
+    size_t count_offset;
+    size_t capacity;
+    size_t elem_bytes;
+  };
   const Over overs[] = {{MsgType::SonarScan, 14, SonarScan::kMaxReadings, 5},
                         {MsgType::GridDelta, 4, GridDelta::kMaxCells, 3},
                         {MsgType::Waypoints, 1, Waypoints::kMaxPoints, 8}};
@@ -236,7 +334,8 @@ TEST(Codec, OutOfDomainFieldsAreInvalid) {
   EXPECT_EQ(decode_payload(bad_axis, sizeof bad_axis, &s), Status::Invalid);
   const uint8_t zero_len[] = {0, 0, 0, 0, 0, 0, 0, 0};
   EXPECT_EQ(decode_payload(zero_len, sizeof zero_len, &s), Status::Invalid);
-  const uint8_t dirty_pad[] = {0, 0, 0, 0, 0, 0, 1, 3, 0x21, 0x53};  // 3 cells: high nibble of byte 2 must be 0
+  const uint8_t dirty_pad[] = {0, 0, 0, 0,    0,
+                               0, 1, 3, 0x21, 0x53};  // 3 cells: high nibble of byte 2 must be 0
   EXPECT_EQ(decode_payload(dirty_pad, sizeof dirty_pad, &s), Status::Invalid);
   const uint8_t clean_pad[] = {0, 0, 0, 0, 0, 0, 1, 3, 0x21, 0x03};
   ASSERT_EQ(decode_payload(clean_pad, sizeof clean_pad, &s), Status::Ok);
@@ -248,16 +347,16 @@ TEST(Codec, OutOfDomainFieldsAreInvalid) {
 TEST(Codec, LittleEndianByHand) {
   Telemetry t{};
   t.time_ms = 0x04030201u;
-  t.x_mm = -2;                 // FE FF FF FF
-  t.y_mm = 0x7F000001;         // 01 00 00 7F
-  t.heading_bam = 0xBEEF;      // EF BE
-  t.v_mm_s = -300;             // 0xFED4 -> D4 FE
+  t.x_mm = -2;             // FE FF FF FF
+  t.y_mm = 0x7F000001;     // 01 00 00 7F
+  t.heading_bam = 0xBEEF;  // EF BE
+  t.v_mm_s = -300;         // 0xFED4 -> D4 FE
   uint8_t buf[64];
   size_t n = 0;
   ASSERT_EQ(encode_payload(t, buf, sizeof buf, &n), Status::Ok);
   ASSERT_EQ(n, 33u);
-  const uint8_t head[] = {0x01, 0x02, 0x03, 0x04, 0xFE, 0xFF, 0xFF, 0xFF,
-                          0x01, 0x00, 0x00, 0x7F, 0xEF, 0xBE};
+  const uint8_t head[] = {0x01, 0x02, 0x03, 0x04, 0xFE, 0xFF, 0xFF,
+                          0xFF, 0x01, 0x00, 0x00, 0x7F, 0xEF, 0xBE};
   EXPECT_EQ(0, std::memcmp(buf, head, sizeof head));
   EXPECT_EQ(buf[29], 0xD4);
   EXPECT_EQ(buf[30], 0xFE);

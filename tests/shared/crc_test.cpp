@@ -15,7 +15,9 @@ TEST(Crc16, CheckValue) {
   EXPECT_EQ(hm_test::crc16_bitwise(msg, sizeof msg), 0x29B1) << "reference itself";
 }
 
-TEST(Crc16, EmptyIsInit) { EXPECT_EQ(crc16(nullptr, 0), 0xFFFF); }
+TEST(Crc16, EmptyIsInit) {
+  EXPECT_EQ(crc16(nullptr, 0), 0xFFFF);
+}
 
 TEST(Crc16, MatchesBitwiseReferenceOnAllSingleBytesAndRandomData) {
   for (int b = 0; b < 256; ++b) {

@@ -52,7 +52,9 @@ std::vector<Frame> feed(D& dec, const Bytes& wire, std::vector<Bytes>* payloads 
   return frames;
 }
 
-Bytes ping_wire(uint8_t seq, uint32_t token = 7) { return wire_of(Ping{token}, seq); }
+Bytes ping_wire(uint8_t seq, uint32_t token = 7) {
+  return wire_of(Ping{token}, seq);
+}
 
 }  // namespace
 
@@ -73,7 +75,8 @@ TEST(Frame, OverheadIsSixBytesForEveryMessageSize) {
     for (int fill : {0x00, 0xFF, 0x5A}) {
       std::memset(payload.data(), fill, n);
       size_t wire = 0;
-      ASSERT_EQ(encode_raw_frame(MsgType::GridStrip, 0xFF, payload.data(), n, out.data(), out.size(), &wire),
+      ASSERT_EQ(encode_raw_frame(MsgType::GridStrip, 0xFF, payload.data(), n, out.data(),
+                                 out.size(), &wire),
                 Status::Ok);
       EXPECT_EQ(wire, n + kFrameOverheadBytes);
       for (size_t i = 0; i + 1 < wire; ++i) ASSERT_NE(out[i], 0) << "no zero before the delimiter";
@@ -86,7 +89,8 @@ TEST(Frame, EncodeChecksCapacityAndLength) {
   std::vector<uint8_t> payload(kMaxPayloadBytes + 1, 1);
   Bytes out(200);
   size_t n = 1;
-  EXPECT_EQ(encode_raw_frame(MsgType::Ping, 0, payload.data(), kMaxPayloadBytes + 1, out.data(), out.size(), &n),
+  EXPECT_EQ(encode_raw_frame(MsgType::Ping, 0, payload.data(), kMaxPayloadBytes + 1, out.data(),
+                             out.size(), &n),
             Status::BadLength);
   EXPECT_EQ(n, 0u);
   // Ping is 4 bytes: needs 10 on the wire.
@@ -94,7 +98,8 @@ TEST(Frame, EncodeChecksCapacityAndLength) {
   EXPECT_EQ(n, 0u);
   EXPECT_EQ(encode_frame(Ping{1}, 0, out.data(), 10, &n), Status::Ok);
   EXPECT_EQ(n, 10u);
-  for (size_t cap = 0; cap < 4; ++cap) EXPECT_EQ(encode_frame(Ping{1}, 0, out.data(), cap, &n), Status::Full);
+  for (size_t cap = 0; cap < 4; ++cap)
+    EXPECT_EQ(encode_frame(Ping{1}, 0, out.data(), cap, &n), Status::Full);
 }
 
 TEST(Frame, EncoderCountsSequence) {
@@ -133,14 +138,14 @@ TEST(FrameDecoder, SequenceGapsDuplicatesWrapAndHandshake) {
   auto add = [&](const Bytes& b) { wire.insert(wire.end(), b.begin(), b.end()); };
   add(ping_wire(254));
   add(ping_wire(255));
-  add(ping_wire(0));   // wrap: no gap
-  add(ping_wire(3));   // gap of 2
-  add(ping_wire(3));   // duplicate: dropped
+  add(ping_wire(0));  // wrap: no gap
+  add(ping_wire(3));  // gap of 2
+  add(ping_wire(3));  // duplicate: dropped
   add(ping_wire(4));
   Hello h{};
   add(wire_of(h, 0));  // firmware reset: no gap although 4 -> 0
   add(ping_wire(1));
-  add(ping_wire(1));   // duplicate again
+  add(ping_wire(1));  // duplicate again
   const auto frames = feed(dec, wire);
   ASSERT_EQ(frames.size(), 7u);
   const auto& c = dec.counters();
@@ -171,7 +176,8 @@ TEST(FrameDecoder, RejectsAndCountsEachErrorKindThenRecovers) {
   oversize.push_back(0);
   Bytes truncated = {0x09, 0x41, 0x02, 0x00};  // code promises 8 bytes
   Bytes wire;
-  for (const Bytes* b : std::initializer_list<const Bytes*>{&bad_crc, &bad_version, &bad_type, &too_short, &oversize, &truncated}) {
+  for (const Bytes* b : std::initializer_list<const Bytes*>{&bad_crc, &bad_version, &bad_type,
+                                                            &too_short, &oversize, &truncated}) {
     wire.insert(wire.end(), b->begin(), b->end());
   }
   const Bytes good = ping_wire(5);
@@ -208,7 +214,7 @@ TEST(FrameDecoder, SmallCapacityRejectsLargeFrames) {
   std::vector<Status> errors;
   Telemetry t{};
   t.x_mm = 1234;
-  Bytes wire = wire_of(t, 0);   // 33-byte payload: too big
+  Bytes wire = wire_of(t, 0);                            // 33-byte payload: too big
   const Bytes ok = wire_of(Velocity{100, -50, 250}, 1);  // 6-byte payload: 10 raw bytes fit
   wire.insert(wire.end(), ok.begin(), ok.end());
   const auto frames = feed(dec, wire, nullptr, &errors);

@@ -21,7 +21,7 @@ using hm_test::Bytes;
 namespace {
 
 struct Sent {
-  Bytes key;      // type, seq, payload: what a receiver must see
+  Bytes key;  // type, seq, payload: what a receiver must see
   Bytes wire;
   bool touched = false;
 };
@@ -56,13 +56,33 @@ std::vector<Sent> make_frames(std::mt19937& rng, size_t n) {
 // Checks a payload the frame layer accepted against the message decoder of its type.
 Status decode_any(const Frame& f) {
   switch (f.type) {
-#define HM_CASE(M) \
-  case MsgType::M: { M m; return decode_message(f, &m); }
-    HM_CASE(Hello) HM_CASE(Telemetry) HM_CASE(SonarScan) HM_CASE(GridDelta) HM_CASE(GridStrip)
-    HM_CASE(StatusLog) HM_CASE(Ack) HM_CASE(Pong) HM_CASE(SonarMounts) HM_CASE(HelloRequest) HM_CASE(Goal)
-    HM_CASE(Waypoints) HM_CASE(Velocity) HM_CASE(Mode) HM_CASE(PoseCorrection)
-    HM_CASE(MapSnapshotRequest) HM_CASE(StripAck) HM_CASE(StripRestore) HM_CASE(Ping)
+// clang-format off
+#define HM_CASE(M)                \
+  case MsgType::M: {              \
+    M m;                          \
+    return decode_message(f, &m); \
+  }
+    HM_CASE(Hello)
+    HM_CASE(Telemetry)
+    HM_CASE(SonarScan)
+    HM_CASE(GridDelta)
+    HM_CASE(GridStrip)
+    HM_CASE(StatusLog)
+    HM_CASE(Ack)
+    HM_CASE(Pong)
+    HM_CASE(SonarMounts)
+    HM_CASE(HelloRequest)
+    HM_CASE(Goal)
+    HM_CASE(Waypoints)
+    HM_CASE(Velocity)
+    HM_CASE(Mode)
+    HM_CASE(PoseCorrection)
+    HM_CASE(MapSnapshotRequest)
+    HM_CASE(StripAck)
+    HM_CASE(StripRestore)
+    HM_CASE(Ping)
 #undef HM_CASE
+    // clang-format on
   }
   return Status::BadType;
 }
@@ -127,21 +147,31 @@ TEST(LinkFaults, PerFrameFaultMix) {
       switch (rng() % 8) {
         case 0: {  // 1..3 bit flips
           const int flips = 1 + static_cast<int>(rng() % 3);
-          for (int k = 0; k < flips; ++k) w[rng() % w.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+          for (int k = 0; k < flips; ++k)
+            w[rng() % w.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
           break;
         }
-        case 1: w[pos] = static_cast<uint8_t>(rng()); break;
-        case 2: w.erase(w.begin() + static_cast<long>(pos)); break;
-        case 3: w.insert(w.begin() + static_cast<long>(pos), w[pos]); break;
+        case 1:
+          w[pos] = static_cast<uint8_t>(rng());
+          break;
+        case 2:
+          w.erase(w.begin() + static_cast<long>(pos));
+          break;
+        case 3:
+          w.insert(w.begin() + static_cast<long>(pos), w[pos]);
+          break;
         case 4: {  // garbage before the frame (may contain zeros)
           Bytes g(1 + rng() % 40);
           for (auto& x : g) x = static_cast<uint8_t>(rng());
           w.insert(w.begin(), g.begin(), g.end());
           break;
         }
-        case 5: w.resize(pos); break;  // truncated (sender reset mid-frame)
+        case 5:
+          w.resize(pos);
+          break;   // truncated (sender reset mid-frame)
         case 6: {  // burst of up to 8 random bytes
-          for (size_t k = pos; k < w.size() && k < pos + 1 + rng() % 8; ++k) w[k] = static_cast<uint8_t>(rng());
+          for (size_t k = pos; k < w.size() && k < pos + 1 + rng() % 8; ++k)
+            w[k] = static_cast<uint8_t>(rng());
           break;
         }
         default: {  // whole frame sent twice (the copy must be dropped as a duplicate)
@@ -155,10 +185,11 @@ TEST(LinkFaults, PerFrameFaultMix) {
     stream.insert(stream.end(), w.begin(), w.end());
   }
   const Outcome o = run(frames, stream);
-  std::printf("per-frame faults: %zu frames, %zu touched, %zu delivered, %zu undetected (frame), "
-              "%zu undetected (message), %zu/%zu must-deliver missed\n",
-              frames.size(), o.touched, o.delivered, o.undetected_frame, o.undetected_message,
-              o.must_deliver_missed, o.must_deliver);
+  std::printf(
+      "per-frame faults: %zu frames, %zu touched, %zu delivered, %zu undetected (frame), "
+      "%zu undetected (message), %zu/%zu must-deliver missed\n",
+      frames.size(), o.touched, o.delivered, o.undetected_frame, o.undetected_message,
+      o.must_deliver_missed, o.must_deliver);
   EXPECT_GT(o.touched, 10000u);
   // Expected undetected: ~touched * 2^-16 * (18 of 256 header values) ~ 0.01; allow 1.
   EXPECT_LE(o.undetected_frame, 1u);
@@ -197,10 +228,11 @@ TEST_P(ByteChannel, RandomByteErrors) {
     }
   }
   const Outcome o = run(frames, stream);
-  std::printf("byte error rate %.0e: %zu frames, %zu touched, %zu delivered, %zu undetected, "
-              "%zu/%zu must-deliver missed\n",
-              p, frames.size(), o.touched, o.delivered, o.undetected_frame, o.must_deliver_missed,
-              o.must_deliver);
+  std::printf(
+      "byte error rate %.0e: %zu frames, %zu touched, %zu delivered, %zu undetected, "
+      "%zu/%zu must-deliver missed\n",
+      p, frames.size(), o.touched, o.delivered, o.undetected_frame, o.must_deliver_missed,
+      o.must_deliver);
   EXPECT_LE(o.undetected_frame, 1u);
   EXPECT_EQ(o.undetected_message, 0u);
   EXPECT_EQ(o.must_deliver_missed, 0u);
@@ -228,9 +260,10 @@ TEST(LinkFaults, CrcCollisionRateOfRandomGarbage) {
     }
   }
   const double expected = static_cast<double>(n) / 65536.0;  // 32
-  std::printf("random garbage: %zu frames, CRC passed %zu (expected %.1f = n/65536), header passed "
-              "%zu, message decoders passed %zu\n",
-              n, crc_pass, expected, header_pass, message_pass);
+  std::printf(
+      "random garbage: %zu frames, CRC passed %zu (expected %.1f = n/65536), header passed "
+      "%zu, message decoders passed %zu\n",
+      n, crc_pass, expected, header_pass, message_pass);
   // Poisson(32): 4 sigma ~ 23.
   EXPECT_GE(static_cast<double>(crc_pass), expected - 23);
   EXPECT_LE(static_cast<double>(crc_pass), expected + 23);

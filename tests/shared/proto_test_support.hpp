@@ -21,7 +21,8 @@ inline uint16_t crc16_bitwise(const uint8_t* data, size_t len) {
   for (size_t i = 0; i < len; ++i) {
     crc = static_cast<uint16_t>(crc ^ (data[i] << 8));
     for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x8000) ? static_cast<uint16_t>((crc << 1) ^ 0x1021) : static_cast<uint16_t>(crc << 1);
+      crc = (crc & 0x8000) ? static_cast<uint16_t>((crc << 1) ^ 0x1021)
+                           : static_cast<uint16_t>(crc << 1);
     }
   }
   return crc;
@@ -58,9 +59,9 @@ inline Bytes cobs_encode_reference(const Bytes& in) {
 
 struct Field {
   std::string name;
-  std::string type;          // u8 u16 u32 i16 i32 u4, or "" for a struct element
-  size_t array_n = 0;        // 0 = scalar
-  std::vector<Field> sub;    // element fields of a struct array
+  std::string type;        // u8 u16 u32 i16 i32 u4, or "" for a struct element
+  size_t array_n = 0;      // 0 = scalar
+  std::vector<Field> sub;  // element fields of a struct array
 };
 
 struct MsgSchema {
@@ -116,13 +117,17 @@ class SchemaParser {
   }
   char peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
   void expect(char c) {
-    if (peek() != c) throw std::runtime_error(std::string("schema: expected ") + c + " at " + std::to_string(pos_));
+    if (peek() != c)
+      throw std::runtime_error(std::string("schema: expected ") + c + " at " +
+                               std::to_string(pos_));
     ++pos_;
   }
   std::string ident() {
     size_t b = pos_;
-    while (pos_ < s_.size() && (isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_')) ++pos_;
-    if (b == pos_) throw std::runtime_error("schema: identifier expected at " + std::to_string(pos_));
+    while (pos_ < s_.size() && (isalnum(static_cast<unsigned char>(s_[pos_])) || s_[pos_] == '_'))
+      ++pos_;
+    if (b == pos_)
+      throw std::runtime_error("schema: identifier expected at " + std::to_string(pos_));
     return s_.substr(b, pos_ - b);
   }
   std::string until(char c) {
@@ -173,7 +178,8 @@ inline Generated generate(const MsgSchema& m, std::mt19937& rng, bool full) {
   int64_t last_count = -1;
   auto put = [&](const std::string& key, const std::string& type, int64_t forced, bool use_forced) {
     size_t n = scalar_bytes(type);
-    uint64_t raw = use_forced ? static_cast<uint64_t>(forced) : (static_cast<uint64_t>(rng()) | (uint64_t(rng()) << 32));
+    uint64_t raw = use_forced ? static_cast<uint64_t>(forced)
+                              : (static_cast<uint64_t>(rng()) | (uint64_t(rng()) << 32));
     raw &= (n == 4 ? 0xFFFFFFFFull : (1ull << (8 * n)) - 1);
     for (size_t i = 0; i < n; ++i) g.bytes.push_back(static_cast<uint8_t>(raw >> (8 * i)));
     int64_t val = static_cast<int64_t>(raw);
@@ -191,12 +197,14 @@ inline Generated generate(const MsgSchema& m, std::mt19937& rng, bool full) {
           // capacity = the array that follows
           for (size_t i = 0; i + 1 < fields.size(); ++i)
             if (fields[i].name == f.name) cap = static_cast<int64_t>(fields[i + 1].array_n);
-          last_count = put(key, f.type, full ? cap : std::uniform_int_distribution<int64_t>(0, cap)(rng), true);
+          last_count = put(key, f.type,
+                           full ? cap : std::uniform_int_distribution<int64_t>(0, cap)(rng), true);
         } else if (f.name == "length_cells") {
           int64_t cap = -1;
           for (size_t i = 0; i + 1 < fields.size(); ++i)
             if (fields[i].name == f.name) cap = static_cast<int64_t>(fields[i + 1].array_n);
-          last_count = put(key, f.type, full ? cap : std::uniform_int_distribution<int64_t>(1, cap)(rng), true);
+          last_count = put(key, f.type,
+                           full ? cap : std::uniform_int_distribution<int64_t>(1, cap)(rng), true);
         } else if (f.name == "mode") {
           put(key, f.type, std::uniform_int_distribution<int64_t>(0, 5)(rng), true);
         } else if (f.name == "axis") {

@@ -75,7 +75,8 @@ TEST(Schema, UnknownTypesAreRejected) {
 TEST(Schema, CheckPeerSaysWhichDiffers) {
   EXPECT_EQ(check_peer(kProtocolVersion, kSchemaHash), PeerCheck::Ok);
   EXPECT_EQ(check_peer(kProtocolVersion, kSchemaHash ^ 1u), PeerCheck::SchemaHash);
-  EXPECT_EQ(check_peer(static_cast<uint16_t>(kProtocolVersion + 1), kSchemaHash), PeerCheck::ProtocolVersion);
+  EXPECT_EQ(check_peer(static_cast<uint16_t>(kProtocolVersion + 1), kSchemaHash),
+            PeerCheck::ProtocolVersion);
   EXPECT_EQ(check_peer(static_cast<uint16_t>(kProtocolVersion + 1), 0), PeerCheck::ProtocolVersion);
 }
 
@@ -91,8 +92,9 @@ TEST(Schema, SpecDocumentQuotesTheCurrentHash) {
   EXPECT_NE(doc.find(expect), std::string::npos) << "update shared/README.md: " << expect;
   for (MsgType t : kAllMsgTypes) {
     char row[96];
-    std::snprintf(row, sizeof row, "| 0x%02X | %s | %zu |", static_cast<unsigned>(t), msg_type_name(t),
-                  max_payload_bytes(t));
-    EXPECT_NE(doc.find(row), std::string::npos) << "update the message table in shared/README.md: " << row;
+    std::snprintf(row, sizeof row, "| 0x%02X | %s | %zu |", static_cast<unsigned>(t),
+                  msg_type_name(t), max_payload_bytes(t));
+    EXPECT_NE(doc.find(row), std::string::npos)
+        << "update the message table in shared/README.md: " << row;
   }
 }

@@ -113,14 +113,16 @@ TEST(RobotConfig, BadConfigsGiveExactErrors) {
       {"nodrive.yaml", "name: x\n" + sonar, "missing key 'drive'"},
       {"nowheel.yaml",
        "name: x\ndrive:\n  base_width_m: 0.15\n  robot_radius_m: 0.1\n  counts_per_rev: 48\n"
-       "  max_motor_rpm: 9600\n" + sonar,
+       "  max_motor_rpm: 9600\n" +
+           sonar,
        "missing key 'drive.wheel_diameter_m'"},
       {"typo.yaml", "name: x\n" + drive + "  wheel_diam: 3\n" + sonar,
        "unknown key 'drive.wheel_diam'"},
       {"toplevel.yaml", "name: x\n" + drive + sonar + "lidar: {}\n", "unknown key 'lidar'"},
       {"neg.yaml",
        "name: x\ndrive:\n  wheel_diameter_m: -1\n  base_width_m: 0.15\n  robot_radius_m: 0.1\n"
-       "  counts_per_rev: 48\n  max_motor_rpm: 9600\n" + sonar,
+       "  counts_per_rev: 48\n  max_motor_rpm: 9600\n" +
+           sonar,
        "bad value for 'drive.wheel_diameter_m': -1 is outside [0.001, 1]"},
       {"text.yaml", "name: x\n" + drive + "  motor_tau_s: slow\n" + sonar,
        "bad value for 'drive.motor_tau_s': expected a number"},

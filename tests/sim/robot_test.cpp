@@ -21,7 +21,9 @@ using hm::sim::World;
 namespace {
 
 // 10 x 10 m of free 2 cm cells.
-World open_world() { return World(500, 500, 0.02, Pose2{}, std::vector<int16_t>(250000, 0)); }
+World open_world() {
+  return World(500, 500, 0.02, Pose2{}, std::vector<int16_t>(250000, 0));
+}
 
 DriveConfig exact_drive() {
   DriveConfig d;  // thesis-like, no errors
@@ -37,7 +39,8 @@ DriveConfig exact_drive() {
 
 void run(RobotSim& r, double l, double rt, double seconds, uint64_t dt_us = 1000) {
   r.set_duty(l, rt);
-  const uint64_t n = static_cast<uint64_t>(std::llround(seconds * 1e6 / static_cast<double>(dt_us)));
+  const uint64_t n =
+      static_cast<uint64_t>(std::llround(seconds * 1e6 / static_cast<double>(dt_us)));
   for (uint64_t i = 0; i < n; ++i) r.step(dt_us);
 }
 
@@ -162,7 +165,8 @@ TEST(Robot, UnequalWheelsAndBaseErrorBendTheTruthNotTheOdometry) {
   // Same rotation on both wheels: odometry believes in a straight line...
   EXPECT_NEAR(odo.th, 0.0, 1e-9);
   // ...while the truth turns left by (s_r - s_l) / b with s_r = 1.02 s_l.
-  const double s_l = static_cast<double>(r.encoder_count(0)) * (M_PI * 0.042 / 48.0);  // within one count
+  const double s_l =
+      static_cast<double>(r.encoder_count(0)) * (M_PI * 0.042 / 48.0);  // within one count
   const double expect_th = 0.02 * s_l / 0.15;
   EXPECT_NEAR(r.pose().theta_rad, expect_th, 0.002 + 0.02 * (M_PI * 0.042 / 48.0) / 0.15);
   EXPECT_GT(r.pose().theta_rad, 0.05);
@@ -247,7 +251,8 @@ TEST(Robot, StartInsideAWallIsAnError) {
     RobotSim r(exact_drive(), w, Pose2{1.05, 1.0, 0.0}, Rng(1));
     ADD_FAILURE() << "constructed";
   } catch (const hm::sim::SimError& e) {
-    EXPECT_EQ(e.problem(), "robot start pose (1.050, 1.000) overlaps a wall (robot radius 0.100 m)");
+    EXPECT_EQ(e.problem(),
+              "robot start pose (1.050, 1.000) overlaps a wall (robot radius 0.100 m)");
   }
 }
 

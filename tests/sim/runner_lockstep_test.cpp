@@ -42,7 +42,8 @@ class RecordingPeer final : public LinkPeer {
         p.token = ++token;
         uint8_t buf[hm::proto::kMaxWireFrameBytes];
         size_t n = 0;
-        if (enc.encode(p, buf, sizeof(buf), &n) == hm::Status::Ok) out.insert(out.end(), buf, buf + n);
+        if (enc.encode(p, buf, sizeof(buf), &n) == hm::Status::Ok)
+          out.insert(out.end(), buf, buf + n);
       }
     }
   }
@@ -67,12 +68,14 @@ TEST(RunnerCompat, ThesisRunsHandyboardIsRefused) {
 TEST(RunnerCompat, DriveAdaptedToFirmwareKeepsTopSpeed) {
   RobotConfig r = load_robot("thesis");
   const double pi = 3.14159265358979323846;
-  const double v0 = r.drive.max_motor_rpm / r.drive.gear_ratio / 60.0 * pi * r.drive.wheel_diameter_m;
+  const double v0 =
+      r.drive.max_motor_rpm / r.drive.gear_ratio / 60.0 * pi * r.drive.wheel_diameter_m;
   adapt_drive_to_firmware(r);
   const FirmwareGeometry g = firmware_geometry();
   EXPECT_DOUBLE_EQ(r.drive.wheel_diameter_m, g.wheel_diameter_m);
   EXPECT_DOUBLE_EQ(r.drive.base_width_m, g.base_width_m);
-  const double v1 = r.drive.max_motor_rpm / r.drive.gear_ratio / 60.0 * pi * r.drive.wheel_diameter_m;
+  const double v1 =
+      r.drive.max_motor_rpm / r.drive.gear_ratio / 60.0 * pi * r.drive.wheel_diameter_m;
   EXPECT_NEAR(v1, v0, 1e-9);
   EXPECT_EQ(adapt_drive_to_firmware(r), "");  // already matching: no note
 }
@@ -127,7 +130,8 @@ TEST(RunnerTruth, RotatedStartFrameByHand) {
   cells[2 * 10 + 7] = kCellOccupied;
   const World w(10, 6, 0.1, Pose2{}, cells);
   // Start at (0.55, 0.25) facing +y: map x = world dy, map y = -world dx.
-  const hm::mapping::TruthGrid t = truth_in_map_frame(w, Pose2{0.55, 0.25, 3.14159265358979323846 / 2});
+  const hm::mapping::TruthGrid t =
+      truth_in_map_frame(w, Pose2{0.55, 0.25, 3.14159265358979323846 / 2});
   EXPECT_EQ(t.width, 6);
   EXPECT_EQ(t.height, 10);
   EXPECT_NEAR(t.origin_x_m, -0.25, 1e-9);
@@ -135,7 +139,8 @@ TEST(RunnerTruth, RotatedStartFrameByHand) {
   int occupied = 0;
   for (int32_t j = 0; j < t.height; ++j) {
     for (int32_t i = 0; i < t.width; ++i) {
-      const auto k = static_cast<hm::mapping::CellClass>(t.cells[static_cast<size_t>(j * t.width + i)]);
+      const auto k =
+          static_cast<hm::mapping::CellClass>(t.cells[static_cast<size_t>(j * t.width + i)]);
       EXPECT_NE(k, hm::mapping::CellClass::Unknown);
       if (k == hm::mapping::CellClass::Occupied) {
         ++occupied;

@@ -51,16 +51,18 @@ TEST(RunnerSession, SameSeedSameBytesOtherSeedOtherBytes) {
   ASSERT_EQ(run(short_run(a, 5)), kExitOk);
   ASSERT_EQ(run(short_run(b, 5)), kExitOk);
   ASSERT_EQ(run(short_run(c, 6)), kExitOk);
-  for (const char* f : {"map.pgm", "map.yaml", "map.png", "counts.pgm", "trajectory.csv", "sensors.csv"}) {
+  for (const char* f :
+       {"map.pgm", "map.yaml", "map.png", "counts.pgm", "trajectory.csv", "sensors.csv"}) {
     const std::string x = slurp(a + "/" + f);
     EXPECT_FALSE(x.empty()) << f;
     EXPECT_EQ(x, slurp(b + "/" + f)) << f << " differs between two runs with seed 5";
   }
   EXPECT_NE(slurp(a + "/sensors.csv"), slurp(c + "/sensors.csv"));
   const std::string report = slurp(a + "/report.json");
-  for (const char* key : {"\"sim_time_s\"", "\"wall_time_s\"", "\"speedup\"", "\"distance_m\"", "\"collisions\"",
-                          "\"exploration_done\"", "\"coverage\"", "\"accuracy\"", "\"occupied_recall\"",
-                          "\"occupied_precision\"", "\"walls_as_free\"", "\"link\""}) {
+  for (const char* key :
+       {"\"sim_time_s\"", "\"wall_time_s\"", "\"speedup\"", "\"distance_m\"", "\"collisions\"",
+        "\"exploration_done\"", "\"coverage\"", "\"accuracy\"", "\"occupied_recall\"",
+        "\"occupied_precision\"", "\"walls_as_free\"", "\"link\""}) {
     EXPECT_NE(report.find(key), std::string::npos) << key;
   }
 }
@@ -105,16 +107,16 @@ TEST(RunnerSquare, NoSlipReturnsWithinTolerance) {
   EXPECT_LT(r.odometry_error_m, 0.005);  // no slip: the firmware's odometry is the truth
   EXPECT_EQ(r.collisions, 0u);
   EXPECT_GT(r.distance_m, 3.3);  // 4 x 914 mm
-  std::printf("square, no slip: error %.1f mm, heading %+.1f deg (%s)\n", r.error_m * 1e3, r.heading_error_deg,
-              r.method.c_str());
+  std::printf("square, no slip: error %.1f mm, heading %+.1f deg (%s)\n", r.error_m * 1e3,
+              r.heading_error_deg, r.method.c_str());
 }
 
 TEST(RunnerSquare, PresetErrorsAreReported) {
   const SquareResult r = run_square_demo(load_robot("thesis"), 1, false);
   EXPECT_TRUE(r.completed);
   EXPECT_GT(r.odometry_error_m, 0.01);  // slip and wheel errors: odometry and truth part
-  std::printf("square, preset errors: error %.1f mm, heading %+.1f deg, odometry error %.1f mm\n", r.error_m * 1e3,
-              r.heading_error_deg, r.odometry_error_m * 1e3);
+  std::printf("square, preset errors: error %.1f mm, heading %+.1f deg, odometry error %.1f mm\n",
+              r.error_m * 1e3, r.heading_error_deg, r.odometry_error_m * 1e3);
 }
 
 TEST(RunnerLandmark, CrossingsCorrectThePose) {
@@ -124,7 +126,8 @@ TEST(RunnerLandmark, CrossingsCorrectThePose) {
   ASSERT_GE(with.fix_log.size(), 3u);
   // The first crossings (before heading drift makes matching ambiguous) shrink the pose error.
   int improved = 0;
-  for (size_t i = 0; i < 3; ++i) improved += with.fix_log[i].error_after_m < with.fix_log[i].error_before_m;
+  for (size_t i = 0; i < 3; ++i)
+    improved += with.fix_log[i].error_after_m < with.fix_log[i].error_before_m;
   EXPECT_GE(improved, 2);
   const LandmarkResult without = run_landmark_demo(load_robot("thesis"), 1, false);
   EXPECT_EQ(without.fixes, 0);

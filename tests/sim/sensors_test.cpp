@@ -13,7 +13,9 @@
 using namespace hm::sim;
 
 namespace {
-World open_world() { return World(200, 200, 0.05, Pose2{}, std::vector<int16_t>(40000, 0)); }
+World open_world() {
+  return World(200, 200, 0.05, Pose2{}, std::vector<int16_t>(40000, 0));
+}
 }  // namespace
 
 TEST(Rng, NormalHasUnitMomentsAndSeedsReproduce) {
@@ -58,8 +60,8 @@ TEST(Imu, GyroBiasNoiseAndRandomWalk) {
   double s = 0, s2 = 0;
   for (int i = 0; i < n; ++i) {
     t.pose.theta_rad = std::remainder(0.5 * 0.005 * i, 2.0 * 3.14159265358979323846);
-    const double g = imu.gyro_z_rad_s(static_cast<uint64_t>(i) * 5000u, t) - 0.5 -
-                     imu.gyro_bias_rad_s();
+    const double g =
+        imu.gyro_z_rad_s(static_cast<uint64_t>(i) * 5000u, t) - 0.5 - imu.gyro_bias_rad_s();
     s += g;
     s2 += g * g;
   }

@@ -24,7 +24,9 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 // An empty 10 x 10 m world of 1 cm cells (the border is 5 m from the centre: beyond max range).
-std::vector<int16_t> empty_cells() { return std::vector<int16_t>(1000 * 1000, 0); }
+std::vector<int16_t> empty_cells() {
+  return std::vector<int16_t>(1000 * 1000, 0);
+}
 
 void fill(std::vector<int16_t>& c, double x0, double y0, double x1, double y1) {
   for (int iy = static_cast<int>(std::lround(y0 * 100)); iy < std::lround(y1 * 100); ++iy)
@@ -32,7 +34,9 @@ void fill(std::vector<int16_t>& c, double x0, double y0, double x1, double y1) {
       c[static_cast<size_t>(iy * 1000 + ix)] = 100;
 }
 
-World world_with(std::vector<int16_t> c) { return World(1000, 1000, 0.01, Pose2{}, std::move(c)); }
+World world_with(std::vector<int16_t> c) {
+  return World(1000, 1000, 0.01, Pose2{}, std::move(c));
+}
 
 SonarConfig noiseless() {
   SonarConfig c;
@@ -146,8 +150,8 @@ TEST(Sonar, CrosstalkFromNeighbourThatFiredJustBefore) {
   std::vector<int16_t> c = empty_cells();
   fill(c, 5.5, 0.0, 5.7, 10.0);  // wall 0.5 m ahead of the front sensor
   const World w = world_with(c);
-  const std::vector<SonarMount> mounts = {{0.0, 0.0, 0.0, false}, {0.0, 0.0, 90.0 * kDeg, false},
-                                          {0.0, 0.0, 45.0 * kDeg, false}};
+  const std::vector<SonarMount> mounts = {
+      {0.0, 0.0, 0.0, false}, {0.0, 0.0, 90.0 * kDeg, false}, {0.0, 0.0, 45.0 * kDeg, false}};
   for (bool enabled : {false, true}) {
     SonarConfig cfg = noiseless();
     cfg.crosstalk = enabled;
@@ -198,8 +202,8 @@ TEST(Sonar, SlantedRasterWallNormalIsPerpendicular) {
       std::vector<int16_t> c(600 * 600, 0);  // 6 x 6 m
       for (int iy = 0; iy < 600; ++iy)
         for (int ix = 0; ix < 600; ++ix) {
-          const double d = -std::sin(a) * ((ix + 0.5) * 0.01 - 3.0) +
-                           std::cos(a) * ((iy + 0.5) * 0.01 - 4.0);
+          const double d =
+              -std::sin(a) * ((ix + 0.5) * 0.01 - 3.0) + std::cos(a) * ((iy + 0.5) * 0.01 - 4.0);
           if (d > 0 && (!thin || d < 0.012)) c[static_cast<size_t>(iy * 600 + ix)] = 100;
         }
       const World w(600, 600, 0.01, Pose2{}, c);

@@ -31,11 +31,13 @@ const std::string kShared = HM_SHARED_DIR;
 const std::string kFixtures = kShared + "/cases/external/ros-mapserver-testmaps";
 const std::string kReal = kShared + "/cases/external/ros-maps-real";
 
-bool have_shared() { return fs::is_directory(kShared); }
+bool have_shared() {
+  return fs::is_directory(kShared);
+}
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() /
-                     ("hm_world_test_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path p =
+      fs::temp_directory_path() / ("hm_world_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -45,10 +47,11 @@ void write_file(const fs::path& p, const std::string& bytes) {
   std::ofstream(p, std::ios::binary) << bytes;
 }
 
-std::string yaml_for(const std::string& image, const std::string& extra = "",
-                     const std::string& thresholds = "occupied_thresh: 0.65\nfree_thresh: 0.196\n") {
-  return "image: " + image + "\nresolution: 0.1\norigin: [2.0, 3.0, 1.0]\nnegate: 0\n" + thresholds +
-         extra;
+std::string yaml_for(
+    const std::string& image, const std::string& extra = "",
+    const std::string& thresholds = "occupied_thresh: 0.65\nfree_thresh: 0.196\n") {
+  return "image: " + image + "\nresolution: 0.1\norigin: [2.0, 3.0, 1.0]\nnegate: 0\n" +
+         thresholds + extra;
 }
 
 // Expected grid file: '#' comments, then rows of ints, FIRST row = bottom image row.
@@ -67,7 +70,8 @@ std::vector<std::vector<int>> read_expected(const std::string& path) {
   return rows;
 }
 
-void expect_grid(const World& w, const std::vector<std::vector<int>>& rows, const std::string& what) {
+void expect_grid(const World& w, const std::vector<std::vector<int>>& rows,
+                 const std::string& what) {
   ASSERT_EQ(rows.size(), static_cast<size_t>(w.height_cells())) << what;
   for (size_t iy = 0; iy < rows.size(); ++iy) {
     ASSERT_EQ(rows[iy].size(), static_cast<size_t>(w.width_cells())) << what;
@@ -319,33 +323,41 @@ TEST(WorldLoader, BadFilesGiveExactErrors) {
     std::string file;
     std::string problem;
   };
-  const std::string good_tail = "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
-                                "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  const std::string good_tail =
+      "resolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+      "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
   const Case cases[] = {
       {"missing.yaml", "", d + "missing.yaml", "cannot open file"},
       {"syntax.yaml", "image: [ok.pgm\n", d + "syntax.yaml",
        "bad YAML: end of sequence flow not found (line 2)"},
       {"noimage.yaml", good_tail, d + "noimage.yaml", "missing key 'image'"},
-      {"nores.yaml", "image: ok.pgm\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
-                     "free_thresh: 0.196\n",
+      {"nores.yaml",
+       "image: ok.pgm\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
+       "free_thresh: 0.196\n",
        d + "nores.yaml", "missing key 'resolution'"},
-      {"negres.yaml", "image: ok.pgm\nresolution: -0.1\norigin: [0, 0, 0]\nnegate: 0\n"
-                      "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      {"negres.yaml",
+       "image: ok.pgm\nresolution: -0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
        d + "negres.yaml", "bad value for 'resolution': expected a positive number (m/cell)"},
-      {"textres.yaml", "image: ok.pgm\nresolution: fine\norigin: [0, 0, 0]\nnegate: 0\n"
-                       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      {"textres.yaml",
+       "image: ok.pgm\nresolution: fine\norigin: [0, 0, 0]\nnegate: 0\n"
+       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
        d + "textres.yaml", "bad value for 'resolution': expected a positive number (m/cell)"},
-      {"origin2.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0]\nnegate: 0\n"
-                       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      {"origin2.yaml",
+       "image: ok.pgm\nresolution: 0.1\norigin: [0, 0]\nnegate: 0\n"
+       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
        d + "origin2.yaml", "bad value for 'origin': expected [x, y, yaw]"},
-      {"negate.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 2\n"
-                      "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+      {"negate.yaml",
+       "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 2\n"
+       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
        d + "negate.yaml", "bad value for 'negate': expected 0 or 1"},
-      {"occ.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
-                   "occupied_thresh: 1.5\nfree_thresh: 0.196\n",
+      {"occ.yaml",
+       "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+       "occupied_thresh: 1.5\nfree_thresh: 0.196\n",
        d + "occ.yaml", "bad value for 'occupied_thresh': expected a number in [0, 1]"},
-      {"order.yaml", "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
-                     "occupied_thresh: 0.2\nfree_thresh: 0.5\n",
+      {"order.yaml",
+       "image: ok.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+       "occupied_thresh: 0.2\nfree_thresh: 0.5\n",
        d + "order.yaml", "bad value for 'free_thresh': above occupied_thresh"},
       {"mode.yaml", "image: ok.pgm\n" + good_tail + "mode: fancy\n", d + "mode.yaml",
        "bad value for 'mode': expected trinary, scale or raw, got 'fancy'"},
@@ -355,15 +367,16 @@ TEST(WorldLoader, BadFilesGiveExactErrors) {
        "truncated image: expected 4 bytes of pixel data, got 3 (image of " + d + "short.yaml)"},
       {"long.yaml", "image: long.pgm\n" + good_tail, d + "long.pgm",
        "size mismatch: header says 2x2 (4 bytes) but the file has 6 bytes of pixel data (image "
-       "of " + d + "long.yaml)"},
+       "of " +
+           d + "long.yaml)"},
       {"gif.yaml", "image: pic.gif\n" + good_tail, d + "pic.gif",
        "unsupported image format (not PGM/PPM, PNG or BMP) (image of " + d + "gif.yaml)"},
       {"badmax.yaml", "image: badmax.pgm\n" + good_tail, d + "badmax.pgm",
        "bad maxval 70000 (must be 1..65535) (image of " + d + "badmax.yaml)"},
-      {"outside.yaml", "image: ok.pgm\n" + good_tail + "start: [0.5, 0.1, 0]\n",
-       d + "outside.yaml", "start pose (0.500, 0.100) is outside the map"},
-      {"startbad.yaml", "image: ok.pgm\n" + good_tail + "start: [0.1, 0.1]\n",
-       d + "startbad.yaml", "bad value for 'start': expected [x, y, theta]"},
+      {"outside.yaml", "image: ok.pgm\n" + good_tail + "start: [0.5, 0.1, 0]\n", d + "outside.yaml",
+       "start pose (0.500, 0.100) is outside the map"},
+      {"startbad.yaml", "image: ok.pgm\n" + good_tail + "start: [0.1, 0.1]\n", d + "startbad.yaml",
+       "bad value for 'start': expected [x, y, theta]"},
   };
   for (const Case& c : cases) {
     if (!c.yaml.empty()) write_file(tmp / c.name, c.yaml);
@@ -456,9 +469,11 @@ TEST(World, DiscFreeFastPathAgreesWithBruteForce) {
   hm::sim::Rng rng(99);
   for (int k = 0; k < 40; ++k) {
     const int x0 = static_cast<int>(rng.uniform(0, 115)), y0 = static_cast<int>(rng.uniform(0, 85));
-    const int bw = 1 + static_cast<int>(rng.uniform(0, 5)), bh = 1 + static_cast<int>(rng.uniform(0, 5));
+    const int bw = 1 + static_cast<int>(rng.uniform(0, 5)),
+              bh = 1 + static_cast<int>(rng.uniform(0, 5));
     for (int y = y0; y < std::min(90, y0 + bh); ++y)
-      for (int x = x0; x < std::min(120, x0 + bw); ++x) cells[static_cast<size_t>(y * 120 + x)] = 100;
+      for (int x = x0; x < std::min(120, x0 + bw); ++x)
+        cells[static_cast<size_t>(y * 120 + x)] = 100;
   }
   const World w(120, 90, 0.01, Pose2{}, cells);
   int free_count = 0;

@@ -54,15 +54,17 @@ TEST(PoseGraph, LoopClosureRemovesAKnownHeadingDrift) {
   Eigen::Matrix3d loop = Eigen::Matrix3d::Zero();
   loop.diagonal() << 1e-4, 1e-4, 3e-5;
   ASSERT_TRUE(g.add_edge(0, last, geo::relative(truth[0], truth[last]), loop, true));
-  EXPECT_FALSE(g.add_edge(0, 99, Pose2{}, loop, false));              // unknown node
-  EXPECT_FALSE(g.add_edge(0, 1, Pose2{}, -loop, false));              // not positive definite
+  EXPECT_FALSE(g.add_edge(0, 99, Pose2{}, loop, false));  // unknown node
+  EXPECT_FALSE(g.add_edge(0, 1, Pose2{}, -loop, false));  // not positive definite
   const double cost_before = g.cost();
   const GraphSolveResult r = g.optimize(0);
   ASSERT_TRUE(r.ok);
   EXPECT_LT(r.final_cost, 0.05 * r.initial_cost);
-  EXPECT_LT(g.cost(), 0.05 * cost_before);  // cost() leaves the Huber loss out: the loop edge counts in full
+  EXPECT_LT(g.cost(),
+            0.05 * cost_before);  // cost() leaves the Huber loss out: the loop edge counts in full
   double max_after = 0.0;
-  for (uint32_t i = 0; i <= last; ++i) max_after = std::max(max_after, geo::distance_m(g.pose(i), truth[i]));
+  for (uint32_t i = 0; i <= last; ++i)
+    max_after = std::max(max_after, geo::distance_m(g.pose(i), truth[i]));
   EXPECT_LT(geo::distance_m(g.pose(last), truth[last]), 0.05);
   EXPECT_LT(max_after, 0.3 * max_before) << "before " << max_before << " after " << max_after;
   EXPECT_EQ(g.pose(0).x_m, truth[0].x_m);  // the fixed node stays
@@ -104,7 +106,8 @@ TEST(KeyframeMap, RerenderAlongCorrectedPosesEqualsTheMapDrawnThere) {
   test::Noise noise(21);
   std::vector<PseudoScan> scans;
   const Pose2 starts[] = {{-1.5, -1.0, 0.3}, {-0.8, -0.5, 0.9}, {-0.2, 0.3, 0.1}, {0.5, -0.8, 2.4}};
-  for (const Pose2& s : starts) scans.push_back(test::drive_scan(walls, s, 0.5, 0.4, 10, noise, 0.01));
+  for (const Pose2& s : starts)
+    scans.push_back(test::drive_scan(walls, s, 0.5, 0.4, 10, noise, 0.01));
   // Reference: every keyframe drawn at its true anchor.
   mapping::GlobalMap ref;
   KeyframeMap kr;
@@ -114,7 +117,8 @@ TEST(KeyframeMap, RerenderAlongCorrectedPosesEqualsTheMapDrawnThere) {
   map.set_count_code(mapping::Cell{0, 0}, 7);  // the counts layer survives the re-render
   KeyframeMap km;
   for (size_t i = 0; i < scans.size(); ++i) {
-    const Pose2 off = geo::compose(scans[i].anchor, Pose2{0.08 * double(i), -0.05 * double(i), 0.03 * double(i)});
+    const Pose2 off =
+        geo::compose(scans[i].anchor, Pose2{0.08 * double(i), -0.05 * double(i), 0.03 * double(i)});
     km.add(scans[i], off, map);
   }
   mapping::Cell lo, hi;

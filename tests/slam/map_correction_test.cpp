@@ -74,7 +74,7 @@ RunResult drive(bool slam_on) {
     if (i > 0) {
       Pose2 rel = geo::relative(truth[i - 1], truth[i]);
       const double ds = std::hypot(rel.x_m, rel.y_m);
-      rel.x_m *= 1.01;  // 1 % scale error
+      rel.x_m *= 1.01;                                     // 1 % scale error
       rel.theta_rad += 0.006 * ds + 0.01 * rel.theta_rad;  // 0.34 deg per metre, 1 % per turn
       odo = geo::compose(odo, rel);
       wheels.enc_left_counts += static_cast<int32_t>(std::lround(ds * 1000.0)) + 1;
@@ -98,13 +98,13 @@ TEST(MapCorrection, DISABLED_TwoLapsEndNearerTheTruthThanTheOdometry) {
   ASSERT_GT(off.end_m, 0.15) << "the odometry must drift for the test to mean something";
   EXPECT_GT(on.counters.matches_applied, 5u);
   const SlamCounters& c = on.counters;
-  EXPECT_LT(on.end_m, 0.5 * off.end_m) << "on " << on.end_m << " off " << off.end_m << "; scans " << c.pseudo_scans
-                                       << " applied " << c.matches_applied << " partial " << c.matches_partial
-                                       << " loops " << c.loop_closures << " gate " << c.refused_filter_gate
-                                       << " no_gain " << c.refused[size_t(MatchStatus::NoGain)] << " edge "
-                                       << c.refused[size_t(MatchStatus::AtEdge)] << " low "
-                                       << c.refused[size_t(MatchStatus::LowInliers)] << " degenerate "
-                                       << c.refused[size_t(MatchStatus::Degenerate)];
+  EXPECT_LT(on.end_m, 0.5 * off.end_m)
+      << "on " << on.end_m << " off " << off.end_m << "; scans " << c.pseudo_scans << " applied "
+      << c.matches_applied << " partial " << c.matches_partial << " loops " << c.loop_closures
+      << " gate " << c.refused_filter_gate << " no_gain " << c.refused[size_t(MatchStatus::NoGain)]
+      << " edge " << c.refused[size_t(MatchStatus::AtEdge)] << " low "
+      << c.refused[size_t(MatchStatus::LowInliers)] << " degenerate "
+      << c.refused[size_t(MatchStatus::Degenerate)];
   EXPECT_LT(on.max_m, off.max_m);
   RecordProperty("end_off_m", std::to_string(off.end_m));
   RecordProperty("end_on_m", std::to_string(on.end_m));

@@ -41,8 +41,10 @@ TEST(DistanceField, MatchesBruteForceAndNamesTheNearestCell) {
     DistanceField f;
     const double max_m = 0.4;
     const size_t found = f.build(map, -1.3, -1.0, 1.2, 0.9, subdiv, map.occupied_logodds(), max_m);
-    std::sort(occ.begin(), occ.end(), [](auto a, auto b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
-    occ.erase(std::unique(occ.begin(), occ.end(), [](auto a, auto b) { return a.x == b.x && a.y == b.y; }),
+    std::sort(occ.begin(), occ.end(),
+              [](auto a, auto b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+    occ.erase(std::unique(occ.begin(), occ.end(),
+                          [](auto a, auto b) { return a.x == b.x && a.y == b.y; }),
               occ.end());
     const mapping::Cell lo = map.cell_of(-1.3, -1.0), hi = map.cell_of(1.2, 0.9);
     const size_t inside = size_t(std::count_if(occ.begin(), occ.end(), [&](const mapping::Cell& c) {
@@ -67,7 +69,8 @@ TEST(DistanceField, MatchesBruteForceAndNamesTheNearestCell) {
         const double px = f.origin_x_m() + (x + 0.5) * f.resolution_m();
         const double py = f.origin_y_m() + (y + 0.5) * f.resolution_m();
         double best = 1e9;
-        for (const auto& [sx, sy] : seeds) best = std::min(best, std::hypot(double(sx - x), double(sy - y)));
+        for (const auto& [sx, sy] : seeds)
+          best = std::min(best, std::hypot(double(sx - x), double(sy - y)));
         const int64_t i = f.index_of(px, py);
         ASSERT_EQ(i, int64_t(y) * f.width() + x);
         if (best > f.max_cells() + 0.5) {
@@ -113,7 +116,8 @@ TEST(ScanWindow, ClosesAfterHalfAMetreOrFortyFiveDegrees) {
   {  // straight drive, 5 cm per batch: full after 0.5 m (the 11th batch)
     ScanWindow w;
     int batches = 0;
-    for (int k = 0; k < 30 && !w.full(); ++k, ++batches) w.add(0.1 * k, Pose2{0.05 * k, 0.0, 0.0}, mounts, r.data(), 8);
+    for (int k = 0; k < 30 && !w.full(); ++k, ++batches)
+      w.add(0.1 * k, Pose2{0.05 * k, 0.0, 0.0}, mounts, r.data(), 8);
     EXPECT_EQ(batches, 11);
     const PseudoScan p = w.take();
     EXPECT_NEAR(p.path_m, 0.5, 1e-9);
@@ -134,7 +138,8 @@ TEST(ScanWindow, ClosesAfterHalfAMetreOrFortyFiveDegrees) {
     wc.max_s = 2.0;
     ScanWindow w(wc);
     int batches = 0;
-    for (int k = 0; k < 100 && !w.full(); ++k, ++batches) w.add(0.1 * k, Pose2{}, mounts, r.data(), 8);
+    for (int k = 0; k < 100 && !w.full(); ++k, ++batches)
+      w.add(0.1 * k, Pose2{}, mounts, r.data(), 8);
     EXPECT_EQ(batches, 21);
   }
 }
@@ -201,7 +206,8 @@ TEST_P(MatcherRecovers, KnownOffsetInARoom) {
   Noise noise(11);
   const PseudoScan scan = test::drive_scan(walls, c.start, 0.5, c.turn_rad, 10, noise, 0.01);
   const Pose2 truth = scan.anchor;
-  const Pose2 prior{truth.x_m + c.offset.x_m, truth.y_m + c.offset.y_m, geo::wrap_rad(truth.theta_rad + c.offset.theta_rad)};
+  const Pose2 prior{truth.x_m + c.offset.x_m, truth.y_m + c.offset.y_m,
+                    geo::wrap_rad(truth.theta_rad + c.offset.theta_rad)};
   MatchConfig mc;
   const std::vector<ArcReading> arcs = arc_readings(scan, mc);
   ASSERT_GE(arcs.size(), mc.min_readings);
@@ -219,9 +225,11 @@ TEST_P(MatcherRecovers, KnownOffsetInARoom) {
   mc.accept_unobserved_heading = true;
   ScanMatcher m(mc);
   const MatchResult r = m.match(f, arcs, prior, 0.25, 0.10);
-  EXPECT_EQ(r.status, MatchStatus::Ok) << match_status_name(r.status) << " sigma_major " << r.sigma_major_m
-                                       << " sigma_theta " << r.sigma_theta_rad << " gain " << r.gain << " inliers "
-                                       << r.inlier_fraction << " n " << r.readings << "\ncov\n" << r.cov;
+  EXPECT_EQ(r.status, MatchStatus::Ok)
+      << match_status_name(r.status) << " sigma_major " << r.sigma_major_m << " sigma_theta "
+      << r.sigma_theta_rad << " gain " << r.gain << " inliers " << r.inlier_fraction << " n "
+      << r.readings << "\ncov\n"
+      << r.cov;
   // Within a map cell (5 cm: the field is flat inside an occupied cell), from 10-13 cm off.
   EXPECT_LT(geo::distance_m(r.pose, truth), 0.05) << c.name;
   if (r.cov(2, 2) < 1.0) {  // heading observed: corrected; else kept

@@ -45,7 +45,8 @@ inline double ray_hit(double x, double y, double phi, const Segment& s) {
 
 /// Range of a cone of half-angle ha at sensor pose s: the nearest hit over 41 rays across it;
 /// negative for no echo within max_m.
-inline double cone_range(const std::vector<Segment>& walls, const geo::Pose2& s, double ha, double max_m = 3.0) {
+inline double cone_range(const std::vector<Segment>& walls, const geo::Pose2& s, double ha,
+                         double max_m = 3.0) {
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= 40; ++k) {
     const double phi = s.theta_rad - ha + 2.0 * ha * k / 40.0;
@@ -99,18 +100,22 @@ inline void draw_walls(mapping::GlobalMap& map, const std::vector<Segment>& wall
 
 /// A 4 x 3 m room with a box, a pillar and an angled wall: features in every direction.
 inline std::vector<Segment> room_walls() {
-  return {{-2.0, -1.5, 2.0, -1.5}, {2.0, -1.5, 2.0, 1.5},  {2.0, 1.5, -2.0, 1.5},  {-2.0, 1.5, -2.0, -1.5},
-          {0.8, 0.4, 1.2, 0.4},    {1.2, 0.4, 1.2, 0.8},   {1.2, 0.8, 0.8, 0.8},   {0.8, 0.8, 0.8, 0.4},
-          {-1.2, -0.9, -0.9, -0.9}, {-0.9, -0.9, -0.9, -0.6}, {-2.0, 0.7, -1.3, 1.5}};
+  return {{-2.0, -1.5, 2.0, -1.5},  {2.0, -1.5, 2.0, 1.5}, {2.0, 1.5, -2.0, 1.5},
+          {-2.0, 1.5, -2.0, -1.5},  {0.8, 0.4, 1.2, 0.4},  {1.2, 0.4, 1.2, 0.8},
+          {1.2, 0.8, 0.8, 0.8},     {0.8, 0.8, 0.8, 0.4},  {-1.2, -0.9, -0.9, -0.9},
+          {-0.9, -0.9, -0.9, -0.6}, {-2.0, 0.7, -1.3, 1.5}};
 }
 
 /// A straight 1.2 m wide corridor along x, 30 m long, nothing in it.
-inline std::vector<Segment> corridor_walls() { return {{-15.0, -0.6, 15.0, -0.6}, {-15.0, 0.6, 15.0, 0.6}}; }
+inline std::vector<Segment> corridor_walls() {
+  return {{-15.0, -0.6, 15.0, -0.6}, {-15.0, 0.6, 15.0, 0.6}};
+}
 
 /// Gathers the batches fired along a straight drive of path_m from start (steps of step_m) into a
 /// pseudo-scan (anchor = the true end pose).
-inline PseudoScan drive_scan(const std::vector<Segment>& walls, const geo::Pose2& start, double path_m,
-                             double turn_rad, int steps, Noise& noise, double noise_m) {
+inline PseudoScan drive_scan(const std::vector<Segment>& walls, const geo::Pose2& start,
+                             double path_m, double turn_rad, int steps, Noise& noise,
+                             double noise_m) {
   const std::vector<mapping::SonarMount> mounts = ring_mounts();
   WindowConfig wc;
   wc.path_m = 100.0;  // the test decides when the stretch ends

@@ -357,7 +357,9 @@ void stage_grid_odometry(Fnv64& h) {
 /// A window for the ray stage (40 x 30, as in tests/grid/ray_test.cpp).
 hm::Grid<40, 30> g_ray_grid;
 
-hm::Status take_strip(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
+hm::Status take_strip(void*, const hm::EvictedStrip&) {
+  return hm::Status::Ok;
+}
 
 /// One random nibble code: at or above the clearing stop with probability 1/32, else below it.
 uint8_t ray_code(Rng& rng) {
@@ -376,8 +378,10 @@ void stage_rays(Fnv64& h) {
   Rng rng{0x0BADCAFEu};
   hm::GridView& g = g_ray_grid.view();
   for (uint8_t batch = 0; batch < 12; ++batch) {
-    const int16_t nx = static_cast<int16_t>(g.origin_x() + static_cast<int16_t>(rng.next_u32() % 61u) - 30);
-    const int16_t ny = static_cast<int16_t>(g.origin_y() + static_cast<int16_t>(rng.next_u32() % 61u) - 30);
+    const int16_t nx =
+        static_cast<int16_t>(g.origin_x() + static_cast<int16_t>(rng.next_u32() % 61u) - 30);
+    const int16_t ny =
+        static_cast<int16_t>(g.origin_y() + static_cast<int16_t>(rng.next_u32() % 61u) - 30);
     g.scroll_to(nx, ny, take_strip, nullptr);
     for (uint8_t py = 0; py < g.height(); ++py) {
       uint8_t* row = g.row(py);
@@ -387,14 +391,19 @@ void stage_rays(Fnv64& h) {
       }
     }
     for (uint8_t i = 0; i < 64; ++i) {
-      const int16_t x0 = static_cast<int16_t>(g.origin_x() + static_cast<int16_t>(rng.next_u32() % g.width()));
-      const int16_t y0 = static_cast<int16_t>(g.origin_y() + static_cast<int16_t>(rng.next_u32() % g.height()));
+      const int16_t x0 =
+          static_cast<int16_t>(g.origin_x() + static_cast<int16_t>(rng.next_u32() % g.width()));
+      const int16_t y0 =
+          static_cast<int16_t>(g.origin_y() + static_cast<int16_t>(rng.next_u32() % g.height()));
       const int16_t len = static_cast<int16_t>(rng.next_u32() % 91u);
       const uint16_t span = static_cast<uint16_t>(2 * len + 1);
-      const int16_t x1 = static_cast<int16_t>(x0 + static_cast<int16_t>(rng.next_u32() % span) - len);
-      const int16_t y1 = static_cast<int16_t>(y0 + static_cast<int16_t>(rng.next_u32() % span) - len);
+      const int16_t x1 =
+          static_cast<int16_t>(x0 + static_cast<int16_t>(rng.next_u32() % span) - len);
+      const int16_t y1 =
+          static_cast<int16_t>(y0 + static_cast<int16_t>(rng.next_u32() % span) - len);
       uint16_t cells = 0;
-      const hm::Status st = hm::ray_update(g, x0, y0, x1, y1, (i & 1u) ? hm::RayEnd::Hit : hm::RayEnd::Free, &cells);
+      const hm::Status st =
+          hm::ray_update(g, x0, y0, x1, y1, (i & 1u) ? hm::RayEnd::Hit : hm::RayEnd::Free, &cells);
       h.add_u8(static_cast<uint8_t>(st));
       h.add_u16(cells);
     }

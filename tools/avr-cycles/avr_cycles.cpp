@@ -130,13 +130,16 @@ int main(int argc, char** argv) {
   app.add_option("--max-per-unit", per_unit, "LABEL=N: cycles per unit limit");
   app.add_option("--max-per-seg", per_seg, "LABEL=N: slowest segment limit, cycles");
   app.add_option("--expect", expects, "LABEL=HEX: expected reported value");
-  app.add_option("--profile", profile_label, "LABEL: count cycles per flash address inside its segments");
-  app.add_option("--profile-out", profile_out, "file for the profile (byte address, cycles), default stdout");
+  app.add_option("--profile", profile_label,
+                 "LABEL: count cycles per flash address inside its segments");
+  app.add_option("--profile-out", profile_out,
+                 "file for the profile (byte address, cycles), default stdout");
   CLI11_PARSE(app, argc, argv);
 
   FILE* probe = std::fopen(elf_path.c_str(), "rb");
   if (probe == nullptr) {
-    std::fprintf(stderr, "avr-cycles: cannot open %s (build the AVR preset first)\n", elf_path.c_str());
+    std::fprintf(stderr, "avr-cycles: cannot open %s (build the AVR preset first)\n",
+                 elf_path.c_str());
     return 2;
   }
   std::fclose(probe);
@@ -164,7 +167,8 @@ int main(int argc, char** argv) {
     const uint32_t pc = avr->pc;
     const uint64_t c0 = avr->cycle;
     state = avr_run(avr);
-    if (!profile_label.empty() && rec.in_segment && rec.label == profile_label) profile[pc] += avr->cycle - c0;
+    if (!profile_label.empty() && rec.in_segment && rec.label == profile_label)
+      profile[pc] += avr->cycle - c0;
   }
   if (!profile_label.empty()) {
     FILE* out = profile_out.empty() ? stdout : std::fopen(profile_out.c_str(), "w");
@@ -176,8 +180,8 @@ int main(int argc, char** argv) {
     if (out != stdout) std::fclose(out);
   }
   if (!rec.finished) {
-    std::fprintf(stderr, "avr-cycles: benchmark did not finish (state %d, %" PRIu64 " cycles)\n", state,
-                 static_cast<uint64_t>(avr->cycle));
+    std::fprintf(stderr, "avr-cycles: benchmark did not finish (state %d, %" PRIu64 " cycles)\n",
+                 state, static_cast<uint64_t>(avr->cycle));
     return 2;
   }
   if (!rec.error.empty()) {
@@ -185,17 +189,18 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  std::printf("%-24s %6s %12s %10s %10s %10s %12s\n", "label", "segs", "cycles", "units", "cyc/unit",
-              "max/seg", "mean/seg");
+  std::printf("%-24s %6s %12s %10s %10s %10s %12s\n", "label", "segs", "cycles", "units",
+              "cyc/unit", "max/seg", "mean/seg");
   for (const auto& name : rec.order) {
     if (rec.values.count(name)) {
       std::printf("%-24s value 0x%08" PRIx32 "\n", name.c_str(), rec.values[name]);
       continue;
     }
     const Segment& s = rec.segments[name];
-    const double per_unit_v = s.units ? static_cast<double>(s.cycles) / static_cast<double>(s.units) : 0.0;
-    std::printf("%-24s %6" PRIu64 " %12" PRIu64 " %10" PRIu64 " %10.2f %10" PRIu64 " %12.1f\n", name.c_str(),
-                s.count, s.cycles, s.units, per_unit_v, s.max_cycles,
+    const double per_unit_v =
+        s.units ? static_cast<double>(s.cycles) / static_cast<double>(s.units) : 0.0;
+    std::printf("%-24s %6" PRIu64 " %12" PRIu64 " %10" PRIu64 " %10.2f %10" PRIu64 " %12.1f\n",
+                name.c_str(), s.count, s.cycles, s.units, per_unit_v, s.max_cycles,
                 static_cast<double>(s.cycles) / static_cast<double>(s.count));
   }
   std::printf("total %" PRIu64 " cycles (%.3f s at %u Hz)\n", static_cast<uint64_t>(avr->cycle),
@@ -204,7 +209,8 @@ int main(int argc, char** argv) {
   int fail = 0;
   std::string label, num;
   for (const auto& c : per_unit) {
-    if (!split_check(c, label, num) || !rec.segments.count(label) || rec.segments[label].units == 0) {
+    if (!split_check(c, label, num) || !rec.segments.count(label) ||
+        rec.segments[label].units == 0) {
       std::printf("CHECK FAIL %s: no such segment with units\n", c.c_str());
       fail = 1;
       continue;
@@ -212,7 +218,8 @@ int main(int argc, char** argv) {
     const Segment& s = rec.segments[label];
     const double v = static_cast<double>(s.cycles) / static_cast<double>(s.units);
     const bool ok = v <= std::stod(num);
-    std::printf("CHECK %s %s: %.2f cycles/unit (limit %s)\n", ok ? "ok  " : "FAIL", label.c_str(), v, num.c_str());
+    std::printf("CHECK %s %s: %.2f cycles/unit (limit %s)\n", ok ? "ok  " : "FAIL", label.c_str(),
+                v, num.c_str());
     fail |= ok ? 0 : 1;
   }
   for (const auto& c : per_seg) {
@@ -223,8 +230,8 @@ int main(int argc, char** argv) {
     }
     const uint64_t v = rec.segments[label].max_cycles;
     const bool ok = v <= std::stoull(num);
-    std::printf("CHECK %s %s: slowest %" PRIu64 " cycles (limit %s)\n", ok ? "ok  " : "FAIL", label.c_str(), v,
-                num.c_str());
+    std::printf("CHECK %s %s: slowest %" PRIu64 " cycles (limit %s)\n", ok ? "ok  " : "FAIL",
+                label.c_str(), v, num.c_str());
     fail |= ok ? 0 : 1;
   }
   for (const auto& c : expects) {
@@ -235,8 +242,8 @@ int main(int argc, char** argv) {
     }
     const uint32_t want = static_cast<uint32_t>(std::stoul(num, nullptr, 16));
     const bool ok = rec.values[label] == want;
-    std::printf("CHECK %s %s: 0x%08" PRIx32 " (expected 0x%08" PRIx32 ")\n", ok ? "ok  " : "FAIL", label.c_str(),
-                rec.values[label], want);
+    std::printf("CHECK %s %s: 0x%08" PRIx32 " (expected 0x%08" PRIx32 ")\n", ok ? "ok  " : "FAIL",
+                label.c_str(), rec.values[label], want);
     fail |= ok ? 0 : 1;
   }
   return fail;

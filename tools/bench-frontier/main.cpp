@@ -10,6 +10,7 @@
 // occupied inside an obstacle box, and the cone's far rim stays occupied with probability 0.3),
 // giving a batch of changed cells. Full and incremental see the same sequence; the incremental
 // result is checked against the full one after the run.
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,7 +19,6 @@
 #include <fstream>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -38,7 +38,9 @@ constexpr uint8_t kO = uint8_t(CellClass::Occupied);
 using hm::geo::kPi;
 
 double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 struct World {
@@ -163,7 +165,8 @@ FrontierFigures bench_frontiers(int32_t n, int steps, int naive_steps, uint32_t 
     fig.incremental_ms += now_ms() - t0;
     if (naive_done < naive_steps) {
       t0 = now_ms();
-      const std::vector<hm::mapping::Frontier> naive = hm::mapping::detect_frontiers_naive(w.view());
+      const std::vector<hm::mapping::Frontier> naive =
+          hm::mapping::detect_frontiers_naive(w.view());
       fig.naive_ms += now_ms() - t0;
       ++naive_done;
       if (!(naive == full)) {
@@ -219,7 +222,8 @@ double bench_export(int32_t n, int reps, uint32_t seed, double& pgm_ms, double& 
   const std::string d = dir;
   for (int r = 0; r < reps; ++r) {
     const double t0 = now_ms();
-    hm::mapping::IoResult res = hm::mapping::write_map_pgm_yaml(map, d + "/map.pgm", d + "/map.yaml", region);
+    hm::mapping::IoResult res =
+        hm::mapping::write_map_pgm_yaml(map, d + "/map.pgm", d + "/map.yaml", region);
     const double t1 = now_ms();
     if (res.ok) {
       res = hm::mapping::write_map_png(map, d + "/map.png", region, traj, nullptr, 1);
@@ -273,9 +277,10 @@ int main(int argc, char** argv) {
   double png_ms = 0.0;
   const double export_ms = bench_export(1000, quick ? 1 : 3, 7, pgm_ms, png_ms);
 
-  std::printf("frontier detection, ms per step (mean; one sonar-sweep batch of changed cells per step)\n");
-  std::printf("%-10s %7s %10s %10s %12s %10s %10s %8s %6s\n", "grid", "steps", "changed", "frontier",
-              "naive", "full", "incr", "full/inc", "match");
+  std::printf(
+      "frontier detection, ms per step (mean; one sonar-sweep batch of changed cells per step)\n");
+  std::printf("%-10s %7s %10s %10s %12s %10s %10s %8s %6s\n", "grid", "steps", "changed",
+              "frontier", "naive", "full", "incr", "full/inc", "match");
   for (const auto& [name, f] : {std::pair<const char*, const FrontierFigures&>{"1000x1000", f1},
                                 std::pair<const char*, const FrontierFigures&>{"4000x4000", f4}}) {
     char naive[32] = "-";
@@ -287,8 +292,10 @@ int main(int argc, char** argv) {
                 f.full_ms / f.incremental_ms, f.match ? "yes" : "NO");
   }
   std::printf("naive / full on 1000x1000: %.1fx\n", f1.naive_ms / f1.full_ms);
-  std::printf("export 1000x1000 (map.pgm+yaml, map.png, counts.pgm, cells.csv): %.1f ms "
-              "(pgm+yaml %.1f ms, png %.1f ms)\n", export_ms, pgm_ms, png_ms);
+  std::printf(
+      "export 1000x1000 (map.pgm+yaml, map.png, counts.pgm, cells.csv): %.1f ms "
+      "(pgm+yaml %.1f ms, png %.1f ms)\n",
+      export_ms, pgm_ms, png_ms);
   if (!json_path.empty()) {
     nlohmann::ordered_json j;
     j["frontier_full_ms_1000"] = f1.full_ms;

@@ -27,10 +27,14 @@ struct Scenario {
   std::vector<double> restarts;
 };
 
-uint64_t link_stat(const FaultRunResult& r, const char* key) { return r.bridge.at("link").at(key).get<uint64_t>(); }
+uint64_t link_stat(const FaultRunResult& r, const char* key) {
+  return r.bridge.at("link").at(key).get<uint64_t>();
+}
 
 int usage() {
-  std::fprintf(stderr, "usage: fault-table [--world YAML] [--seed N] [--sim-s S] [--settle-s S] [--json FILE]\n");
+  std::fprintf(
+      stderr,
+      "usage: fault-table [--world YAML] [--seed N] [--sim-s S] [--settle-s S] [--json FILE]\n");
   return 2;
 }
 
@@ -45,12 +49,18 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage();
     const char* v = argv[++i];
-    if (a == "--world") world = v;
-    else if (a == "--seed") seed = std::strtoull(v, nullptr, 10);
-    else if (a == "--sim-s") sim_s = std::atof(v);
-    else if (a == "--settle-s") settle_s = std::atof(v);
-    else if (a == "--json") json_path = v;
-    else return usage();
+    if (a == "--world")
+      world = v;
+    else if (a == "--seed")
+      seed = std::strtoull(v, nullptr, 10);
+    else if (a == "--sim-s")
+      sim_s = std::atof(v);
+    else if (a == "--settle-s")
+      settle_s = std::atof(v);
+    else if (a == "--json")
+      json_path = v;
+    else
+      return usage();
   }
   if (sim_s <= settle_s + 10.0) return usage();
 
@@ -70,7 +80,8 @@ int main(int argc, char** argv) {
   sc.push_back({"bursts 64 B @2e-4 up, 32 B @2e-3 down", burst, burst_down, {}, {}});
   const double mid = 0.4 * sim_s;
   sc.push_back({"reset + 1e-3", FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3), {mid}, {}});
-  sc.push_back({"bridge restart + 1e-3", FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3), {}, {mid}});
+  sc.push_back(
+      {"bridge restart + 1e-3", FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3), {}, {mid}});
 
   nlohmann::ordered_json all = nlohmann::ordered_json::array();
   std::vector<FaultRunResult> res;
@@ -93,10 +104,11 @@ int main(int argc, char** argv) {
     }
     const FaultRunResult& r = res.back();
     std::fprintf(stderr, "fault-table: %-22s done in %.1f s wall\n", s.name.c_str(), r.wall_s);
-    const bool complete = r.stop_reason == "max-sim-s" &&
-                          (s.restarts.empty() ? r.strips_never_delivered == 0 && r.strips_never_sent == 0 &&
-                                                     link_stat(r, "strips_missing") == 0
-                                               : true);
+    const bool complete =
+        r.stop_reason == "max-sim-s" &&
+        (s.restarts.empty() ? r.strips_never_delivered == 0 && r.strips_never_sent == 0 &&
+                                  link_stat(r, "strips_missing") == 0
+                            : true);
     ok = ok && complete;
     all.push_back({{"scenario", s.name},
                    {"stop_reason", r.stop_reason},
@@ -124,33 +136,43 @@ int main(int argc, char** argv) {
   }
 
   const FaultRunResult& base = res.front();
-  std::printf("world %s, seed %llu, %.0f simulated s (faults off for the last %.0f s)\n\n", world.c_str(),
-              static_cast<unsigned long long>(seed), sim_s, settle_s);
-  std::printf("| scenario | faults up/down | frames lost up (of sent) | lost down | bridge seq-lost | crc errs | "
-              "max bad run | resync ms mean/max | strips sent / unsent gaps / never recv / bridge missing | board resets | hellos | "
-              "coverage (d) | accuracy (d) |\n");
+  std::printf("world %s, seed %llu, %.0f simulated s (faults off for the last %.0f s)\n\n",
+              world.c_str(), static_cast<unsigned long long>(seed), sim_s, settle_s);
+  std::printf(
+      "| scenario | faults up/down | frames lost up (of sent) | lost down | bridge seq-lost | crc "
+      "errs | "
+      "max bad run | resync ms mean/max | strips sent / unsent gaps / never recv / bridge missing "
+      "| board resets | hellos | "
+      "coverage (d) | accuracy (d) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (size_t i = 0; i < res.size(); ++i) {
     const FaultRunResult& r = res[i];
-    std::printf("| %s | %llu/%llu | %llu (%llu) | %llu | %llu | %llu | %u | %.1f/%.1f | %zu / %zu / %zu / %llu | %llu | %llu | "
-                "%.3f (%+.3f) | %.3f (%+.3f) |\n",
-                sc[i].name.c_str(), static_cast<unsigned long long>(r.up.faults()),
-                static_cast<unsigned long long>(r.down.faults()),
-                static_cast<unsigned long long>(r.up_watch.frames_lost()),
-                static_cast<unsigned long long>(r.up_watch.frames_sent),
-                static_cast<unsigned long long>(r.down_watch.frames_lost()),
-                static_cast<unsigned long long>(link_stat(r, "frames_lost")),
-                static_cast<unsigned long long>(link_stat(r, "crc_errors")), r.up_watch.max_rejected_run,
-                r.up_watch.resync_s_mean() * 1e3, r.up_watch.resync_s_max * 1e3, r.strips_sent,
-                r.strips_never_sent, r.strips_never_delivered, static_cast<unsigned long long>(link_stat(r, "strips_missing")),
-                static_cast<unsigned long long>(link_stat(r, "board_resets")),
-                static_cast<unsigned long long>(r.bridge_hellos_total), r.coverage, r.coverage - base.coverage,
-                r.accuracy, r.accuracy - base.accuracy);
+    std::printf(
+        "| %s | %llu/%llu | %llu (%llu) | %llu | %llu | %llu | %u | %.1f/%.1f | %zu / %zu / %zu / "
+        "%llu | %llu | %llu | "
+        "%.3f (%+.3f) | %.3f (%+.3f) |\n",
+        sc[i].name.c_str(), static_cast<unsigned long long>(r.up.faults()),
+        static_cast<unsigned long long>(r.down.faults()),
+        static_cast<unsigned long long>(r.up_watch.frames_lost()),
+        static_cast<unsigned long long>(r.up_watch.frames_sent),
+        static_cast<unsigned long long>(r.down_watch.frames_lost()),
+        static_cast<unsigned long long>(link_stat(r, "frames_lost")),
+        static_cast<unsigned long long>(link_stat(r, "crc_errors")), r.up_watch.max_rejected_run,
+        r.up_watch.resync_s_mean() * 1e3, r.up_watch.resync_s_max * 1e3, r.strips_sent,
+        r.strips_never_sent, r.strips_never_delivered,
+        static_cast<unsigned long long>(link_stat(r, "strips_missing")),
+        static_cast<unsigned long long>(link_stat(r, "board_resets")),
+        static_cast<unsigned long long>(r.bridge_hellos_total), r.coverage,
+        r.coverage - base.coverage, r.accuracy, r.accuracy - base.accuracy);
   }
-  std::printf("\nframes lost up/down: valid frames in the clean stream minus frames the receiver decoded; bridge "
-              "seq-lost: the bridge's own count from sequence gaps; max bad run: most consecutive rejected frames "
-              "before a good one; resync: first rejected frame to the next good one (1 ms steps); the bridge-restart "
-              "row counts the new bridge only (its map starts empty).\n");
+  std::printf(
+      "\nframes lost up/down: valid frames in the clean stream minus frames the receiver decoded; "
+      "bridge "
+      "seq-lost: the bridge's own count from sequence gaps; max bad run: most consecutive rejected "
+      "frames "
+      "before a good one; resync: first rejected frame to the next good one (1 ms steps); the "
+      "bridge-restart "
+      "row counts the new bridge only (its map starts empty).\n");
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     f << all.dump(2) << "\n";

@@ -24,7 +24,8 @@ double OdometryFusion::sync_clock(uint32_t fw_time_ms, double now_s) {
   latency_bound_s_ = have_clock_ ? std::min(latency_bound_s_, latency_s) : latency_s;
   have_clock_ = true;
   last_fw_time_ms_ = fw_time_ms;
-  const double offset_s = have_pong_clock_ ? std::min(pong_offset_s_, latency_bound_s_) : latency_bound_s_;
+  const double offset_s =
+      have_pong_clock_ ? std::min(pong_offset_s_, latency_bound_s_) : latency_bound_s_;
   return fw_time_ms / 1000.0 + offset_s;
 }
 
@@ -51,8 +52,8 @@ void OdometryFusion::on_odometry(double t_s, const geo::Pose2& fw, const WheelRe
   // No encoder count and no drive (this odometry and the previous one report zero duty) over the
   // whole interval: the wheels moved less than a count, and only by coasting.
   const bool quiet = have_enc_ && wheels.enc_left_counts == last_wheels_.enc_left_counts &&
-                     wheels.enc_right_counts == last_wheels_.enc_right_counts && wheels.motors_off &&
-                     last_wheels_.motors_off;
+                     wheels.enc_right_counts == last_wheels_.enc_right_counts &&
+                     wheels.motors_off && last_wheels_.motors_off;
   if (!started_) {
     Ekf::Vec s0;
     s0 << fw.x_m, fw.y_m, fw.theta_rad, 0.0, 0.0, 0.0;
@@ -87,19 +88,23 @@ void OdometryFusion::predict(double t_s, const geo::Pose2& fw, const GyroWindow&
   bool at_rest = false;
   if (quiet && pose_still && prev_quiet_ && gyro.n >= 3 && prev_gyro_.n >= 3) {
     const double diff = gyro.mean_rad_s - prev_gyro_.mean_rad_s;
-    at_rest = diff * diff <= cfg_.ekf.gate_chi2_1dof * (gyro.rest_var_mean_rad2_s2 + prev_gyro_.rest_var_mean_rad2_s2);
+    at_rest = diff * diff <= cfg_.ekf.gate_chi2_1dof *
+                                 (gyro.rest_var_mean_rad2_s2 + prev_gyro_.rest_var_mean_rad2_s2);
   }
   EkfConfig ec = cfg_.ekf;
   if (!at_rest) {
-    ec.ds_var_floor_m2 = std::max(ec.ds_var_floor_m2, cfg_.odom_quantum_m * cfg_.odom_quantum_m / 3.0);
-    ec.dtheta_var_floor_rad2 = std::max(ec.dtheta_var_floor_rad2, cfg_.odom_quantum_rad * cfg_.odom_quantum_rad / 3.0);
+    ec.ds_var_floor_m2 =
+        std::max(ec.ds_var_floor_m2, cfg_.odom_quantum_m * cfg_.odom_quantum_m / 3.0);
+    ec.dtheta_var_floor_rad2 =
+        std::max(ec.dtheta_var_floor_rad2, cfg_.odom_quantum_rad * cfg_.odom_quantum_rad / 3.0);
   }
   ekf_.set_config(ec);
   if (at_rest) {
     // The wheels say "no motion" (for certain, see above) and the gyro measures its bias, with
     // the noise its own samples show.
     ekf_.predict_relative(t_s, rel.x_m, rel.y_m, rel.theta_rad);
-    if (ekf_.update_gyro(t_s, gyro.mean_rad_s, gyro.rest_var_mean_rad2_s2) == Outcome::Gated) ++gyro_gated_;
+    if (ekf_.update_gyro(t_s, gyro.mean_rad_s, gyro.rest_var_mean_rad2_s2) == Outcome::Gated)
+      ++gyro_gated_;
     ++rest_intervals_;
   } else if (gyro.n > 0) {
     // Moving (or maybe moving): the gyro turns the heading, the wheels give the displacement.
@@ -110,7 +115,8 @@ void OdometryFusion::predict(double t_s, const geo::Pose2& fw, const GyroWindow&
   }
 }
 
-geo::Pose2 OdometryFusion::drift_turned(const geo::Pose2& rel, double dt_s, const GyroWindow& gyro) {
+geo::Pose2 OdometryFusion::drift_turned(const geo::Pose2& rel, double dt_s,
+                                        const GyroWindow& gyro) {
   // predict_gyro lays the firmware's displacement out at the fused heading, i.e. turns it by the
   // fused-minus-firmware heading difference over the interval, c. Part of c is the firmware's
   // quantisation (less than a count, odom_quantum_rad, flickering as the wheels tick), which the
@@ -121,8 +127,9 @@ geo::Pose2 OdometryFusion::drift_turned(const geo::Pose2& rel, double dt_s, cons
   // is the firmware's; wheels that drift push it out of the band, and the gyro's heading takes
   // over within a quantum.
   if (!have_baseline_) return rel;  // no motion known (first odometry after a board reset)
-  const double c_mid = wrap_angle_rad(ekf_.theta_rad() - fw_baseline_.theta_rad +
-                                      0.5 * ((gyro.mean_rad_s - ekf_.gyro_bias_rad_s()) * dt_s - rel.theta_rad));
+  const double c_mid =
+      wrap_angle_rad(ekf_.theta_rad() - fw_baseline_.theta_rad +
+                     0.5 * ((gyro.mean_rad_s - ekf_.gyro_bias_rad_s()) * dt_s - rel.theta_rad));
   if (!have_drift_) {  // (re)registered: no drift yet
     fw_drift_rad_ = c_mid;
     have_drift_ = true;
@@ -144,8 +151,8 @@ void OdometryFusion::on_firmware_pose_shifted(double dx_m, double dy_m, double d
   fw_drift_rad_ = wrap_angle_rad(fw_drift_rad_ - dtheta_rad);
 }
 
-Outcome OdometryFusion::on_pose_measurement(double t_s, const geo::Pose2& pose, const Eigen::Matrix3d& cov,
-                                            bool gated) {
+Outcome OdometryFusion::on_pose_measurement(double t_s, const geo::Pose2& pose,
+                                            const Eigen::Matrix3d& cov, bool gated) {
   if (!started_) return Outcome::Invalid;
   const double gate = gated ? cfg_.ekf.gate_chi2_3dof : std::numeric_limits<double>::infinity();
   return ekf_.update_pose_cov(t_s, pose.x_m, pose.y_m, pose.theta_rad, cov, gate);
@@ -171,7 +178,8 @@ OdometryFusion::GyroWindow OdometryFusion::take_gyro_until(double t_s, bool inte
     if (!(to_s > from_s) || !(span_s > 0.0)) return;
     const double share = (to_s - from_s) / span_s;
     integral_rad += s.gyro_z_rad_s * (to_s - from_s);
-    var_sum += share * share * (s.gyro_var_rad2_s2 > 0.0 ? s.gyro_var_rad2_s2 : cfg_.gyro_var_rad2_s2);
+    var_sum +=
+        share * share * (s.gyro_var_rad2_s2 > 0.0 ? s.gyro_var_rad2_s2 : cfg_.gyro_var_rad2_s2);
     share_sq_sum += share * share;
     ++w.n;
   };
@@ -219,7 +227,9 @@ OdometryFusion::GyroWindow OdometryFusion::take_gyro_until(double t_s, bool inte
     constexpr double kRestVarFloor_rad2_s2 = 1e-12;
     const bool given = gyro_prev_.gyro_var_rad2_s2 > 0.0;
     w.rest_var_mean_rad2_s2 =
-        given || diffs < 2 ? var_sum : std::max(kRestVarFloor_rad2_s2, 0.5 * diff_sq_sum / diffs * share_sq_sum);
+        given || diffs < 2
+            ? var_sum
+            : std::max(kRestVarFloor_rad2_s2, 0.5 * diff_sq_sum / diffs * share_sq_sum);
   } else {
     w.n = 0;
   }

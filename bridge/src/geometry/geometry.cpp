@@ -14,7 +14,8 @@ uint16_t bam_of_rad(double rad) {
 Pose2 compose(const Pose2& a, const Pose2& r) {
   const double c = std::cos(a.theta_rad);
   const double s = std::sin(a.theta_rad);
-  return Pose2{a.x_m + c * r.x_m - s * r.y_m, a.y_m + s * r.x_m + c * r.y_m, wrap_rad(a.theta_rad + r.theta_rad)};
+  return Pose2{a.x_m + c * r.x_m - s * r.y_m, a.y_m + s * r.x_m + c * r.y_m,
+               wrap_rad(a.theta_rad + r.theta_rad)};
 }
 
 Pose2 relative(const Pose2& a, const Pose2& b) {

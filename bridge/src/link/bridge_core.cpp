@@ -69,10 +69,12 @@ void BridgeCore::on_hello(const proto::Hello& h, double /*now_s*/) {
   const std::string board(h.board_name, strnlen(h.board_name, sizeof(h.board_name)));
   log("firmware: board '" + board + "', mcu " + std::to_string(h.mcu_id) + ", grid " +
       std::to_string(h.grid_w_cells) + "x" + std::to_string(h.grid_h_cells) + " cells of " +
-      std::to_string(h.cell_mm) + " mm, " + std::to_string(h.sonar_count) + " sonars, build " + hex32(h.build_id));
+      std::to_string(h.cell_mm) + " mm, " + std::to_string(h.sonar_count) + " sonars, build " +
+      hex32(h.build_id));
   if (std::lround(cfg_.map.resolution_m * 1000.0) != h.cell_mm) {
     log("warning: firmware cells are " + std::to_string(h.cell_mm) + " mm but the map's are " +
-        std::to_string(cfg_.map.resolution_m * 1000.0) + " mm: strips and deltas are not merged into the counts layer");
+        std::to_string(cfg_.map.resolution_m * 1000.0) +
+        " mm: strips and deltas are not merged into the counts layer");
   }
   if (!cfg_.sonar_mounts.empty()) {
     registration_.set_mounts(cfg_.sonar_mounts);
@@ -88,9 +90,10 @@ void BridgeCore::on_sonar_mounts(const proto::SonarMounts& m) {
   if (!cfg_.sonar_mounts.empty()) return;  // the configuration overrides the firmware
   registration_.set_mounts(sonar_mounts(m, cfg_.sonar_half_angle_rad));
   if (!have_mounts_) {
-    log("firmware: " + std::to_string(m.count) + " sonar mount(s): origin (" + std::to_string(m.origin_x_mm) + ", " +
-        std::to_string(m.origin_y_mm) + ") mm, radius " + std::to_string(m.radius_mm) + " mm, bearings from " +
-        std::to_string(m.first_bearing_bam) + " in steps of " + std::to_string(m.step_bam) + " bam");
+    log("firmware: " + std::to_string(m.count) + " sonar mount(s): origin (" +
+        std::to_string(m.origin_x_mm) + ", " + std::to_string(m.origin_y_mm) + ") mm, radius " +
+        std::to_string(m.radius_mm) + " mm, bearings from " + std::to_string(m.first_bearing_bam) +
+        " in steps of " + std::to_string(m.step_bam) + " bam");
   }
   have_mounts_ = true;
 }
@@ -133,9 +136,10 @@ void BridgeCore::on_telemetry(const proto::Telemetry& t, double now_s) {
   const double t_s = fusion_.sync_clock(t.time_ms, now_s);
   exploration_.on_odometry(now_s);
   pump_imu(t_s);
-  fusion_.on_odometry(t_s, fw,
-                      fusion::WheelReport{t.enc_left_counts, t.enc_right_counts,
-                                          t.motor_left_permille == 0 && t.motor_right_permille == 0});
+  fusion_.on_odometry(
+      t_s, fw,
+      fusion::WheelReport{t.enc_left_counts, t.enc_right_counts,
+                          t.motor_left_permille == 0 && t.motor_right_permille == 0});
   const mapping::Pose2 fused = fusion_.pose();
   registration_.add_pose(t.time_ms, fw, fused);
   record_trajectory(t, t_s, fw, fused);
@@ -152,7 +156,8 @@ void BridgeCore::record_trajectory(const proto::Telemetry& t, double t_s, const 
   if (!moved) {
     const mapping::Pose2& last = trajectory_.back().fused;
     const double step_m = std::hypot(fused.x_m - last.x_m, fused.y_m - last.y_m);
-    moved = step_m >= 0.01 || std::fabs(geo::wrap_rad(fused.theta_rad - last.theta_rad)) >= geo::kPi / 180.0;
+    moved = step_m >= 0.01 ||
+            std::fabs(geo::wrap_rad(fused.theta_rad - last.theta_rad)) >= geo::kPi / 180.0;
     if (moved) distance_m_ += step_m;
   }
   if (moved) trajectory_.push_back(TrajectoryPoint{t_s, t.time_ms, fw, fused});
@@ -169,11 +174,13 @@ void BridgeCore::on_scan(const proto::SonarScan& s) {
   const std::vector<mapping::RangeReading> readings = range_readings(s);
   const mapping::Pose2 fw = firmware_pose(s.x_mm, s.y_mm, s.heading_bam);
   if (slam_.enabled() && fusion_.started()) {
-    counters_.sonar_readings_used += slam_.on_batch(s.time_ms / 1000.0, registration_.fused_at(s.time_ms, fw),
-                                                    registration_.mounts(), readings.data(), readings.size(), map_);
+    counters_.sonar_readings_used +=
+        slam_.on_batch(s.time_ms / 1000.0, registration_.fused_at(s.time_ms, fw),
+                       registration_.mounts(), readings.data(), readings.size(), map_);
     return;
   }
-  counters_.sonar_readings_used += registration_.integrate(map_, s.time_ms, fw, readings.data(), readings.size());
+  counters_.sonar_readings_used +=
+      registration_.integrate(map_, s.time_ms, fw, readings.data(), readings.size());
 }
 
 void BridgeCore::on_strip(const proto::GridStrip& s) {
@@ -212,12 +219,14 @@ void BridgeCore::on_ack(const proto::Ack& a) {
   ++counters_.commands_rejected;
   if (a.acked_type == static_cast<uint8_t>(proto::MsgType::Waypoints) && result == Status::Full &&
       exploration_.halve_waypoints()) {
-    log("firmware: waypoint list full, sending at most " + std::to_string(exploration_.max_waypoints()));
+    log("firmware: waypoint list full, sending at most " +
+        std::to_string(exploration_.max_waypoints()));
     send_waypoints();
     return;
   }
-  log("firmware rejected " + std::string(proto::msg_type_name(static_cast<proto::MsgType>(a.acked_type))) +
-      " (seq " + std::to_string(a.acked_seq) + "): status " + std::to_string(a.result));
+  log("firmware rejected " +
+      std::string(proto::msg_type_name(static_cast<proto::MsgType>(a.acked_type))) + " (seq " +
+      std::to_string(a.acked_seq) + "): status " + std::to_string(a.result));
 }
 
 void BridgeCore::on_status_log(const proto::StatusLog& s) {
@@ -230,16 +239,22 @@ void BridgeCore::on_status_log(const proto::StatusLog& s) {
   f.loop_overruns += step < 0x8000U ? step : s.loop_overruns;
   f.last_overruns = s.loop_overruns;
   f.worst_tick_us = std::max(f.worst_tick_us, s.worst_tick_us);
-  f.min_free_stack_bytes = f.reported ? std::min(f.min_free_stack_bytes, s.free_stack_bytes) : s.free_stack_bytes;
+  f.min_free_stack_bytes =
+      f.reported ? std::min(f.min_free_stack_bytes, s.free_stack_bytes) : s.free_stack_bytes;
   f.reported = true;
   switch (static_cast<proto::EventId>(s.event_id)) {
     case proto::EventId::StripDropped:
       ++counters_.strips_dropped_by_firmware;
       log("firmware: strip " + std::to_string(s.value) + " dropped before it was acknowledged");
       break;
-    case proto::EventId::AssertFailed: log("firmware: reset by assertion " + hex32(static_cast<uint32_t>(s.value))); break;
-    case proto::EventId::Boot: log("firmware: boot, reset cause flags " + hex32(static_cast<uint32_t>(s.value))); break;
-    default: break;
+    case proto::EventId::AssertFailed:
+      log("firmware: reset by assertion " + hex32(static_cast<uint32_t>(s.value)));
+      break;
+    case proto::EventId::Boot:
+      log("firmware: boot, reset cause flags " + hex32(static_cast<uint32_t>(s.value)));
+      break;
+    default:
+      break;
   }
 }
 
@@ -248,7 +263,8 @@ void BridgeCore::on_status_log(const proto::StatusLog& s) {
 void BridgeCore::send_mode(uint8_t mode) {
   proto::Mode m;
   m.mode = mode;
-  mode_cmd_ = PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Mode), session_.send(m), -1.0};
+  mode_cmd_ =
+      PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Mode), session_.send(m), -1.0};
   mode_ = mode;
   mode_sent_ = true;
 }
@@ -263,16 +279,20 @@ void BridgeCore::send_waypoints() {
     g.y_mm = geo::mm_of_m(wps[0].y_m);
     g.heading_bam = geo::bam_of_rad(exploration_.final_heading_rad());
     g.flags = proto::kGoalHasHeading;
-    path_cmd_ = PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Goal), session_.send(g), -1.0};
+    path_cmd_ =
+        PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Goal), session_.send(g), -1.0};
     ++counters_.waypoint_messages;
     return;
   }
   proto::Waypoints w{};
   w.flags = 0;  // replace
-  const size_t n = std::min(wps.size(), std::min(exploration_.max_waypoints(), proto::Waypoints::kMaxPoints));
+  const size_t n =
+      std::min(wps.size(), std::min(exploration_.max_waypoints(), proto::Waypoints::kMaxPoints));
   w.count = static_cast<uint8_t>(n);
-  for (size_t i = 0; i < n; ++i) w.points[i] = proto::Waypoint{geo::mm_of_m(wps[i].x_m), geo::mm_of_m(wps[i].y_m)};
-  path_cmd_ = PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Waypoints), session_.send(w), -1.0};
+  for (size_t i = 0; i < n; ++i)
+    w.points[i] = proto::Waypoint{geo::mm_of_m(wps[i].x_m), geo::mm_of_m(wps[i].y_m)};
+  path_cmd_ =
+      PendingCommand{true, static_cast<uint8_t>(proto::MsgType::Waypoints), session_.send(w), -1.0};
   ++counters_.waypoint_messages;
 }
 
@@ -283,8 +303,11 @@ void BridgeCore::plan(double now_s) {
       send_waypoints();
       send_mode(static_cast<uint8_t>(proto::RobotMode::Idle));
       break;
-    case mapping::ExploreAction::SendWaypoints: send_waypoints(); break;
-    case mapping::ExploreAction::None: break;
+    case mapping::ExploreAction::SendWaypoints:
+      send_waypoints();
+      break;
+    case mapping::ExploreAction::None:
+      break;
   }
 }
 

@@ -24,9 +24,11 @@ mapping::IoResult export_bridge(const BridgeCore& core, const std::string& dir,
   const auto* fe = dynamic_cast<const mapping::FrontierExplorer*>(core.explorer());
   nlohmann::ordered_json report = core.report_json();
   if (extra_report.is_object()) {
-    for (auto it = extra_report.begin(); it != extra_report.end(); ++it) report[it.key()] = it.value();
+    for (auto it = extra_report.begin(); it != extra_report.end(); ++it)
+      report[it.key()] = it.value();
   }
-  return mapping::export_run(core.map(), dir, trajs, fe != nullptr ? &fe->frontiers() : nullptr, report);
+  return mapping::export_run(core.map(), dir, trajs, fe != nullptr ? &fe->frontiers() : nullptr,
+                             report);
 }
 
 mapping::IoResult BridgeCore::export_to(const std::string& dir,

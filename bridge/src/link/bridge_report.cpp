@@ -73,13 +73,14 @@ nlohmann::ordered_json BridgeCore::report_json() const {
   const proto::Hello& h = session_.hello();
   j["linked"] = session_.linked();
   j["handshake_error"] = session_.handshake_error();
-  j["firmware"] = {{"board", std::string(h.board_name, strnlen(h.board_name, sizeof(h.board_name)))},
-                   {"mcu_id", h.mcu_id},
-                   {"build_id", hex32(h.build_id)},
-                   {"grid_w_cells", h.grid_w_cells},
-                   {"grid_h_cells", h.grid_h_cells},
-                   {"cell_mm", h.cell_mm},
-                   {"sonar_count", h.sonar_count}};
+  j["firmware"] = {
+      {"board", std::string(h.board_name, strnlen(h.board_name, sizeof(h.board_name)))},
+      {"mcu_id", h.mcu_id},
+      {"build_id", hex32(h.build_id)},
+      {"grid_w_cells", h.grid_w_cells},
+      {"grid_h_cells", h.grid_h_cells},
+      {"cell_mm", h.cell_mm},
+      {"sonar_count", h.sonar_count}};
   j["explore"] = exploration_.strategy();
   j["exploration_done"] = exploration_.done();
   j["exploration_reason"] = exploration_.reason();
@@ -92,14 +93,15 @@ nlohmann::ordered_json BridgeCore::report_json() const {
   j["fused_pose"] = {p.x_m, p.y_m, p.theta_rad};
   j["link"] = link_stats_json(stats());
   const FirmwareHealth& f = health_;
-  j["firmware_health"] = {{"resets", counters_.board_resets},
-                          {"status_logs", counters_.firmware_status_logs},
-                          {"loop_overruns", f.loop_overruns},
-                          {"worst_tick_us", f.worst_tick_us},
-                          {"min_free_stack_bytes", f.reported ? nlohmann::ordered_json(f.min_free_stack_bytes)
-                                                              : nlohmann::ordered_json(nullptr)},
-                          {"reset_cause_flags", h.reset_cause_flags},
-                          {"last_assert_id", h.last_assert_id}};
+  j["firmware_health"] = {
+      {"resets", counters_.board_resets},
+      {"status_logs", counters_.firmware_status_logs},
+      {"loop_overruns", f.loop_overruns},
+      {"worst_tick_us", f.worst_tick_us},
+      {"min_free_stack_bytes", f.reported ? nlohmann::ordered_json(f.min_free_stack_bytes)
+                                          : nlohmann::ordered_json(nullptr)},
+      {"reset_cause_flags", h.reset_cause_flags},
+      {"last_assert_id", h.last_assert_id}};
   const fusion::Ekf& ekf = fusion_.ekf();
   const fusion::MeasCounters& g = ekf.counters(fusion::Meas::Gyro);
   j["ekf"] = {{"gyro_applied", g.applied},

@@ -21,7 +21,8 @@ std::string handshake_refusal(uint16_t protocol_version, uint32_t schema_hash) {
     case proto::PeerCheck::SchemaHash:
       return "firmware refused: schema hash " + hex32(schema_hash) + " differs from the bridge's " +
              hex32(proto::kSchemaHash);
-    case proto::PeerCheck::Ok: break;
+    case proto::PeerCheck::Ok:
+      break;
   }
   return "";
 }
@@ -75,7 +76,8 @@ void LinkSession::on_frame(const proto::Frame& f, double now_s, LinkHandler& han
   bool ok = true;
   switch (f.type) {
     case proto::MsgType::Telemetry:
-      ok = deliver<proto::Telemetry>(f, [&](const proto::Telemetry& t) { handler.on_telemetry(t, now_s); });
+      ok = deliver<proto::Telemetry>(
+          f, [&](const proto::Telemetry& t) { handler.on_telemetry(t, now_s); });
       break;
     case proto::MsgType::SonarScan:
       ok = deliver<proto::SonarScan>(f, [&](const proto::SonarScan& s) { handler.on_scan(s); });
@@ -98,12 +100,16 @@ void LinkSession::on_frame(const proto::Frame& f, double now_s, LinkHandler& han
       });
       break;
     case proto::MsgType::StatusLog:
-      ok = deliver<proto::StatusLog>(f, [&](const proto::StatusLog& s) { handler.on_status_log(s); });
+      ok = deliver<proto::StatusLog>(f,
+                                     [&](const proto::StatusLog& s) { handler.on_status_log(s); });
       break;
     case proto::MsgType::SonarMounts:
-      ok = deliver<proto::SonarMounts>(f, [&](const proto::SonarMounts& m) { handler.on_sonar_mounts(m); });
+      ok = deliver<proto::SonarMounts>(
+          f, [&](const proto::SonarMounts& m) { handler.on_sonar_mounts(m); });
       break;
-    default: ++counters_.frames_ignored; break;
+    default:
+      ++counters_.frames_ignored;
+      break;
   }
   if (!ok) ++counters_.decode_errors;
 }

@@ -75,7 +75,8 @@ std::string link_stats_line(const LinkStats& s) {
   for (const LinkStatField& f : link_stat_fields()) {
     if (f.log_label == nullptr) continue;
     if (f.count != nullptr) {
-      std::snprintf(buf, sizeof(buf), "%s %llu", f.log_label, static_cast<unsigned long long>(s.*(f.count)));
+      std::snprintf(buf, sizeof(buf), "%s %llu", f.log_label,
+                    static_cast<unsigned long long>(s.*(f.count)));
     } else {
       std::snprintf(buf, sizeof(buf), "%s %.0f", f.log_label, s.*(f.value) * f.log_scale);
     }

@@ -6,7 +6,8 @@
 
 namespace hm::link {
 
-std::optional<proto::PoseCorrection> PoseCorrections::due(const proto::Telemetry& t, const geo::Pose2& fused,
+std::optional<proto::PoseCorrection> PoseCorrections::due(const proto::Telemetry& t,
+                                                          const geo::Pose2& fused,
                                                           double now_s) const {
   const bool periodic = rate_hz_ > 0.0 && now_s >= next_s_;
   if (!reregister_ && !periodic) return std::nullopt;
@@ -20,17 +21,19 @@ std::optional<proto::PoseCorrection> PoseCorrections::due(const proto::Telemetry
   // flicker, and every heading correction misplaces the firmware's motion since the snapshot by
   // its angle (the firmware shifts that motion, it does not turn it). The fused pose does not need
   // it: the bridge places the firmware's motion with its own heading.
-  if (!reregister_ &&
-      std::fabs(geo::wrap_rad(fused.theta_rad - geo::rad_of_bam(t.heading_bam))) <= heading_quantum_rad_) {
+  if (!reregister_ && std::fabs(geo::wrap_rad(fused.theta_rad - geo::rad_of_bam(t.heading_bam))) <=
+                          heading_quantum_rad_) {
     c.heading_bam = t.heading_bam;
   }
   return c;
 }
 
-void PoseCorrections::sent(const proto::PoseCorrection& c, const proto::Telemetry& t, uint8_t seq, double now_s) {
-  pending_.push_back(Pending{seq, PoseShift{c.x_mm / 1000.0 - t.x_mm / 1000.0, c.y_mm / 1000.0 - t.y_mm / 1000.0,
-                                            geo::wrap_rad(geo::rad_of_bam(c.heading_bam) -
-                                                          geo::rad_of_bam(t.heading_bam))}});
+void PoseCorrections::sent(const proto::PoseCorrection& c, const proto::Telemetry& t, uint8_t seq,
+                           double now_s) {
+  pending_.push_back(Pending{
+      seq,
+      PoseShift{c.x_mm / 1000.0 - t.x_mm / 1000.0, c.y_mm / 1000.0 - t.y_mm / 1000.0,
+                geo::wrap_rad(geo::rad_of_bam(c.heading_bam) - geo::rad_of_bam(t.heading_bam))}});
   while (pending_.size() > kMaxPending) pending_.pop_front();
   ++counters_.sent;
   reregister_ = false;

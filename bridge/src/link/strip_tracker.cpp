@@ -7,7 +7,8 @@ namespace hm::link {
 bool StripTracker::on_strip(uint16_t seq) {
   int64_t ext = seq;
   if (have_seq_) {
-    const int16_t diff = static_cast<int16_t>(static_cast<uint16_t>(seq - static_cast<uint16_t>(high_)));
+    const int16_t diff =
+        static_cast<int16_t>(static_cast<uint16_t>(seq - static_cast<uint16_t>(high_)));
     ext = high_ + diff;
   }
   if (seen_.count(ext) != 0) {

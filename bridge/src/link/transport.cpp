@@ -2,8 +2,8 @@
 #include "hm/bridge/link/transport.hpp"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <libserialport.h>
+#include <poll.h>
 #include <sys/file.h>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
@@ -62,7 +62,7 @@ void MemoryPipe::set_broken(bool broken) {
 // ---------------------------------------------------------------- baud rates, listing
 
 const std::vector<int>& supported_baud_rates() {
-  static const std::vector<int> kRates = {1200,   2400,   4800,   9600,   19200,  38400, 57600,
+  static const std::vector<int> kRates = {1200,   2400,   4800,   9600,   19200,  38400,  57600,
                                           115200, 230400, 460800, 500000, 576000, 921600, 1000000};
   return kRates;
 }
@@ -100,10 +100,18 @@ std::vector<PortInfo> list_serial_ports(std::string* error) {
     p.path = name != nullptr ? name : "";
     p.description = desc != nullptr ? desc : "";
     switch (sp_get_port_transport(ports[i])) {
-      case SP_TRANSPORT_USB: p.transport = "usb"; break;
-      case SP_TRANSPORT_NATIVE: p.transport = "native"; break;
-      case SP_TRANSPORT_BLUETOOTH: p.transport = "bluetooth"; break;
-      default: p.transport = "unknown"; break;
+      case SP_TRANSPORT_USB:
+        p.transport = "usb";
+        break;
+      case SP_TRANSPORT_NATIVE:
+        p.transport = "native";
+        break;
+      case SP_TRANSPORT_BLUETOOTH:
+        p.transport = "bluetooth";
+        break;
+      default:
+        p.transport = "unknown";
+        break;
     }
     out.push_back(p);
   }
@@ -117,26 +125,42 @@ namespace {
 
 speed_t termios_speed(int baud) {
   switch (baud) {
-    case 1200: return B1200;
-    case 2400: return B2400;
-    case 4800: return B4800;
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 576000: return B576000;
-    case 921600: return B921600;
-    default: return B1000000;
+    case 1200:
+      return B1200;
+    case 2400:
+      return B2400;
+    case 4800:
+      return B4800;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 576000:
+      return B576000;
+    case 921600:
+      return B921600;
+    default:
+      return B1000000;
   }
 }
 
 }  // namespace
 
-SerialTransport::~SerialTransport() { close(); }
+SerialTransport::~SerialTransport() {
+  close();
+}
 
 Status SerialTransport::fail(SerialError kind, const std::string& what) {
   close();
@@ -149,14 +173,18 @@ Status SerialTransport::fail_errno(int err, const std::string& doing) {
   switch (err) {
     case ENOENT:
     case ENODEV:
-    case ENXIO: return fail(SerialError::NotFound, "not found");
+    case ENXIO:
+      return fail(SerialError::NotFound, "not found");
     case EBUSY:
-    case EWOULDBLOCK: return fail(SerialError::Busy, "busy (another program has it open)");
+    case EWOULDBLOCK:
+      return fail(SerialError::Busy, "busy (another program has it open)");
     case EACCES:
     case EPERM:
-      return fail(SerialError::PermissionDenied,
-                  "permission denied (add your user to the 'dialout' group, or check the node's mode)");
-    default: return fail(SerialError::Io, doing + " failed: " + std::strerror(err));
+      return fail(
+          SerialError::PermissionDenied,
+          "permission denied (add your user to the 'dialout' group, or check the node's mode)");
+    default:
+      return fail(SerialError::Io, doing + " failed: " + std::strerror(err));
   }
 }
 
@@ -198,9 +226,10 @@ Status SerialTransport::open(const std::string& path, int baud) {
     // No sysfs tty entry (a pseudo-terminal): the same settings through termios.
     fd_ = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0) return fail_errno(errno, "open");
-    termios tio {};
+    termios tio{};
     if (::tcgetattr(fd_, &tio) != 0) {
-      if (errno == ENOTTY || errno == EINVAL) return fail(SerialError::NotASerialPort, "not a terminal device");
+      if (errno == ENOTTY || errno == EINVAL)
+        return fail(SerialError::NotASerialPort, "not a terminal device");
       return fail_errno(errno, "tcgetattr");
     }
     ::cfmakeraw(&tio);
@@ -309,7 +338,9 @@ ReconnectingSerial::ReconnectingSerial(std::string path, int baud, double initia
       max_backoff_s_(max_backoff_s),
       backoff_s_(initial_backoff_s) {}
 
-Status ReconnectingSerial::open() { return port_.open(path_, baud_); }
+Status ReconnectingSerial::open() {
+  return port_.open(path_, baud_);
+}
 
 void ReconnectingSerial::drop(double now_s) {
   port_.close();

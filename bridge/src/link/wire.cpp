@@ -61,8 +61,9 @@ std::vector<mapping::SonarMount> sonar_mounts(const proto::SonarMounts& m, doubl
   for (uint8_t i = 0; i < m.count; ++i) {
     const uint16_t bam = static_cast<uint16_t>(m.first_bearing_bam + i * m.step_bam);
     const double b = bam * geo::kRadPerBam;  // [0, 2 pi): the firmware's bearing, unwrapped
-    out.push_back(mapping::SonarMount{m.origin_x_mm / 1000.0 + r_m * std::cos(b), m.origin_y_mm / 1000.0 + r_m * std::sin(b),
-                                      geo::wrap_rad(b), half_angle_rad});
+    out.push_back(mapping::SonarMount{m.origin_x_mm / 1000.0 + r_m * std::cos(b),
+                                      m.origin_y_mm / 1000.0 + r_m * std::sin(b), geo::wrap_rad(b),
+                                      half_angle_rad});
   }
   return out;
 }

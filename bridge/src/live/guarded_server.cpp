@@ -100,7 +100,8 @@ void GuardedStream::get_local_ip_and_port(std::string& ip, int& port) const {
   if (::getsockname(sock_, reinterpret_cast<sockaddr*>(&a), &len) == 0) address_of(a, ip, port);
 }
 
-BoundedPool::BoundedPool(std::size_t threads, std::size_t max_pending) : pool_(threads), max_pending_(max_pending) {}
+BoundedPool::BoundedPool(std::size_t threads, std::size_t max_pending)
+    : pool_(threads), max_pending_(max_pending) {}
 
 void BoundedPool::enqueue(std::function<void()> fn) {
   if (pending_.load() >= max_pending_) {
@@ -116,15 +117,19 @@ void BoundedPool::enqueue(std::function<void()> fn) {
   });
 }
 
-bool BoundedPool::shedding() { return t_shedding; }
+bool BoundedPool::shedding() {
+  return t_shedding;
+}
 
 bool GuardedServer::process_and_close_socket(socket_t sock) {
   bool ok = false;
   if (BoundedPool::shedding()) {
-    static const std::string kBody = "{\"error\":\"too many connections waiting\",\"status\":503}\n";
-    static const std::string kBusy = "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
-                                     "Content-Length: " + std::to_string(kBody.size()) +
-                                     "\r\nConnection: close\r\n\r\n" + kBody;
+    static const std::string kBody =
+        "{\"error\":\"too many connections waiting\",\"status\":503}\n";
+    static const std::string kBusy =
+        "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
+        "Content-Length: " +
+        std::to_string(kBody.size()) + "\r\nConnection: close\r\n\r\n" + kBody;
     ::send(sock, kBusy.data(), kBusy.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
   } else {
     GuardedStream strm(sock, limits_);

@@ -19,9 +19,9 @@ namespace hm::live::detail {
 /// The per-connection limits.
 struct ConnectionLimits {
   std::size_t max_request_bytes = 32 * 1024;  ///< request line + headers + any body read, bytes
-  double request_deadline_s = 10.0;            ///< the request must have arrived by then, s
-  double io_timeout_s = 5.0;                   ///< one wait for the socket to be readable/writable
-  std::size_t max_pending = 64;                ///< accepted connections waiting for a worker
+  double request_deadline_s = 10.0;           ///< the request must have arrived by then, s
+  double io_timeout_s = 5.0;                  ///< one wait for the socket to be readable/writable
+  std::size_t max_pending = 64;               ///< accepted connections waiting for a worker
 };
 
 /// A connection's socket, read within ConnectionLimits (see the file comment).

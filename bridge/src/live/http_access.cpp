@@ -14,7 +14,8 @@ namespace hm::live {
 std::string check_bind_address(const std::string& addr) {
   in_addr v4{};
   in6_addr v6{};
-  if (::inet_pton(AF_INET, addr.c_str(), &v4) == 1 || ::inet_pton(AF_INET6, addr.c_str(), &v6) == 1) {
+  if (::inet_pton(AF_INET, addr.c_str(), &v4) == 1 ||
+      ::inet_pton(AF_INET6, addr.c_str(), &v6) == 1) {
     return "";
   }
   return "--http-bind " + addr +
@@ -24,12 +25,13 @@ std::string check_bind_address(const std::string& addr) {
 
 std::string check_token(const std::string& token) {
   if (token.size() < kMinTokenChars || token.size() > kMaxTokenChars) {
-    return "--http-token: " + std::to_string(kMinTokenChars) + " to " + std::to_string(kMaxTokenChars) +
-           " characters (got " + std::to_string(token.size()) + "); leave it out to have one generated";
+    return "--http-token: " + std::to_string(kMinTokenChars) + " to " +
+           std::to_string(kMaxTokenChars) + " characters (got " + std::to_string(token.size()) +
+           "); leave it out to have one generated";
   }
   for (const char c : token) {
-    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' ||
-                    c == '.' || c == '_' || c == '~';
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '.' || c == '_' || c == '~';
     if (!ok) {
       return "--http-token: only letters, digits and - . _ ~ (it is sent in a URL)";
     }
@@ -42,8 +44,8 @@ std::string check_http_options(const HttpOptions& o) {
     return "--http-bind needs --http PORT";
   }
   if (o.token_given && !o.bind_given) {
-    return std::string("--http-token needs --http-bind ADDR (on the default ") + kDefaultBindAddress +
-           " the live view is served without a token)";
+    return std::string("--http-token needs --http-bind ADDR (on the default ") +
+           kDefaultBindAddress + " the live view is served without a token)";
   }
   if (o.bind_given) {
     if (std::string e = check_bind_address(o.bind); !e.empty()) {
@@ -56,7 +58,9 @@ std::string check_http_options(const HttpOptions& o) {
   return "";
 }
 
-bool bind_needs_token(const std::string& addr) { return addr != kDefaultBindAddress; }
+bool bind_needs_token(const std::string& addr) {
+  return addr != kDefaultBindAddress;
+}
 
 bool random_token(std::string& out, std::string* error) {
   std::ifstream in("/dev/urandom", std::ios::binary);
@@ -94,7 +98,9 @@ std::string url_host(const std::string& addr) {
   return addr.find(':') == std::string::npos ? addr : "[" + addr + "]";
 }
 
-bool is_wildcard_address(const std::string& addr) { return addr == "0.0.0.0" || addr == "::"; }
+bool is_wildcard_address(const std::string& addr) {
+  return addr == "0.0.0.0" || addr == "::";
+}
 
 std::vector<std::string> interface_addresses(bool ipv6) {
   std::vector<std::string> out;
@@ -110,7 +116,8 @@ std::vector<std::string> interface_addresses(bool ipv6) {
     if (a->ifa_addr->sa_family == AF_INET) {
       in_addr v4{};
       std::memcpy(&v4, &reinterpret_cast<const sockaddr_in*>(a->ifa_addr)->sin_addr, sizeof v4);
-      if ((ntohl(v4.s_addr) >> 24) == 127U || ::inet_ntop(AF_INET, &v4, buf, sizeof buf) == nullptr) {
+      if ((ntohl(v4.s_addr) >> 24) == 127U ||
+          ::inet_ntop(AF_INET, &v4, buf, sizeof buf) == nullptr) {
         continue;
       }
     } else if (ipv6 && a->ifa_addr->sa_family == AF_INET6) {

@@ -27,9 +27,9 @@ namespace hm::live {
 namespace {
 
 const std::set<std::string>& known_paths() {
-  static const std::set<std::string> paths = {"/",          "/index.html", "/app.js",     "/panels.js",
-                                              "/style.css", "/api/state",  "/api/events", "/api/health",
-                                              "/favicon.ico"};
+  static const std::set<std::string> paths = {"/",           "/index.html", "/app.js",
+                                              "/panels.js",  "/style.css",  "/api/state",
+                                              "/api/events", "/api/health", "/favicon.ico"};
   return paths;
 }
 
@@ -56,7 +56,8 @@ std::string bind_failure_reason(const std::string& host, int port) {
   hints.ai_flags = AI_NUMERICHOST | AI_PASSIVE;
   hints.ai_socktype = SOCK_STREAM;
   addrinfo* found = nullptr;
-  if (::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found) != 0 || found == nullptr) {
+  if (::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found) != 0 ||
+      found == nullptr) {
     return "not a numeric IP address";
   }
   int err = 0;
@@ -73,11 +74,16 @@ std::string bind_failure_reason(const std::string& host, int port) {
   }
   ::freeaddrinfo(found);
   switch (err) {
-    case 0: return "";
-    case EADDRINUSE: return "address already in use";
-    case EADDRNOTAVAIL: return "no interface of this machine has this address";
-    case EACCES: return "permission denied (ports below 1024 need root)";
-    default: return std::strerror(err);
+    case 0:
+      return "";
+    case EADDRINUSE:
+      return "address already in use";
+    case EADDRNOTAVAIL:
+      return "no interface of this machine has this address";
+    case EACCES:
+      return "permission denied (ports below 1024 need root)";
+    default:
+      return std::strerror(err);
   }
 }
 
@@ -85,7 +91,8 @@ std::string bind_failure_reason(const std::string& host, int port) {
 /// whether it carries one.
 bool request_token(const httplib::Request& req, std::string& token) {
   const std::string auth = req.get_header_value("Authorization");
-  if (auth.size() > 7 && (auth.compare(0, 7, "Bearer ") == 0 || auth.compare(0, 7, "bearer ") == 0)) {
+  if (auth.size() > 7 &&
+      (auth.compare(0, 7, "Bearer ") == 0 || auth.compare(0, 7, "bearer ") == 0)) {
     token = auth.substr(7);
     return true;
   }
@@ -126,7 +133,9 @@ const std::string* embedded_asset(const std::string& name, std::string* content_
 
 LiveServer::LiveServer(LiveView& view, const LiveServerConfig& cfg) : view_(view), cfg_(cfg) {}
 
-LiveServer::~LiveServer() { stop(); }
+LiveServer::~LiveServer() {
+  stop();
+}
 
 std::string LiveServer::url() const {
   if (port_ == 0) {
@@ -185,23 +194,25 @@ void LiveServer::setup_routes() {
     const bool carried = request_token(req, given);
     if (!carried || !token_matches(cfg_.token, given)) {
       res.set_header("WWW-Authenticate", "Bearer realm=\"handymap\"");
-      set_error(res, 401, carried ? "access token refused"
-                                  : "access token required (the program printed the URL with "
-                                    "?token=...; or send 'Authorization: Bearer TOKEN')");
+      set_error(res, 401,
+                carried ? "access token refused"
+                        : "access token required (the program printed the URL with "
+                          "?token=...; or send 'Authorization: Bearer TOKEN')");
       return httplib::Server::HandlerResponse::Handled;
     }
     return httplib::Server::HandlerResponse::Unhandled;
   });
-  s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
-    std::string what = "unknown exception";
-    try {
-      std::rethrow_exception(ep);
-    } catch (const std::exception& e) {
-      what = e.what();
-    } catch (...) {
-    }
-    set_error(res, 500, "internal error: " + what);
-  });
+  s.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+        std::string what = "unknown exception";
+        try {
+          std::rethrow_exception(ep);
+        } catch (const std::exception& e) {
+          what = e.what();
+        } catch (...) {
+        }
+        set_error(res, 500, "internal error: " + what);
+      });
   s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (res.body.empty()) {
       set_error(res, res.status, "HTTP status " + std::to_string(res.status));
@@ -248,7 +259,8 @@ void LiveServer::setup_routes() {
   s.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
     if (event_clients_.fetch_add(1) >= cfg_.max_event_clients) {
       event_clients_.fetch_sub(1);
-      set_error(res, 503, "too many event streams (limit " + std::to_string(cfg_.max_event_clients) + ")");
+      set_error(res, 503,
+                "too many event streams (limit " + std::to_string(cfg_.max_event_clients) + ")");
       return;
     }
     std::shared_ptr<Subscription> sub = view_.subscribe();
@@ -295,7 +307,9 @@ bool LiveServer::start(std::string* error) {
                                                ? cfg_.worker_threads
                                                : cfg_.max_event_clients + 4);
   const std::size_t max_pending = limits.max_pending;
-  http_->new_task_queue = [workers, max_pending] { return new detail::BoundedPool(workers, max_pending); };
+  http_->new_task_queue = [workers, max_pending] {
+    return new detail::BoundedPool(workers, max_pending);
+  };
   setup_routes();
   if (cfg_.port == 0) {
     port_ = http_->bind_to_any_port(cfg_.host);
@@ -356,8 +370,9 @@ void LiveServer::stop() {
 // Design notes.
 // - Each /api/events stream holds one worker thread (cpp-httplib's model) that sleeps in
 //   Subscription::next(); the count is capped below the pool size so plain requests always find a
-//   free worker. A client that stops reading blocks only its own worker, in the socket write, for at
-//   most the 5 s write timeout; meanwhile its queue overflows into a resync marker (live_view.hpp).
+//   free worker. A client that stops reading blocks only its own worker, in the socket write, for
+//   at most the 5 s write timeout; meanwhile its queue overflows into a resync marker
+//   (live_view.hpp).
 // - The keepalive comment each second is also how a vanished client is noticed: the write fails and
 //   the provider returns false, which releases the subscription.
 // - What a hostile client can cost (GuardedServer): one worker for at most request_deadline_s while

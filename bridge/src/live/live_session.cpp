@@ -4,8 +4,8 @@
 
 namespace hm::live {
 
-std::unique_ptr<LiveSession> start_live_session(LiveServerConfig cfg, std::FILE* out, const std::string& program,
-                                                std::string* error) {
+std::unique_ptr<LiveSession> start_live_session(LiveServerConfig cfg, std::FILE* out,
+                                                const std::string& program, std::string* error) {
   std::string why;
   if (cfg.token.empty() && bind_needs_token(cfg.host) && !random_token(cfg.token, &why)) {
     if (error != nullptr) {
@@ -26,11 +26,12 @@ std::unique_ptr<LiveSession> start_live_session(LiveServerConfig cfg, std::FILE*
     if (is_wildcard_address(cfg.host)) {
       const std::vector<std::string> hosts = interface_addresses(cfg.host == "::");
       for (const std::string& h : hosts) {
-        std::fprintf(out, "%s: from another machine: %s\n", program.c_str(), session->server.url_at(h).c_str());
+        std::fprintf(out, "%s: from another machine: %s\n", program.c_str(),
+                     session->server.url_at(h).c_str());
       }
       if (hosts.empty()) {
-        std::fprintf(out, "%s: from another machine: %s (this machine's address)\n", program.c_str(),
-                     session->server.url_at("ADDRESS").c_str());
+        std::fprintf(out, "%s: from another machine: %s (this machine's address)\n",
+                     program.c_str(), session->server.url_at("ADDRESS").c_str());
       }
     }
     std::fflush(out);

@@ -10,7 +10,9 @@ using Json = nlohmann::ordered_json;
 
 /// Metres rounded to 0.1 mm and radians to 1e-4 (keeps the JSON short; far below the map's
 /// resolution).
-double round4(double v) { return std::round(v * 1e4) / 1e4; }
+double round4(double v) {
+  return std::round(v * 1e4) / 1e4;
+}
 
 Json pose_json(const std::optional<mapping::Pose2>& p) {
   if (!p) {
@@ -100,12 +102,14 @@ double LiveView::elapsed_s() const {
 
 bool LiveView::publish_due() {
   const int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                             std::chrono::steady_clock::now() - start_).count();
+                             std::chrono::steady_clock::now() - start_)
+                             .count();
   const double rate_hz = cfg_.publish_rate_hz > 0.0 ? cfg_.publish_rate_hz : 1.0;
   const auto period_ns = static_cast<int64_t>(1e9 / rate_hz);
   int64_t due_ns = next_publish_ns_.load(std::memory_order_relaxed);
   while (now_ns >= due_ns) {
-    if (next_publish_ns_.compare_exchange_weak(due_ns, now_ns + period_ns, std::memory_order_relaxed)) {
+    if (next_publish_ns_.compare_exchange_weak(due_ns, now_ns + period_ns,
+                                               std::memory_order_relaxed)) {
       return true;
     }
   }
@@ -217,9 +221,9 @@ bool LiveView::tick() {
   if (p.map) {
     MapCopy& m = *p.map;
     const MapCopy& old = map_;
-    const bool old_inside = old.w == 0 || (old.ox >= m.ox && old.oy >= m.oy &&
-                                           old.ox + old.w <= m.ox + m.w &&
-                                           old.oy + old.h <= m.oy + m.h);
+    const bool old_inside =
+        old.w == 0 || (old.ox >= m.ox && old.oy >= m.oy && old.ox + old.w <= m.ox + m.w &&
+                       old.oy + old.h <= m.oy + m.h);
     Json cells = Json::array();
     std::size_t n_changed = 0;
     std::size_t known = 0;
@@ -336,8 +340,12 @@ std::string LiveView::snapshot_locked() const {
   s["type"] = "snapshot";
   s["seq"] = seq_;
   s["t_s"] = std::round(elapsed_s() * 1000.0) / 1000.0;
-  s["map"] = Json{{"res_m", map_.resolution_m}, {"ox", map_.ox}, {"oy", map_.oy}, {"w", map_.w},
-                  {"h", map_.h}, {"cells", base64_encode(map_.cells.data(), map_.cells.size())}};
+  s["map"] = Json{{"res_m", map_.resolution_m},
+                  {"ox", map_.ox},
+                  {"oy", map_.oy},
+                  {"w", map_.w},
+                  {"h", map_.h},
+                  {"cells", base64_encode(map_.cells.data(), map_.cells.size())}};
   s["pose"] = pose_json(pose_);
   s["truth"] = pose_json(truth_);
   s["traj"] = points_json(traj_);

@@ -18,12 +18,23 @@ std::string escape_html(const std::string& s) {
   out.reserve(s.size());
   for (const char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -52,7 +63,8 @@ std::string leaf_text(const Json& v) {
 }
 
 /// Depth-first "a.b.c" rows of every non-object value (arrays are leaves).
-void flatten(const Json& v, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& rows) {
+void flatten(const Json& v, const std::string& prefix,
+             std::vector<std::pair<std::string, std::string>>& rows) {
   if (v.is_object()) {
     for (auto it = v.begin(); it != v.end(); ++it) {
       flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), rows);
@@ -68,7 +80,8 @@ bool is_accuracy_key(const std::string& k) {
 }
 
 /// Rows (dotted key, percentage) of the accuracy ratios found at any depth.
-void find_accuracy(const Json& v, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& rows) {
+void find_accuracy(const Json& v, const std::string& prefix,
+                   std::vector<std::pair<std::string, std::string>>& rows) {
   if (!v.is_object()) {
     return;
   }
@@ -99,16 +112,17 @@ std::string report_html(const nlohmann::ordered_json& report, const std::string&
   std::string out;
   out += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   out += "<title>" + escape_html(title) + "</title>\n";
-  out += "<style>\n"
-         "body{font-family:sans-serif;margin:1.5em;color:#222;background:#fafafa}\n"
-         "table{border-collapse:collapse;margin:0.5em 0 1.5em}\n"
-         "th,td{border:1px solid #ccc;padding:2px 8px;text-align:left;font-size:13px}\n"
-         "th{background:#eee;font-weight:normal;font-family:monospace}\n"
-         "img{image-rendering:pixelated;border:1px solid #888;max-width:100%}\n"
-         ".legend span{display:inline-block;margin-right:1.2em;font-size:13px}\n"
-         ".sw{display:inline-block;width:12px;height:12px;border:1px solid #666;margin-right:4px;"
-         "vertical-align:middle}\n"
-         "</style>\n</head>\n<body>\n";
+  out +=
+      "<style>\n"
+      "body{font-family:sans-serif;margin:1.5em;color:#222;background:#fafafa}\n"
+      "table{border-collapse:collapse;margin:0.5em 0 1.5em}\n"
+      "th,td{border:1px solid #ccc;padding:2px 8px;text-align:left;font-size:13px}\n"
+      "th{background:#eee;font-weight:normal;font-family:monospace}\n"
+      "img{image-rendering:pixelated;border:1px solid #888;max-width:100%}\n"
+      ".legend span{display:inline-block;margin-right:1.2em;font-size:13px}\n"
+      ".sw{display:inline-block;width:12px;height:12px;border:1px solid #666;margin-right:4px;"
+      "vertical-align:middle}\n"
+      "</style>\n</head>\n<body>\n";
   out += "<h1>" + escape_html(title) + "</h1>\n";
 
   std::vector<std::pair<std::string, std::string>> acc;
@@ -125,14 +139,15 @@ std::string report_html(const nlohmann::ordered_json& report, const std::string&
     out += "<p><img id=\"map\" alt=\"final map\" src=\"data:image/png;base64,";
     out += base64_encode(reinterpret_cast<const uint8_t*>(png.data()), png.size());
     out += "\"></p>\n";
-    out += "<p class=\"legend\">"
-           "<span><i class=\"sw\" style=\"background:#fff\"></i>free</span>"
-           "<span><i class=\"sw\" style=\"background:#000\"></i>occupied</span>"
-           "<span><i class=\"sw\" style=\"background:#cdcdcd\"></i>unknown</span>"
-           "<span><i class=\"sw\" style=\"background:#00f\"></i>frontier</span>"
-           "<span><i class=\"sw\" style=\"background:#f00\"></i>estimated trajectory</span>"
-           "<span><i class=\"sw\" style=\"background:#0c0\"></i>true trajectory</span>"
-           "<span>disc = start, square = end</span></p>\n";
+    out +=
+        "<p class=\"legend\">"
+        "<span><i class=\"sw\" style=\"background:#fff\"></i>free</span>"
+        "<span><i class=\"sw\" style=\"background:#000\"></i>occupied</span>"
+        "<span><i class=\"sw\" style=\"background:#cdcdcd\"></i>unknown</span>"
+        "<span><i class=\"sw\" style=\"background:#00f\"></i>frontier</span>"
+        "<span><i class=\"sw\" style=\"background:#f00\"></i>estimated trajectory</span>"
+        "<span><i class=\"sw\" style=\"background:#0c0\"></i>true trajectory</span>"
+        "<span>disc = start, square = end</span></p>\n";
   }
 
   std::vector<std::pair<std::string, std::string>> rows;

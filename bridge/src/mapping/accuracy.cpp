@@ -12,7 +12,9 @@ namespace {
 constexpr uint8_t kFree = static_cast<uint8_t>(CellClass::Free);
 constexpr uint8_t kOcc = static_cast<uint8_t>(CellClass::Occupied);
 
-double ratio(int64_t a, int64_t b) { return b == 0 ? 0.0 : double(a) / double(b); }
+double ratio(int64_t a, int64_t b) {
+  return b == 0 ? 0.0 : double(a) / double(b);
+}
 
 }  // namespace
 
@@ -69,7 +71,8 @@ AccuracyResult score_map(const ClassGridView& est, double est_res_m, const Truth
       if (o == 0) {
         continue;
       }
-      const Cell e = est_cell_of(truth.origin_x_m + (x + 0.5) * tres, truth.origin_y_m + (y + 0.5) * tres);
+      const Cell e =
+          est_cell_of(truth.origin_x_m + (x + 0.5) * tres, truth.origin_y_m + (y + 0.5) * tres);
       const CellClass k = est.at(e);
       const bool truth_free = o == 1;
       if (truth_free) {
@@ -105,10 +108,18 @@ AccuracyResult score_map(const ClassGridView& est, double est_res_m, const Truth
       const int32_t ex = est.origin_x + lx;
       const int32_t ey = est.origin_y + ly;
       // Truth cells with centre in [(ex-1)*r, (ex+2)*r): i with origin + (i+0.5)*tres in range.
-      const int32_t x0 = std::max(0, static_cast<int32_t>(std::ceil(((ex - 1) * est_res_m - truth.origin_x_m) / tres - 0.5)));
-      const int32_t x1 = std::min(w, static_cast<int32_t>(std::ceil(((ex + 2) * est_res_m - truth.origin_x_m) / tres - 0.5)));
-      const int32_t y0 = std::max(0, static_cast<int32_t>(std::ceil(((ey - 1) * est_res_m - truth.origin_y_m) / tres - 0.5)));
-      const int32_t y1 = std::min(h, static_cast<int32_t>(std::ceil(((ey + 2) * est_res_m - truth.origin_y_m) / tres - 0.5)));
+      const int32_t x0 = std::max(
+          0,
+          static_cast<int32_t>(std::ceil(((ex - 1) * est_res_m - truth.origin_x_m) / tres - 0.5)));
+      const int32_t x1 = std::min(
+          w,
+          static_cast<int32_t>(std::ceil(((ex + 2) * est_res_m - truth.origin_x_m) / tres - 0.5)));
+      const int32_t y0 = std::max(
+          0,
+          static_cast<int32_t>(std::ceil(((ey - 1) * est_res_m - truth.origin_y_m) / tres - 0.5)));
+      const int32_t y1 = std::min(
+          h,
+          static_cast<int32_t>(std::ceil(((ey + 2) * est_res_m - truth.origin_y_m) / tres - 0.5)));
       bool hit = false;
       for (int32_t y = y0; y < y1 && !hit; ++y) {
         for (int32_t x = x0; x < x1 && !hit; ++x) {

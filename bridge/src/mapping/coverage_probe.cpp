@@ -28,8 +28,9 @@ CoverageProbe::CoverageProbe(const TruthGrid& truth, double est_res_m, Point2 st
     stack.pop_back();
     const int32_t x = int32_t(i % w);
     const int32_t y = int32_t(i / w);
-    est.push_back(Cell{static_cast<int32_t>(std::floor((truth.origin_x_m + (x + 0.5) * tres) / est_res_m)),
-                       static_cast<int32_t>(std::floor((truth.origin_y_m + (y + 0.5) * tres) / est_res_m))});
+    est.push_back(
+        Cell{static_cast<int32_t>(std::floor((truth.origin_x_m + (x + 0.5) * tres) / est_res_m)),
+             static_cast<int32_t>(std::floor((truth.origin_y_m + (y + 0.5) * tres) / est_res_m))});
     const int32_t n4[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
     for (const auto& d : n4) {
       const int32_t nx = x + d[0];

@@ -13,14 +13,15 @@ ExplorationControl::ExplorationControl(const ExplorationControlConfig& cfg) : cf
   if (cfg_.explore != "none") {
     explorer_ = make_explorer(cfg_.explore);
     if (!explorer_) {
-      throw std::invalid_argument("unknown exploration strategy '" + cfg_.explore + "' (frontier, dfs or none)");
+      throw std::invalid_argument("unknown exploration strategy '" + cfg_.explore +
+                                  "' (frontier, dfs or none)");
     }
   }
 }
 
 bool ExplorationControl::due(double now_s) const {
-  return explorer_ && !done_ && first_odometry_s_ >= 0.0 && now_s - first_odometry_s_ >= cfg_.warmup_s &&
-         now_s >= next_plan_s_;
+  return explorer_ && !done_ && first_odometry_s_ >= 0.0 &&
+         now_s - first_odometry_s_ >= cfg_.warmup_s && now_s >= next_plan_s_;
 }
 
 ExploreAction ExplorationControl::plan(GlobalMap& map, const Pose2& pose, double now_s) {
@@ -39,8 +40,9 @@ ExploreAction ExplorationControl::plan(GlobalMap& map, const Pose2& pose, double
   if (next.size() > cfg_.max_waypoints) next.resize(cfg_.max_waypoints);
   // A changed final heading (beyond 0.1 rad) is a changed command too.
   const bool heading = step.has_final_heading && next.size() == 1;
-  bool changed = next.size() != waypoints_.size() || heading != has_final_heading_ ||
-                 (heading && std::abs(geo::wrap_rad(step.final_heading_rad - final_heading_rad_)) > 0.1);
+  bool changed =
+      next.size() != waypoints_.size() || heading != has_final_heading_ ||
+      (heading && std::abs(geo::wrap_rad(step.final_heading_rad - final_heading_rad_)) > 0.1);
   const double tol_m = 0.5 * map.resolution_m();
   for (size_t i = 0; !changed && i < next.size(); ++i) {
     changed = std::hypot(next[i].x_m - waypoints_[i].x_m, next[i].y_m - waypoints_[i].y_m) > tol_m;

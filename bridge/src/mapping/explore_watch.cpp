@@ -56,10 +56,9 @@ bool Recovery::step(const Pose2& pose, double tol_m, double tol_rad, RecoveryCom
   if (kind_ == RecoveryKind::None) {
     return false;
   }
-  const bool done =
-      kind_ == RecoveryKind::Sweep
-          ? std::abs(geo::wrap_rad(pose.theta_rad - heading_rad_)) <= tol_rad
-          : std::hypot(pose.x_m - point_.x_m, pose.y_m - point_.y_m) <= tol_m;
+  const bool done = kind_ == RecoveryKind::Sweep
+                        ? std::abs(geo::wrap_rad(pose.theta_rad - heading_rad_)) <= tol_rad
+                        : std::hypot(pose.x_m - point_.x_m, pose.y_m - point_.y_m) <= tol_m;
   if (done || plans_left_ <= 0) {
     kind_ = RecoveryKind::None;
     return false;

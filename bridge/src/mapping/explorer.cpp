@@ -11,9 +11,9 @@ namespace hm::mapping {
 
 namespace {
 
-constexpr int32_t kSweepPlans = 3;     // a 120 deg turn takes well under one plan period
+constexpr int32_t kSweepPlans = 3;  // a 120 deg turn takes well under one plan period
 constexpr int32_t kBackOffPlans = 8;
-constexpr double kHeadingTol = 0.35;   // 20 deg: facing a target / a sweep finished
+constexpr double kHeadingTol = 0.35;  // 20 deg: facing a target / a sweep finished
 
 std::string fmt_m(double m) {
   char buf[32];
@@ -54,9 +54,11 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
     vp.hysteresis_m = cfg_.hysteresis_m;
     vp.max_tries = cfg_.max_tries;
     search_ = std::make_unique<ViewpointSearch>(vp);
-    watch_ = ProgressWatch(std::max<int64_t>(1, std::llround(cfg_.min_gain_m2 / (res_m_ * res_m_))));
+    watch_ =
+        ProgressWatch(std::max<int64_t>(1, std::llround(cfg_.min_gain_m2 / (res_m_ * res_m_))));
     // Looks are recorded as far as the sonar changes the map (its no-echo free limit).
-    const int32_t r = std::max(1, static_cast<int32_t>(std::ceil(map.config().sonar.free_limit_m / res_m_)));
+    const int32_t r =
+        std::max(1, static_cast<int32_t>(std::ceil(map.config().sonar.free_limit_m / res_m_)));
     look_fan_ = RayFan(r, std::max(16, static_cast<int32_t>(std::ceil(6.2832 * r))));
   }
   // The robot stands on free space: clear its footprint (sonars never see under the robot).
@@ -66,7 +68,8 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
     for (int32_t dx = -rr; dx <= rr; ++dx) {
       const Cell c{robot.x + dx, robot.y + dy};
       const Point2 p = map.centre_of(c);
-      if (geo::distance_m(pose, p) <= cfg_.robot_radius_m && map.cell_class(c) != CellClass::Occupied) {
+      if (geo::distance_m(pose, p) <= cfg_.robot_radius_m &&
+          map.cell_class(c) != CellClass::Occupied) {
         map.add_logodds(c, map.config().logodds_min - map.logodds(c));
       }
     }
@@ -87,7 +90,8 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
   ever_known_.align(view_);
   const size_t n = size_t(view_.width) * size_t(view_.height);
   for (size_t i = 0; i < n; ++i) {
-    if (view_.cells[i] != static_cast<uint8_t>(CellClass::Unknown) && ever_known_.at(int64_t(i)) == 0) {
+    if (view_.cells[i] != static_cast<uint8_t>(CellClass::Unknown) &&
+        ever_known_.at(int64_t(i)) == 0) {
       ever_known_.at(int64_t(i)) = 1;
       ++known_cells_;
     }
@@ -106,7 +110,8 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
       for (int32_t x = x0; x <= x1; ++x) {
         const uint8_t code = map.count_code(Cell{view_.origin_x + x, view_.origin_y + y});
         if (code > cfg_.himm_obstacle_count) {  // code = count + 1
-          obstacles_[size_t(int64_t(y) * view_.width + x)] = static_cast<uint8_t>(CellClass::Occupied);
+          obstacles_[size_t(int64_t(y) * view_.width + x)] =
+              static_cast<uint8_t>(CellClass::Occupied);
         }
       }
     }
@@ -143,7 +148,8 @@ void FrontierExplorer::mark_approached(Cell at, double radius_m) {
   for (int32_t dy = -r; dy <= r; ++dy) {
     for (int32_t dx = -r; dx <= r; ++dx) {
       const Cell c{at.x + dx, at.y + dy};
-      if (dx * dx + dy * dy <= r * r && view_.contains(c)) mem_.approached.at(view_.index_of(c)) = 1;
+      if (dx * dx + dy * dy <= r * r && view_.contains(c))
+        mem_.approached.at(view_.index_of(c)) = 1;
     }
   }
 }
@@ -348,8 +354,8 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
     // Turn on arrival only as far as needed to put the nearest sonar axis on the target (at most
     // half the sonar spacing): a full turn to face it with the front sonar costs time and, on the
     // thesis robot, heading error.
-    const Point2 from = s.waypoints.size() >= 2 ? s.waypoints[s.waypoints.size() - 2]
-                                                : Point2{pose.x_m, pose.y_m};
+    const Point2 from =
+        s.waypoints.size() >= 2 ? s.waypoints[s.waypoints.size() - 2] : Point2{pose.x_m, pose.y_m};
     const double arrive = geo::distance_m(from, v) > 0.1
                               ? std::atan2(v.y_m - from.y_m, v.x_m - from.x_m)
                               : pose.theta_rad;
@@ -364,10 +370,11 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
   goal_viewpoint_ = g.viewpoint_cell;
   goal_heading_rad_ = s.has_final_heading ? s.final_heading_rad : pose.theta_rad;
   const FrontierEval& ev = search_->evals()[size_t(g.frontier)];
-  s.reason = std::string(g.approach ? "approaching frontier of " : "frontier of ") +
-             std::to_string(frontiers_[size_t(g.frontier)].cells.size()) + " cells, path " +
-             fmt_m(g.path_m) + (g.approach ? " (no viewpoint)" : "") +
-             (ev.looked_from_cells >= 0.0 ? ", seen from " + fmt_m(ev.looked_from_cells * res_m_) : "");
+  s.reason =
+      std::string(g.approach ? "approaching frontier of " : "frontier of ") +
+      std::to_string(frontiers_[size_t(g.frontier)].cells.size()) + " cells, path " +
+      fmt_m(g.path_m) + (g.approach ? " (no viewpoint)" : "") +
+      (ev.looked_from_cells >= 0.0 ? ", seen from " + fmt_m(ev.looked_from_cells * res_m_) : "");
   summary_.done = false;
   summary_.reason = s.reason;
   return s;
@@ -379,9 +386,9 @@ ExploreStep FrontierExplorer::recovery_step(const RecoveryCommand& rc) {
   s.waypoints.push_back(rc.waypoint);
   s.has_final_heading = rc.has_heading;
   s.final_heading_rad = rc.heading_rad;
-  s.reason = rc.kind == RecoveryKind::Sweep ? "sweeping the sonars (turn in place)"
-                                            : "backing off to " + fmt_m(rc.waypoint.x_m) + ", " +
-                                                  fmt_m(rc.waypoint.y_m);
+  s.reason = rc.kind == RecoveryKind::Sweep
+                 ? "sweeping the sonars (turn in place)"
+                 : "backing off to " + fmt_m(rc.waypoint.x_m) + ", " + fmt_m(rc.waypoint.y_m);
   summary_.done = false;
   summary_.reason = s.reason;
   return s;

@@ -9,7 +9,8 @@ namespace hm::mapping {
 namespace {
 
 // Clockwise from north: N, NE, E, SE, S, SW, W, NW.
-constexpr int32_t kClockwise[8][2] = {{0, 1}, {1, 1}, {1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}};
+constexpr int32_t kClockwise[8][2] = {{0, 1},  {1, 1},   {1, 0},  {1, -1},
+                                      {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}};
 
 }  // namespace
 
@@ -52,7 +53,8 @@ bool DfsExplorer::open_neighbour(const GlobalMap& map, Coarse c) const {
     const Coarse n{c.first + d[0], c.second + d[1]};
     if (visited_.count(n) != 0 || !traversable(map, n.first, n.second)) continue;
     if (d[0] != 0 && d[1] != 0 &&
-        (!traversable(map, c.first + d[0], c.second) || !traversable(map, c.first, c.second + d[1]))) {
+        (!traversable(map, c.first + d[0], c.second) ||
+         !traversable(map, c.first, c.second + d[1]))) {
       continue;
     }
     return true;

@@ -9,7 +9,9 @@ namespace hm::mapping {
 
 namespace {
 
-double round_mm(double m) { return std::round(m * 1000.0) / 1000.0; }
+double round_mm(double m) {
+  return std::round(m * 1000.0) / 1000.0;
+}
 
 }  // namespace
 
@@ -19,16 +21,16 @@ ExploreStep FrontierExplorer::done_step() {
   std::size_t left[9] = {};
   for (const FrontierReport& f : summary_.frontiers) ++left[static_cast<size_t>(f.state)];
   std::string why;
-  for (const FrontierState st : {FrontierState::NoViewpoint, FrontierState::Blocked,
-                                 FrontierState::LookedAt, FrontierState::Shallow,
-                                 FrontierState::GivenUp}) {
+  for (const FrontierState st :
+       {FrontierState::NoViewpoint, FrontierState::Blocked, FrontierState::LookedAt,
+        FrontierState::Shallow, FrontierState::GivenUp}) {
     if (left[static_cast<size_t>(st)] == 0) continue;
     why += (why.empty() ? "" : ", ") + std::to_string(left[static_cast<size_t>(st)]) + " " +
            state_name(st);
   }
   s.reason = "exploration done: no reachable frontier left (" +
-             std::to_string(summary_.frontiers.size()) + " frontiers" + (why.empty() ? "" : ": " + why) +
-             ")";
+             std::to_string(summary_.frontiers.size()) + " frontiers" +
+             (why.empty() ? "" : ": " + why) + ")";
   summary_.done = true;
   summary_.reason = s.reason;
   return s;

@@ -40,8 +40,12 @@ std::string base_name(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
-int32_t region_w(const ExportRegion& r) { return r.hi.x - r.lo.x + 1; }
-int32_t region_h(const ExportRegion& r) { return r.hi.y - r.lo.y + 1; }
+int32_t region_w(const ExportRegion& r) {
+  return r.hi.x - r.lo.x + 1;
+}
+int32_t region_h(const ExportRegion& r) {
+  return r.hi.y - r.lo.y + 1;
+}
 
 // PGM (P5) of region with pixel(c) per cell, row 0 = top.
 template <typename F>
@@ -124,7 +128,8 @@ uint8_t pgm_value(CellClass c) {
 
 IoResult write_map_pgm_yaml(const GlobalMap& map, const std::string& pgm_path,
                             const std::string& yaml_path, const ExportRegion& region) {
-  IoResult r = write_file(pgm_path, pgm_bytes(region, [&](Cell c) { return pgm_value(map.cell_class(c)); }));
+  IoResult r =
+      write_file(pgm_path, pgm_bytes(region, [&](Cell c) { return pgm_value(map.cell_class(c)); }));
   if (!r.ok) {
     return r;
   }
@@ -143,7 +148,8 @@ IoResult write_map_pgm_yaml(const GlobalMap& map, const std::string& pgm_path,
   return write_file(yaml_path, yaml);
 }
 
-IoResult write_counts_pgm(const GlobalMap& map, const std::string& path, const ExportRegion& region) {
+IoResult write_counts_pgm(const GlobalMap& map, const std::string& path,
+                          const ExportRegion& region) {
   return write_file(path, pgm_bytes(region, [&](Cell c) -> uint8_t {
                       const uint8_t code = map.count_code(c);
                       if (code == 0) {
@@ -291,7 +297,8 @@ IoResult export_all(const GlobalMap& map, const std::string& dir,
   return r;
 }
 
-IoResult export_run(const GlobalMap& map, const std::string& dir, const std::vector<Trajectory>& trajectories,
+IoResult export_run(const GlobalMap& map, const std::string& dir,
+                    const std::vector<Trajectory>& trajectories,
                     const std::vector<Frontier>* frontiers, const nlohmann::ordered_json& report) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

@@ -47,7 +47,9 @@ inline bool is_frontier_local(const uint8_t* g, int32_t w, int32_t h, int32_t x,
 
 }  // namespace
 
-bool operator==(const Frontier& a, const Frontier& b) { return a.cells == b.cells; }
+bool operator==(const Frontier& a, const Frontier& b) {
+  return a.cells == b.cells;
+}
 
 std::vector<Frontier> detect_frontiers_naive(const ClassGridView& grid) {
   std::set<std::pair<int32_t, int32_t>> frontier;  // (y, x) global
@@ -225,8 +227,8 @@ void IncrementalFrontiers::rebuild(const ClassGridView& grid) {
 }
 
 void IncrementalFrontiers::update(const ClassGridView& grid, const std::vector<Cell>& changed) {
-  if (grid.width != grid_.width || grid.height != grid_.height ||
-      grid.origin_x != grid_.origin_x || grid.origin_y != grid_.origin_y || flag_.empty()) {
+  if (grid.width != grid_.width || grid.height != grid_.height || grid.origin_x != grid_.origin_x ||
+      grid.origin_y != grid_.origin_y || flag_.empty()) {
     rebuild(grid);
     return;
   }

@@ -121,7 +121,7 @@ void GlobalMap::apply_strip(const CountStrip& strip) {
   const int32_t n = static_cast<int32_t>(strip.codes.size());
   const Cell first{strip.x0, strip.y0};
   const Cell last = strip.axis == proto::StripAxis::Row ? Cell{strip.x0 + n - 1, strip.y0}
-                                               : Cell{strip.x0, strip.y0 + n - 1};
+                                                        : Cell{strip.x0, strip.y0 + n - 1};
   ensure_contains(first, last);
   for (int32_t i = 0; i < n; ++i) {
     const uint8_t code = strip.codes[size_t(i)];
@@ -129,7 +129,7 @@ void GlobalMap::apply_strip(const CountStrip& strip) {
       continue;
     }
     const Cell c = strip.axis == proto::StripAxis::Row ? Cell{strip.x0 + i, strip.y0}
-                                              : Cell{strip.x0, strip.y0 + i};
+                                                       : Cell{strip.x0, strip.y0 + i};
     counts_[size_t(local_index(c))] = std::min<uint8_t>(code, 15);
   }
 }

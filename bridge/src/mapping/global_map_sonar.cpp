@@ -18,7 +18,8 @@ constexpr double kMinWeight = 0.01;  // cells with a smaller free or arc probabi
 
 }  // namespace
 
-void GlobalMap::clip_row(const Beam& b, double dx0, double dy, double half, int32_t& k0, int32_t& k1) const {
+void GlobalMap::clip_row(const Beam& b, double dx0, double dy, double half, int32_t& k0,
+                         int32_t& k1) const {
   // Along the row, x = x0 + k res: along = a0 + k res c and across = b0 - k res s are linear, so
   // each of along >= 0 and |across| <= along tan(beta) + half (a superset of the cone and its
   // half-cell axis band) keeps an interval of k.
@@ -27,7 +28,8 @@ void GlobalMap::clip_row(const Beam& b, double dx0, double dy, double half, int3
   const double b0 = -dx0 * b.s + dy * b.c;
   // alpha + beta k <= 0 for each constraint.
   const double alpha[3] = {-a0, b0 - b.tan_beta * a0 - half, -b0 - b.tan_beta * a0 - half};
-  const double beta[3] = {-res * b.c, -res * (b.s + b.tan_beta * b.c), res * (b.s - b.tan_beta * b.c)};
+  const double beta[3] = {-res * b.c, -res * (b.s + b.tan_beta * b.c),
+                          res * (b.s - b.tan_beta * b.c)};
   double lo = double(k0);
   double hi = double(k1);
   for (int j = 0; j < 3; ++j) {
@@ -212,15 +214,23 @@ void GlobalMap::collect_cone(const Beam& b, Cell lo, Cell hi) {
       }
       const Cell cell{x, y};
       const int64_t i = local_index(cell);
-      ConeCell k{i, cell, static_cast<float>(r), static_cast<float>(tan_off), bin_of(ts),
-                 static_cast<float>(before), static_cast<float>(on_arc), 0.0f, 0.0f,
+      ConeCell k{i,
+                 cell,
+                 static_cast<float>(r),
+                 static_cast<float>(tan_off),
+                 bin_of(ts),
+                 static_cast<float>(before),
+                 static_cast<float>(on_arc),
+                 0.0f,
+                 0.0f,
                  static_cast<uint8_t>(Incidence::NoWall)};
       const double l = double(logodds_[size_t(i)]);
       if (l > 0.0 && r > 0.0) {
         // Known obstacles and grazed walls block the bins their footprint (a circle of half a
         // cell's diagonal) covers. A grazed wall gets nothing itself; a known obstacle met
         // nearer to the normal still takes this reading's evidence but shields what lies behind.
-        const Incidence inc = wall_incidence(cell, (along * b.c - across * b.s) / r, (along * b.s + across * b.c) / r);
+        const Incidence inc = wall_incidence(cell, (along * b.c - across * b.s) / r,
+                                             (along * b.s + across * b.c) / r);
         k.incidence = static_cast<uint8_t>(inc);
         const bool grazed = inc == Incidence::Grazing;
         if (grazed || l >= free_stop_logodds_) {
@@ -268,8 +278,8 @@ void GlobalMap::score_arc(const Beam& b) {
     silent *= 1.0 - double(k.q);
   }
   for (ConeCell& k : arc_cells_) {
-    k.q = k.detect > 0.0f ? static_cast<float>(arc_occupied_delta(k.detect, silent / (1.0 - double(k.q)),
-                                                                 cfg_.sonar.false_echo_prob))
+    k.q = k.detect > 0.0f ? static_cast<float>(arc_occupied_delta(
+                                k.detect, silent / (1.0 - double(k.q)), cfg_.sonar.false_echo_prob))
                           : 0.0f;
   }
 }
@@ -280,8 +290,10 @@ void GlobalMap::apply_cone() {
     if (k.range_m >= block_m_[size_t(k.bin)]) {
       continue;
     }
-    const double d = k.before >= 0.999f ? double(table.free_delta(k.range_m, k.tan_off))
-                                        : std::log1p(-double(table.detect(k.range_m, k.tan_off)) * double(k.before));
+    const double d =
+        k.before >= 0.999f
+            ? double(table.free_delta(k.range_m, k.tan_off))
+            : std::log1p(-double(table.detect(k.range_m, k.tan_off)) * double(k.before));
     set_logodds_local(k.index, k.cell, double(logodds_[size_t(k.index)]) + d);
   }
   for (const ConeCell& k : arc_cells_) {
@@ -317,14 +329,16 @@ void GlobalMap::integrate_no_echo(const SonarReading& reading, double extent_m) 
       if (logodds_[size_t(i)] > 0.0f) {
         stop_m = std::min(stop_m, static_cast<float>(along));
       }
-      free_cells_.push_back(ConeCell{i, cell, static_cast<float>(along), 0.0f, 0, 1.0f, 0.0f, 0.0f, 0.0f, 0});
+      free_cells_.push_back(
+          ConeCell{i, cell, static_cast<float>(along), 0.0f, 0, 1.0f, 0.0f, 0.0f, 0.0f, 0});
     }
   }
   const double w = cfg_.sonar.no_echo_weight;
   for (const ConeCell& k : free_cells_) {
     if (k.range_m < stop_m) {
-      set_logodds_local(k.index, k.cell,
-                        double(logodds_[size_t(k.index)]) + w * sonar_table_->free_delta(k.range_m, 0.0));
+      set_logodds_local(
+          k.index, k.cell,
+          double(logodds_[size_t(k.index)]) + w * sonar_table_->free_delta(k.range_m, 0.0));
     }
   }
 }

@@ -16,7 +16,8 @@ namespace {
 
 constexpr double kSqrt2 = 1.41421356237309504880;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int32_t kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+constexpr int32_t kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
+                                 {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
 
 // Free test on local coordinates; the start cell (local index start) always counts as free.
 bool free_local(const PlannerGrid& g, int64_t start, int32_t x, int32_t y) {
@@ -46,9 +47,12 @@ double octile(int32_t dx, int32_t dy) {
 
 }  // namespace
 
-double move_cost(int32_t dx, int32_t dy) { return (dx != 0 && dy != 0) ? kSqrt2 : 1.0; }
+double move_cost(int32_t dx, int32_t dy) {
+  return (dx != 0 && dy != 0) ? kSqrt2 : 1.0;
+}
 
-PlannerGrid make_inflated_grid(const ClassGridView& grid, double radius_cells, bool unknown_blocked) {
+PlannerGrid make_inflated_grid(const ClassGridView& grid, double radius_cells,
+                               bool unknown_blocked) {
   PlannerGrid out;
   out.width = grid.width;
   out.height = grid.height;
@@ -142,7 +146,8 @@ std::optional<std::vector<Cell>> plan_astar(const PlannerGrid& grid, Cell start,
   }
   std::vector<Cell> path;
   for (int64_t i = t; i != -1; i = parent[size_t(i)]) {
-    path.push_back(Cell{grid.origin_x + int32_t(i % grid.width), grid.origin_y + int32_t(i / grid.width)});
+    path.push_back(
+        Cell{grid.origin_x + int32_t(i % grid.width), grid.origin_y + int32_t(i / grid.width)});
   }
   std::reverse(path.begin(), path.end());
   if (path_cost_cells != nullptr) {

@@ -13,11 +13,16 @@ namespace {
 constexpr uint8_t kOcc = static_cast<uint8_t>(CellClass::Occupied);
 constexpr uint8_t kUnk = static_cast<uint8_t>(CellClass::Unknown);
 constexpr uint8_t kNone = 8;
-constexpr int32_t kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+constexpr int32_t kDirs[8][2] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
+                                 {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
 
-inline uint8_t sat_add(uint8_t a, uint32_t b) { return static_cast<uint8_t>(std::min<uint32_t>(255u, a + b)); }
+inline uint8_t sat_add(uint8_t a, uint32_t b) {
+  return static_cast<uint8_t>(std::min<uint32_t>(255u, a + b));
+}
 
-inline uint32_t units(double cells) { return static_cast<uint32_t>(std::lround(cells * kStepCost)); }
+inline uint32_t units(double cells) {
+  return static_cast<uint32_t>(std::lround(cells * kStepCost));
+}
 
 }  // namespace
 
@@ -123,7 +128,9 @@ bool carve_escape(const ClassGridView& cls, Cell start, int32_t max_steps, CostG
   // Breadth-first over non-Occupied known cells, parents kept in a window around the start.
   const int32_t side = 2 * max_steps + 1;
   std::vector<int32_t> parent(size_t(side) * size_t(side), -2);  // window index; -1 = the start
-  auto win = [&](int32_t x, int32_t y) { return (y - sy + max_steps) * side + (x - sx + max_steps); };
+  auto win = [&](int32_t x, int32_t y) {
+    return (y - sy + max_steps) * side + (x - sx + max_steps);
+  };
   std::vector<int32_t> ring{win(sx, sy)};
   parent[size_t(ring[0])] = -1;
   for (int32_t step = 0; step < max_steps && !ring.empty(); ++step) {
@@ -142,7 +149,8 @@ bool carve_escape(const ClassGridView& cls, Cell start, int32_t max_steps, CostG
         parent[size_t(wi)] = cur;
         if (pg.blocked[size_t(ni)] == 0) {
           for (int32_t i = cur; parent[size_t(i)] != -1; i = parent[size_t(i)]) {
-            const int64_t li = int64_t(sy + i / side - max_steps) * pg.width + (sx + i % side - max_steps);
+            const int64_t li =
+                int64_t(sy + i / side - max_steps) * pg.width + (sx + i % side - max_steps);
             pg.blocked[size_t(li)] = 0;
             g.penalty[size_t(li)] = 255;
           }
@@ -205,7 +213,8 @@ std::vector<Cell> simplify_costed(const CostGrid& g, const std::vector<Cell>& pa
   }
   auto penalty = [&](const Cell& c) -> uint32_t {
     if (!g.grid.free(c)) return 255;
-    const size_t i = size_t(int64_t(c.y - g.grid.origin_y) * g.grid.width + (c.x - g.grid.origin_x));
+    const size_t i =
+        size_t(int64_t(c.y - g.grid.origin_y) * g.grid.width + (c.x - g.grid.origin_x));
     return g.penalty[i];
   };
   size_t anchor = 0;
@@ -302,7 +311,8 @@ void DistanceField::finish() {
 
 std::vector<Cell> DistanceField::path_to(int64_t index) const {
   std::vector<Cell> out;
-  if (g_ == nullptr || index < 0 || size_t(index) >= settled_.size() || settled_[size_t(index)] == 0) {
+  if (g_ == nullptr || index < 0 || size_t(index) >= settled_.size() ||
+      settled_[size_t(index)] == 0) {
     return out;
   }
   const PlannerGrid& pg = g_->grid;

@@ -81,7 +81,8 @@ Sight SightGrid::compute(int32_t x, int32_t y) const {
     return Sight::Blocked;
   }
   auto occ = [&](int32_t cx, int32_t cy) {
-    return cx >= 0 && cy >= 0 && cx < w && cy < h && grid_.cells[size_t(int64_t(cy) * w + cx)] == kOcc;
+    return cx >= 0 && cy >= 0 && cx < w && cy < h &&
+           grid_.cells[size_t(int64_t(cy) * w + cx)] == kOcc;
   };
   // Steps to the first Occupied cell in direction (dx, dy), or 0 when none within max_steps.
   auto reach = [&](int32_t dx, int32_t dy, int32_t max_steps) {

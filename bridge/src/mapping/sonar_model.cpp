@@ -10,7 +10,7 @@ namespace hm::mapping {
 
 namespace {
 
-constexpr double kCdfHalfRange = 4.0;     // the normal CDF table spans [-4, 4]
+constexpr double kCdfHalfRange = 4.0;  // the normal CDF table spans [-4, 4]
 constexpr double kCdfStepsPerUnit = 32.0;
 
 }  // namespace
@@ -28,7 +28,9 @@ SonarReading make_reading(const Pose2& robot, const SonarMount& mount, double ra
   return r;
 }
 
-double logit(double p) { return std::log(p / (1.0 - p)); }
+double logit(double p) {
+  return std::log(p / (1.0 - p));
+}
 
 double sonar_beam_weight(const SonarModelParams& p, double half_angle_rad, double cell_range_m,
                          double off_axis_rad) {
@@ -55,7 +57,8 @@ double sonar_free_delta(const SonarModelParams& p, double half_angle_rad, double
 }
 
 double arc_occupied_delta(double detect, double others_silent, double false_echo_prob) {
-  const double q = std::clamp(others_silent, 0.0, 1.0) * (1.0 - std::clamp(false_echo_prob, 1e-6, 1.0));
+  const double q =
+      std::clamp(others_silent, 0.0, 1.0) * (1.0 - std::clamp(false_echo_prob, 1e-6, 1.0));
   const double d = std::clamp(detect, 0.0, 1.0);
   return std::log((1.0 - (1.0 - d) * q) / (1.0 - q));
 }
@@ -115,9 +118,13 @@ double interpolate(const std::vector<float>& t, double x) {
 
 }  // namespace
 
-double SonarTable::normal_cdf(double x) const { return interpolate(cdf_, x); }
+double SonarTable::normal_cdf(double x) const {
+  return interpolate(cdf_, x);
+}
 
-double SonarTable::normal_peak(double x) const { return interpolate(peak_, x); }
+double SonarTable::normal_peak(double x) const {
+  return interpolate(peak_, x);
+}
 
 size_t SonarTable::index(double r_m, double tan_off) const {
   const int32_t i = std::clamp(static_cast<int32_t>(r_m * inv_range_step_), 0, range_bins_ - 1);

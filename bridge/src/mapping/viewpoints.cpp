@@ -19,15 +19,24 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 const char* state_name(FrontierState s) {
   switch (s) {
-    case FrontierState::Goal: return "goal";
-    case FrontierState::Reachable: return "reachable";
-    case FrontierState::Unevaluated: return "unevaluated";
-    case FrontierState::Blocked: return "blocked";
-    case FrontierState::NoViewpoint: return "no_viewpoint";
-    case FrontierState::LookedAt: return "looked_at";
-    case FrontierState::GivenUp: return "given_up";
-    case FrontierState::Shallow: return "shallow";
-    case FrontierState::Small: break;
+    case FrontierState::Goal:
+      return "goal";
+    case FrontierState::Reachable:
+      return "reachable";
+    case FrontierState::Unevaluated:
+      return "unevaluated";
+    case FrontierState::Blocked:
+      return "blocked";
+    case FrontierState::NoViewpoint:
+      return "no_viewpoint";
+    case FrontierState::LookedAt:
+      return "looked_at";
+    case FrontierState::GivenUp:
+      return "given_up";
+    case FrontierState::Shallow:
+      return "shallow";
+    case FrontierState::Small:
+      break;
   }
   return "small";
 }
@@ -36,10 +45,12 @@ ViewpointSearch::ViewpointSearch(const ViewpointParams& p)
     : p_(p), fan_(std::max(1, static_cast<int32_t>(std::ceil(p.view_range_cells))), p.rays) {}
 
 bool ViewpointSearch::unknown_beyond(const ClassGridView& g, Cell c) const {
-  static const int32_t kDirs8[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+  static const int32_t kDirs8[8][2] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
+                                       {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
   for (const auto& d : kDirs8) {
     int32_t k = 1;
-    while (k <= p_.min_depth_cells && g.at(Cell{c.x + k * d[0], c.y + k * d[1]}) == CellClass::Unknown) {
+    while (k <= p_.min_depth_cells &&
+           g.at(Cell{c.x + k * d[0], c.y + k * d[1]}) == CellClass::Unknown) {
       ++k;
     }
     if (k > p_.min_depth_cells) return true;
@@ -50,8 +61,8 @@ bool ViewpointSearch::unknown_beyond(const ClassGridView& g, Cell c) const {
 void ViewpointSearch::add_entry(int64_t cell, int32_t sample) {
   int32_t& h = head_[size_t(cell)];
   // Entries of one frontier are added together, so a repeat for this cell is at the list head.
-  if (h >= 0 && samples_[size_t(entries_[size_t(h)].sample)].frontier ==
-                    samples_[size_t(sample)].frontier) {
+  if (h >= 0 &&
+      samples_[size_t(entries_[size_t(h)].sample)].frontier == samples_[size_t(sample)].frontier) {
     return;
   }
   if (h < 0) {
@@ -165,8 +176,8 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
     }
     for (const Cell& c : chosen) {
       const uint8_t l = mem.looked.get(c);
-      const double need = l == 255 ? p_.view_range_cells
-                                   : std::min(p_.view_range_cells, p_.shrink * double(l));
+      const double need =
+          l == 255 ? p_.view_range_cells : std::min(p_.view_range_cells, p_.shrink * double(l));
       samples_.push_back(Sample{c, int32_t(f), need});
       cast(sight, cost, int32_t(samples_.size() - 1));
     }
@@ -211,10 +222,11 @@ ViewGoal ViewpointSearch::evaluate(const std::vector<Frontier>& frontiers, Sight
       if (ev.viewpoint >= 0) continue;  // the first one settled is its cheapest
       const Cell v{pg.origin_x + int32_t(i % pg.width), pg.origin_y + int32_t(i / pg.width)};
       const Cell to = v == robot ? s.cell : v;
-      const double turn = to == robot ? 0.0
-                                      : std::abs(geo::wrap_rad(std::atan2(double(to.y - robot.y),
-                                                                          double(to.x - robot.x)) -
-                                                               heading_rad));
+      const double turn =
+          to == robot
+              ? 0.0
+              : std::abs(geo::wrap_rad(std::atan2(double(to.y - robot.y), double(to.x - robot.x)) -
+                                       heading_rad));
       ev.viewpoint = i;
       ev.target = s.cell;
       ev.path_m = path_m;
@@ -259,7 +271,8 @@ ViewGoal ViewpointSearch::choose(const CostGrid& cost, double res_m, double best
   Cell target = ev.target;
   if (f == keep.frontier && keep.viewpoint >= 0 && size_t(keep.viewpoint) < head_.size() &&
       keep.viewpoint != vp && field_.cost(keep.viewpoint) != kUnreached &&
-      double(field_.cost(keep.viewpoint)) * res_m / kStepCost <= ev.path_m + 0.5 * p_.hysteresis_m) {
+      double(field_.cost(keep.viewpoint)) * res_m / kStepCost <=
+          ev.path_m + 0.5 * p_.hysteresis_m) {
     for (int32_t e = head_[size_t(keep.viewpoint)]; e >= 0; e = entries_[size_t(e)].next) {
       const Sample& s = samples_[size_t(entries_[size_t(e)].sample)];
       if (s.frontier == f) {
@@ -273,7 +286,8 @@ ViewGoal ViewpointSearch::choose(const CostGrid& cost, double res_m, double best
   goal.valid = true;
   goal.frontier = f;
   goal.viewpoint = vp;
-  goal.viewpoint_cell = Cell{pg.origin_x + int32_t(vp % pg.width), pg.origin_y + int32_t(vp / pg.width)};
+  goal.viewpoint_cell =
+      Cell{pg.origin_x + int32_t(vp % pg.width), pg.origin_y + int32_t(vp / pg.width)};
   goal.target = target;
   goal.path_m = ev.path_m;
   return goal;
@@ -323,7 +337,8 @@ ViewGoal ViewpointSearch::approach(const CostGrid& cost, const ViewMemory& mem, 
     g.approach = true;
     g.frontier = s.frontier;
     g.viewpoint = near_i;
-    g.viewpoint_cell = Cell{pg.origin_x + int32_t(near_i % pg.width), pg.origin_y + int32_t(near_i / pg.width)};
+    g.viewpoint_cell =
+        Cell{pg.origin_x + int32_t(near_i % pg.width), pg.origin_y + int32_t(near_i / pg.width)};
     g.target = s.cell;
     g.path_m = double(c) * res_m / kStepCost;
     if (c < best_cost) {
@@ -349,11 +364,11 @@ ViewGoal ViewpointSearch::approach(const CostGrid& cost, const ViewMemory& mem, 
 // hole in a mapped wall, has no reachable free cell on it, and the old rule (plan to the frontier's
 // nearest reachable cell, else mark it unreachable for good) declared exploration done with rooms
 // left behind doors. Here each frontier is sampled (a dozen cells at most), rays are cast from the
-// samples through cells a beam passes (sight.hpp), and every reachable cell in view range along them
-// is a candidate; one Dijkstra from the robot, run in increasing cost, meets the candidates cheapest
-// first, so the first candidate met for a frontier is its cheapest viewpoint.
-// Useful viewpoints. A frontier that stays a frontier after being looked at (a wall the beam meets
-// at grazing incidence, a hole in a mapped wall, a specular corner) must not hold the robot: a
+// samples through cells a beam passes (sight.hpp), and every reachable cell in view range along
+// them is a candidate; one Dijkstra from the robot, run in increasing cost, meets the candidates
+// cheapest first, so the first candidate met for a frontier is its cheapest viewpoint. Useful
+// viewpoints. A frontier that stays a frontier after being looked at (a wall the beam meets at
+// grazing incidence, a hole in a mapped wall, a specular corner) must not hold the robot: a
 // viewpoint is useful only when it is closer than shrink * the closest look so far, so each cell
 // gets a handful of ever closer looks (view range 1 m, shrink 0.5, minimum 0.25 m: at most three)
 // and is then done with. Looks are recorded from where the robot actually was (mark_looked), not

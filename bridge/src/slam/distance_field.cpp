@@ -10,7 +10,8 @@
 namespace hm::slam {
 namespace {
 
-constexpr double kBig = 1e12;  // "no seed": finite, so the envelope arithmetic never meets inf - inf
+constexpr double kBig =
+    1e12;  // "no seed": finite, so the envelope arithmetic never meets inf - inf
 
 /// Lower envelope of parabolas: d[q] = min_p (q - p)^2 + f[p], arg[q] = the minimising p.
 /// f must be finite (no seed: kBig), so every intersection s is finite and exceeds z[0].
@@ -42,12 +43,15 @@ void transform_1d(const double* f, int32_t n, double* d, int32_t* arg, int32_t* 
   }
 }
 
-int32_t floor_cell(double v_m, double res_m) { return static_cast<int32_t>(std::floor(v_m / res_m)); }
+int32_t floor_cell(double v_m, double res_m) {
+  return static_cast<int32_t>(std::floor(v_m / res_m));
+}
 
 }  // namespace
 
-size_t DistanceField::build(const mapping::GlobalMap& map, double min_x_m, double min_y_m, double max_x_m,
-                            double max_y_m, int32_t subdiv, double occupied_logodds, double max_dist_m) {
+size_t DistanceField::build(const mapping::GlobalMap& map, double min_x_m, double min_y_m,
+                            double max_x_m, double max_y_m, int32_t subdiv, double occupied_logodds,
+                            double max_dist_m) {
   subdiv_ = std::clamp(subdiv, int32_t{1}, int32_t{4});
   const double map_res = map.resolution_m();
   res_m_ = map_res / subdiv_;
@@ -70,7 +74,8 @@ size_t DistanceField::build(const mapping::GlobalMap& map, double min_x_m, doubl
       const int32_t fx = (cx - cell_x0_) * subdiv_;
       const int32_t fy = (cy - cell_y0_) * subdiv_;
       for (int32_t j = 0; j < subdiv_; ++j) {
-        for (int32_t i = 0; i < subdiv_; ++i) sq[size_t(fy + j) * size_t(width_) + size_t(fx + i)] = 0.0;
+        for (int32_t i = 0; i < subdiv_; ++i)
+          sq[size_t(fy + j) * size_t(width_) + size_t(fx + i)] = 0.0;
       }
     }
   }
@@ -83,7 +88,8 @@ size_t DistanceField::build(const mapping::GlobalMap& map, double min_x_m, doubl
   col_arg_.assign(n, 0);
   // Pass 1: along each column (y), squared distance to the nearest seed of that column.
   for (int32_t x = 0; x < width_; ++x) {
-    for (int32_t y = 0; y < height_; ++y) f_[size_t(y)] = sq[size_t(y) * size_t(width_) + size_t(x)];
+    for (int32_t y = 0; y < height_; ++y)
+      f_[size_t(y)] = sq[size_t(y) * size_t(width_) + size_t(x)];
     transform_1d(f_.data(), height_, d_.data(), arg_.data(), v_.data(), z_.data());
     for (int32_t y = 0; y < height_; ++y) {
       const size_t i = size_t(y) * size_t(width_) + size_t(x);

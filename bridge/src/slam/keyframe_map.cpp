@@ -48,7 +48,8 @@ void KeyframeMap::integrate(uint32_t id, mapping::GlobalMap& map) {
     const int32_t n = std::max(1, static_cast<int32_t>(std::ceil(span * w.range_m / res))) + 1;
     for (int32_t j = 0; j < n; ++j) {
       const double phi = w.theta_rad - w.half_angle_rad + span * j / (n - 1);
-      const mapping::Cell c = map.cell_of(w.x_m + w.range_m * std::cos(phi), w.y_m + w.range_m * std::sin(phi));
+      const mapping::Cell c =
+          map.cell_of(w.x_m + w.range_m * std::cos(phi), w.y_m + w.range_m * std::sin(phi));
       if (map.cell_class(c) == mapping::CellClass::Occupied) owner_.emplace(key(c), id);
     }
   }

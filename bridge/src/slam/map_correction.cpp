@@ -44,14 +44,21 @@ uint64_t SlamCounters::refused_total() const {
 
 MapCorrection::MapCorrection(const SlamConfig& cfg, fusion::OdometryFusion& fusion,
                              std::function<void(const Pose2&, const Pose2&)> on_jump)
-    : cfg_(cfg), fusion_(fusion), on_jump_(std::move(on_jump)), window_(cfg.window), matcher_(cfg.match) {}
+    : cfg_(cfg),
+      fusion_(fusion),
+      on_jump_(std::move(on_jump)),
+      window_(cfg.window),
+      matcher_(cfg.match) {}
 
-size_t MapCorrection::on_batch(double t_s, const Pose2& robot, const std::vector<mapping::SonarMount>& mounts,
-                               const mapping::RangeReading* readings, size_t n, mapping::GlobalMap& map) {
+size_t MapCorrection::on_batch(double t_s, const Pose2& robot,
+                               const std::vector<mapping::SonarMount>& mounts,
+                               const mapping::RangeReading* readings, size_t n,
+                               mapping::GlobalMap& map) {
   window_.add(t_s, robot, mounts, readings, n);
   if (window_.full()) close_window(map);
-  return size_t(std::count_if(readings, readings + n,
-                              [&](const mapping::RangeReading& r) { return r.sensor_index < mounts.size(); }));
+  return size_t(std::count_if(readings, readings + n, [&](const mapping::RangeReading& r) {
+    return r.sensor_index < mounts.size();
+  }));
 }
 
 void MapCorrection::flush(mapping::GlobalMap& map) {
@@ -66,9 +73,10 @@ void MapCorrection::jumped(const Pose2& before, const Pose2& after) {
 
 Eigen::Matrix3d MapCorrection::odometry_cov(const PseudoScan& scan, const Pose2& rel) const {
   const double d = std::max(scan.path_m, std::hypot(rel.x_m, rel.y_m));
-  const double var_th = cfg_.odom_var_theta_floor_rad2 + cfg_.odom_var_theta_per_m * d +
-                        cfg_.odom_var_theta_per_rad * std::max(scan.turn_rad, std::fabs(rel.theta_rad)) +
-                        cfg_.odom_var_theta_per_s * scan.duration_s;
+  const double var_th =
+      cfg_.odom_var_theta_floor_rad2 + cfg_.odom_var_theta_per_m * d +
+      cfg_.odom_var_theta_per_rad * std::max(scan.turn_rad, std::fabs(rel.theta_rad)) +
+      cfg_.odom_var_theta_per_s * scan.duration_s;
   const double var_along = cfg_.odom_var_xy_floor_m2 + cfg_.odom_var_xy_per_m * d;
   const double var_across = var_along + d * d * var_th / 3.0;
   const double a = std::atan2(rel.y_m, rel.x_m);
@@ -93,15 +101,18 @@ MatchResult MapCorrection::try_match(const PseudoScan& scan, const mapping::Glob
   // Search half-widths from the filter's uncertainty.
   const fusion::Ekf::Mat& p = fusion_.ekf().covariance();
   const Eigen::Matrix2d pxy = p.topLeftCorner<2, 2>();
-  const double sig_xy = std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(pxy).eigenvalues()(1), 0.0));
+  const double sig_xy = std::sqrt(
+      std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(pxy).eigenvalues()(1), 0.0));
   const double sig_th = std::sqrt(std::max(p(2, 2), 0.0));
   const double w_xy = std::clamp(3.0 * sig_xy, cfg_.search_xy_min_m, cfg_.search_xy_max_m);
-  const double w_th = std::clamp(3.0 * sig_th, cfg_.search_theta_min_rad, cfg_.search_theta_max_rad);
+  const double w_th =
+      std::clamp(3.0 * sig_th, cfg_.search_theta_min_rad, cfg_.search_theta_max_rad);
   mc.search_xy_m = w_xy;
   match_bounds(arcs, scan.anchor, mc, x0, y0, x1, y1);
   const double seed_logodds =
       std::max(map.occupied_logodds(), std::log(cfg_.field_min_prob / (1.0 - cfg_.field_min_prob)));
-  const size_t occupied = field_.build(map, x0, y0, x1, y1, cfg_.field_subdiv, seed_logodds, cfg_.field_max_dist_m);
+  const size_t occupied =
+      field_.build(map, x0, y0, x1, y1, cfg_.field_subdiv, seed_logodds, cfg_.field_max_dist_m);
   if (occupied < cfg_.match.min_occupied_cells) {
     m.status = MatchStatus::EmptyMap;
     return m;
@@ -112,7 +123,8 @@ MatchResult MapCorrection::try_match(const PseudoScan& scan, const mapping::Glob
   return m;
 }
 
-bool MapCorrection::apply_match(const PseudoScan& scan, const MatchResult& m, Pose2& keyframe_pose) {
+bool MapCorrection::apply_match(const PseudoScan& scan, const MatchResult& m,
+                                Pose2& keyframe_pose) {
   // The match corrects the anchor; the filter's state is a little later: carry the correction
   // over the fused motion since the anchor (the covariance through the same lever arm).
   const Pose2 before = fusion_.pose();
@@ -161,7 +173,8 @@ void MapCorrection::close_window(mapping::GlobalMap& map) {
   if (applied) add_match_edge(id, last_match_, scan.anchor, map);
 }
 
-void MapCorrection::add_match_edge(uint32_t id, const MatchResult& m, const Pose2& prior, mapping::GlobalMap& map) {
+void MapCorrection::add_match_edge(uint32_t id, const MatchResult& m, const Pose2& prior,
+                                   mapping::GlobalMap& map) {
   // The reference keyframe: the commonest owner of the matched cells (the current keyframe's own
   // cells were not in the map the scan matched).
   std::map<uint32_t, size_t> votes;
@@ -179,13 +192,17 @@ void MapCorrection::add_match_edge(uint32_t id, const MatchResult& m, const Pose
   }
   if (ref == KeyframeMap::kNoOwner || best < cfg_.loop_min_cells) return;
   const Keyframe& r = keyframes_.at(ref);
-  const bool far = id - ref >= cfg_.loop_min_keyframes && keyframes_.at(id).path_m - r.path_m >= cfg_.loop_min_path_m;
-  graph_.add_edge(ref, id, geo::relative(r.pose, m.pose), rotated_into(m.cov, r.pose.theta_rad), far);
-  const bool moved = geo::distance_m(m.pose, prior) >= cfg_.loop_trigger_m ||
-                     std::fabs(geo::wrap_rad(m.pose.theta_rad - prior.theta_rad)) >= cfg_.loop_trigger_rad;
+  const bool far = id - ref >= cfg_.loop_min_keyframes &&
+                   keyframes_.at(id).path_m - r.path_m >= cfg_.loop_min_path_m;
+  graph_.add_edge(ref, id, geo::relative(r.pose, m.pose), rotated_into(m.cov, r.pose.theta_rad),
+                  far);
+  const bool moved =
+      geo::distance_m(m.pose, prior) >= cfg_.loop_trigger_m ||
+      std::fabs(geo::wrap_rad(m.pose.theta_rad - prior.theta_rad)) >= cfg_.loop_trigger_rad;
   if (far && moved && cfg_.loop_closure && id - last_optimised_ >= cfg_.loop_min_gap_keyframes) {
     ++counters_.loop_closures;
-    counters_.loop_correction_m_max = std::max(counters_.loop_correction_m_max, geo::distance_m(m.pose, prior));
+    counters_.loop_correction_m_max =
+        std::max(counters_.loop_correction_m_max, geo::distance_m(m.pose, prior));
     close_loop(id, map);
   }
 }
@@ -207,7 +224,8 @@ void MapCorrection::close_loop(uint32_t id, mapping::GlobalMap& map) {
   const Pose2 target = moved_with(newest_before, keyframes_.at(id).pose, before);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   cov.diagonal() << cfg_.loop_pose_var_m2, cfg_.loop_pose_var_m2, cfg_.loop_pose_var_rad2;
-  if (fusion_.on_pose_measurement(fusion_.ekf().time_s(), target, cov, false) == fusion::Outcome::Applied) {
+  if (fusion_.on_pose_measurement(fusion_.ekf().time_s(), target, cov, false) ==
+      fusion::Outcome::Applied) {
     const Pose2 after = fusion_.pose();
     jumped(before, after);
   }
@@ -216,32 +234,32 @@ void MapCorrection::close_loop(uint32_t id, mapping::GlobalMap& map) {
 nlohmann::ordered_json MapCorrection::report_json() const {
   const SlamCounters& c = counters_;
   nlohmann::ordered_json refused = nlohmann::ordered_json::object();
-  for (int i = 1; i < kMatchStatuses; ++i) refused[match_status_name(static_cast<MatchStatus>(i))] = c.refused[size_t(i)];
+  for (int i = 1; i < kMatchStatuses; ++i)
+    refused[match_status_name(static_cast<MatchStatus>(i))] = c.refused[size_t(i)];
   refused["filter_gate"] = c.refused_filter_gate;
   auto mean = [](double total, uint64_t n) { return n > 0 ? total / double(n) : 0.0; };
-  return nlohmann::ordered_json{
-      {"enabled", cfg_.enabled},
-      {"pseudo_scans", c.pseudo_scans},
-      {"keyframes", keyframes_.size()},
-      {"matches_tried", c.matches_tried},
-      {"matches_applied", c.matches_applied},
-      {"matches_partial", c.matches_partial},
-      {"matches_refused", c.refused_total()},
-      {"refused", refused},
-      {"loop_closures", c.loop_closures},
-      {"graph_optimisations", c.optimisations},
-      {"graph_edges", graph_.edges().size()},
-      {"map_renders", c.renders},
-      {"match_ms_mean", mean(c.match_ms_total, c.matches_tried)},
-      {"match_ms_max", c.match_ms_max},
-      {"optimise_ms_mean", mean(c.optimise_ms_total, c.optimisations)},
-      {"optimise_ms_max", c.optimise_ms_max},
-      {"render_ms_mean", mean(c.render_ms_total, c.renders)},
-      {"render_ms_max", c.render_ms_max},
-      {"correction_m_total", c.correction_m_total},
-      {"loop_correction_m_max", c.loop_correction_m_max},
-      {"stored_readings", keyframes_.readings()},
-      {"stored_bytes", keyframes_.bytes()}};
+  return nlohmann::ordered_json{{"enabled", cfg_.enabled},
+                                {"pseudo_scans", c.pseudo_scans},
+                                {"keyframes", keyframes_.size()},
+                                {"matches_tried", c.matches_tried},
+                                {"matches_applied", c.matches_applied},
+                                {"matches_partial", c.matches_partial},
+                                {"matches_refused", c.refused_total()},
+                                {"refused", refused},
+                                {"loop_closures", c.loop_closures},
+                                {"graph_optimisations", c.optimisations},
+                                {"graph_edges", graph_.edges().size()},
+                                {"map_renders", c.renders},
+                                {"match_ms_mean", mean(c.match_ms_total, c.matches_tried)},
+                                {"match_ms_max", c.match_ms_max},
+                                {"optimise_ms_mean", mean(c.optimise_ms_total, c.optimisations)},
+                                {"optimise_ms_max", c.optimise_ms_max},
+                                {"render_ms_mean", mean(c.render_ms_total, c.renders)},
+                                {"render_ms_max", c.render_ms_max},
+                                {"correction_m_total", c.correction_m_total},
+                                {"loop_correction_m_max", c.loop_correction_m_max},
+                                {"stored_readings", keyframes_.readings()},
+                                {"stored_bytes", keyframes_.bytes()}};
 }
 
 }  // namespace hm::slam

@@ -20,7 +20,8 @@ T normalize_angle(const T& a) {
 
 /// Residual of one edge: sqrt_info * ([R(a)^T (t_b - t_a) - t_ab; theta_b - theta_a - theta_ab]).
 struct EdgeResidual {
-  EdgeResidual(const geo::Pose2& rel, const Eigen::Matrix3d& sqrt_info) : rel_(rel), sqrt_info_(sqrt_info) {}
+  EdgeResidual(const geo::Pose2& rel, const Eigen::Matrix3d& sqrt_info)
+      : rel_(rel), sqrt_info_(sqrt_info) {}
 
   template <typename T>
   bool operator()(const T* a, const T* b, T* r) const {
@@ -45,7 +46,8 @@ struct EdgeResidual {
 
 Eigen::Vector3d whitened(const GraphEdge& e, const geo::Pose2& a, const geo::Pose2& b) {
   const geo::Pose2 r = geo::relative(a, b);
-  const Eigen::Vector3d d(r.x_m - e.relative.x_m, r.y_m - e.relative.y_m, geo::wrap_rad(r.theta_rad - e.relative.theta_rad));
+  const Eigen::Vector3d d(r.x_m - e.relative.x_m, r.y_m - e.relative.y_m,
+                          geo::wrap_rad(r.theta_rad - e.relative.theta_rad));
   return e.sqrt_info * d;
 }
 
@@ -56,8 +58,8 @@ uint32_t PoseGraph::add_node(const geo::Pose2& p) {
   return static_cast<uint32_t>(poses_.size() - 1);
 }
 
-bool PoseGraph::add_edge(uint32_t from, uint32_t to, const geo::Pose2& relative, const Eigen::Matrix3d& cov,
-                         bool robust) {
+bool PoseGraph::add_edge(uint32_t from, uint32_t to, const geo::Pose2& relative,
+                         const Eigen::Matrix3d& cov, bool robust) {
   if (from >= poses_.size() || to >= poses_.size() || from == to || !cov.allFinite()) return false;
   const Eigen::Matrix3d sym = 0.5 * (cov + cov.transpose());
   const Eigen::LLT<Eigen::Matrix3d> llt(sym.inverse());
@@ -74,7 +76,8 @@ bool PoseGraph::add_edge(uint32_t from, uint32_t to, const geo::Pose2& relative,
 
 double PoseGraph::cost() const {
   double c = 0.0;
-  for (const GraphEdge& e : edges_) c += 0.5 * whitened(e, poses_[e.from], poses_[e.to]).squaredNorm();
+  for (const GraphEdge& e : edges_)
+    c += 0.5 * whitened(e, poses_[e.from], poses_[e.to]).squaredNorm();
   return c;
 }
 
@@ -91,7 +94,8 @@ GraphSolveResult PoseGraph::optimize(uint32_t fixed, int max_iterations) {
   po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   for (const GraphEdge& e : edges_) {
-    auto* cost = new ceres::AutoDiffCostFunction<EdgeResidual, 3, 3, 3>(new EdgeResidual(e.relative, e.sqrt_info));
+    auto* cost = new ceres::AutoDiffCostFunction<EdgeResidual, 3, 3, 3>(
+        new EdgeResidual(e.relative, e.sqrt_info));
     ceres::LossFunction* loss = e.robust ? new ceres::HuberLoss(3.0) : nullptr;
     problem.AddResidualBlock(cost, loss, &x[3 * size_t(e.from)], &x[3 * size_t(e.to)]);
   }
@@ -100,9 +104,9 @@ GraphSolveResult PoseGraph::optimize(uint32_t fixed, int max_iterations) {
   }
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-                                              ? ceres::SUITE_SPARSE
-                                              : ceres::EIGEN_SPARSE;
+  so.sparse_linear_algebra_library_type =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                            : ceres::EIGEN_SPARSE;
   so.max_num_iterations = max_iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
@@ -118,7 +122,8 @@ GraphSolveResult PoseGraph::optimize(uint32_t fixed, int max_iterations) {
       poses_[i] = geo::Pose2{x[3 * i], x[3 * i + 1], geo::wrap_rad(x[3 * i + 2])};
     }
   }
-  out.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
@@ -126,9 +131,9 @@ GraphSolveResult PoseGraph::optimize(uint32_t fixed, int max_iterations) {
 
 // Residual
 // For nodes a = (t_a, theta_a), b = (t_b, theta_b) and an edge measuring b in a's frame as
-// (t_ab, theta_ab): e = [R(theta_a)^T (t_b - t_a) - t_ab; wrap(theta_b - theta_a - theta_ab)], whitened by
-// the upper Cholesky factor U of the information (U^T U = cov^-1), so |U e|^2 is the Mahalanobis
-// distance. Angles stay plain numbers wrapped in the residual (the formulation of Ceres's
-// slam/pose_graph_2d example): no manifold is needed for a planar heading. The Huber threshold of
-// 3 whitened units leaves a consistent edge quadratic and lets an inconsistent one pull only
-// linearly.
+// (t_ab, theta_ab): e = [R(theta_a)^T (t_b - t_a) - t_ab; wrap(theta_b - theta_a - theta_ab)],
+// whitened by the upper Cholesky factor U of the information (U^T U = cov^-1), so |U e|^2 is the
+// Mahalanobis distance. Angles stay plain numbers wrapped in the residual (the formulation of
+// Ceres's slam/pose_graph_2d example): no manifold is needed for a planar heading. The Huber
+// threshold of 3 whitened units leaves a consistent edge quadratic and lets an inconsistent one
+// pull only linearly.

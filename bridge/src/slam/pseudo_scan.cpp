@@ -8,7 +8,9 @@
 namespace hm::slam {
 namespace {
 
-int16_t mm16(double m) { return static_cast<int16_t>(std::clamp<int32_t>(geo::mm_of_m(m), -32768, 32767)); }
+int16_t mm16(double m) {
+  return static_cast<int16_t>(std::clamp<int32_t>(geo::mm_of_m(m), -32768, 32767));
+}
 
 }  // namespace
 
@@ -29,7 +31,8 @@ mapping::SonarReading world_reading(const Pose2& anchor, const StoredReading& r)
 }
 
 size_t PseudoScan::echoes() const {
-  return size_t(std::count_if(readings.begin(), readings.end(), [](const StoredReading& r) { return r.range_mm != 0; }));
+  return size_t(std::count_if(readings.begin(), readings.end(),
+                              [](const StoredReading& r) { return r.range_mm != 0; }));
 }
 
 Pose2 moved_with(const Pose2& before, const Pose2& after, const Pose2& p) {
@@ -78,8 +81,10 @@ PseudoScan ScanWindow::take() {
     s.y_mm = mm16(rel.y_m);
     s.heading_bam = geo::bam_of_rad(rel.theta_rad);
     const bool echo = r.echo && r.range_m > 0.0;
-    s.range_mm = echo ? static_cast<uint16_t>(std::clamp<int32_t>(geo::mm_of_m(r.range_m), 1, 65535)) : 0;
-    s.half_angle_e4_rad = static_cast<uint16_t>(std::clamp<long>(std::lround(r.half_angle_rad * 1e4), 1, 65535));
+    s.range_mm =
+        echo ? static_cast<uint16_t>(std::clamp<int32_t>(geo::mm_of_m(r.range_m), 1, 65535)) : 0;
+    s.half_angle_e4_rad =
+        static_cast<uint16_t>(std::clamp<long>(std::lround(r.half_angle_rad * 1e4), 1, 65535));
     p.readings.push_back(s);
   }
   raw_.clear();

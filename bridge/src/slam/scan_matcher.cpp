@@ -29,13 +29,20 @@ void for_each_arc_point(const ArcReading& a, const Pose2& pose, double step_m, F
 
 const char* match_status_name(MatchStatus s) {
   switch (s) {
-    case MatchStatus::Ok: return "ok";
-    case MatchStatus::TooFewReadings: return "too_few_readings";
-    case MatchStatus::EmptyMap: return "empty_map";
-    case MatchStatus::LowInliers: return "low_inliers";
-    case MatchStatus::NoGain: return "no_gain";
-    case MatchStatus::AtEdge: return "at_edge";
-    case MatchStatus::Degenerate: return "degenerate";
+    case MatchStatus::Ok:
+      return "ok";
+    case MatchStatus::TooFewReadings:
+      return "too_few_readings";
+    case MatchStatus::EmptyMap:
+      return "empty_map";
+    case MatchStatus::LowInliers:
+      return "low_inliers";
+    case MatchStatus::NoGain:
+      return "no_gain";
+    case MatchStatus::AtEdge:
+      return "at_edge";
+    case MatchStatus::Degenerate:
+      return "degenerate";
   }
   return "?";
 }
@@ -56,10 +63,11 @@ std::vector<ArcReading> arc_readings(const PseudoScan& scan, const MatchConfig& 
   return out;
 }
 
-void match_bounds(const std::vector<ArcReading>& arcs, const Pose2& prior, const MatchConfig& cfg, double& min_x,
-                  double& min_y, double& max_x, double& max_y) {
+void match_bounds(const std::vector<ArcReading>& arcs, const Pose2& prior, const MatchConfig& cfg,
+                  double& min_x, double& min_y, double& max_x, double& max_y) {
   double r_max = 0.0;
-  for (const ArcReading& a : arcs) r_max = std::max(r_max, std::hypot(a.sensor.x_m, a.sensor.y_m) + a.range_m);
+  for (const ArcReading& a : arcs)
+    r_max = std::max(r_max, std::hypot(a.sensor.x_m, a.sensor.y_m) + a.range_m);
   const double pad = r_max + std::max(cfg.search_xy_m, 0.05) + 0.15;
   min_x = prior.x_m - pad;
   max_x = prior.x_m + pad;
@@ -78,18 +86,21 @@ void ScanMatcher::prepare(const std::vector<ArcReading>& arcs, double field_res_
   first_point_.clear();
   for (const ArcReading& a : arcs) {
     first_point_.push_back(points_.size());
-    for_each_arc_point(a, Pose2{}, field_res_m, [&](double x, double y) { points_.push_back(ArcPoint{x, y}); });
+    for_each_arc_point(a, Pose2{}, field_res_m, [&](double x, double y) {
+      points_.push_back(ArcPoint{x, y});
+    });
   }
   first_point_.push_back(points_.size());
 }
 
-double ScanMatcher::score(const DistanceField& field, const std::vector<ArcReading>& arcs, const Pose2& pose,
-                          size_t* inliers) const {
+double ScanMatcher::score(const DistanceField& field, const std::vector<ArcReading>& arcs,
+                          const Pose2& pose, size_t* inliers) const {
   double total = 0.0;
   size_t in = 0;
   for (const ArcReading& a : arcs) {
     double best = std::numeric_limits<double>::infinity();
-    for_each_arc_point(a, pose, field.resolution_m(), [&](double x, double y) { best = std::min(best, field.distance_m(x, y)); });
+    for_each_arc_point(a, pose, field.resolution_m(),
+                       [&](double x, double y) { best = std::min(best, field.distance_m(x, y)); });
     total += reading_loglik(a, best);
     if (best <= 2.0 * a.sigma_m) ++in;
   }
@@ -97,7 +108,8 @@ double ScanMatcher::score(const DistanceField& field, const std::vector<ArcReadi
   return total;
 }
 
-Pose2 ScanMatcher::refine(const DistanceField& field, const std::vector<ArcReading>& arcs, const Pose2& start) const {
+Pose2 ScanMatcher::refine(const DistanceField& field, const std::vector<ArcReading>& arcs,
+                          const Pose2& start) const {
   Pose2 p = start;
   const double res = field.resolution_m();
   for (int iter = 0; iter < 8; ++iter) {
@@ -116,12 +128,14 @@ Pose2 ScanMatcher::refine(const DistanceField& field, const std::vector<ArcReadi
       if (best > 2.5 * a.sigma_m) continue;  // outlier: no pull
       double gx = 0.0, gy = 0.0;
       const double d = field.distance_m(bx, by, &gx, &gy);
-      const Eigen::Vector3d j(gx / a.sigma_m, gy / a.sigma_m, (-gx * (by - p.y_m) + gy * (bx - p.x_m)) / a.sigma_m);
+      const Eigen::Vector3d j(gx / a.sigma_m, gy / a.sigma_m,
+                              (-gx * (by - p.y_m) + gy * (bx - p.x_m)) / a.sigma_m);
       h += j * j.transpose();
       b += j * (d / a.sigma_m);
     }
     if (h.trace() <= 0.0) break;
-    const Eigen::Matrix3d damped = h + Eigen::Matrix3d(h.diagonal().asDiagonal()) * 0.1 + Eigen::Matrix3d::Identity() * 1e-6;
+    const Eigen::Matrix3d damped =
+        h + Eigen::Matrix3d(h.diagonal().asDiagonal()) * 0.1 + Eigen::Matrix3d::Identity() * 1e-6;
     Eigen::Vector3d step = -damped.inverse() * b;
     const double move = std::hypot(step(0), step(1));
     if (move > 2.0 * res) step *= 2.0 * res / move;
@@ -134,8 +148,8 @@ Pose2 ScanMatcher::refine(const DistanceField& field, const std::vector<ArcReadi
   return p;
 }
 
-MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<ArcReading>& arcs, const Pose2& prior,
-                               double search_xy_m, double search_theta_rad) {
+MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<ArcReading>& arcs,
+                               const Pose2& prior, double search_xy_m, double search_theta_rad) {
   MatchResult out;
   out.pose = prior;
   out.readings = arcs.size();
@@ -156,7 +170,8 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
   const size_t tlen = size_t(maxc) + 2;
   tables_.assign(arcs.size() * tlen, 0.0f);
   for (size_t j = 0; j < arcs.size(); ++j) {
-    for (size_t d = 0; d < tlen; ++d) tables_[j * tlen + d] = static_cast<float>(reading_loglik(arcs[j], double(d) * res));
+    for (size_t d = 0; d < tlen; ++d)
+      tables_[j * tlen + d] = static_cast<float>(reading_loglik(arcs[j], double(d) * res));
   }
   grid_.assign(size_t(nt) * plane, 0.0f);
   min_d_.resize(plane);
@@ -168,10 +183,13 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
     for (size_t k = 0; k < points_.size(); ++k) {
       const double wx = prior.x_m + c * points_[k].x_m - s * points_[k].y_m;
       const double wy = prior.y_m + s * points_[k].x_m + c * points_[k].y_m;
-      const int32_t ix = std::clamp(static_cast<int32_t>(std::floor((wx - field.origin_x_m()) / res)), hx, w - 1 - hx);
-      const int32_t iy = std::clamp(static_cast<int32_t>(std::floor((wy - field.origin_y_m()) / res)), hx,
-                                    field.height() - 1 - hx);
-      base_[k] = int64_t(iy - hx) * w + (ix - hx);  // the (-hx, -hx) corner of the translation window
+      const int32_t ix = std::clamp(
+          static_cast<int32_t>(std::floor((wx - field.origin_x_m()) / res)), hx, w - 1 - hx);
+      const int32_t iy =
+          std::clamp(static_cast<int32_t>(std::floor((wy - field.origin_y_m()) / res)), hx,
+                     field.height() - 1 - hx);
+      base_[k] =
+          int64_t(iy - hx) * w + (ix - hx);  // the (-hx, -hx) corner of the translation window
     }
     float* g = &grid_[size_t(it) * plane];
     for (size_t j = 0; j < arcs.size(); ++j) {
@@ -197,7 +215,8 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
   for (size_t i = 0; i < grid_.size(); ++i) {
     const double wgt = std::exp(double(grid_[i]) - top);
     if (wgt < 1e-9) continue;
-    const Eigen::Vector3d o(double(int32_t(i % size_t(nx)) - hx) * res, double(int32_t((i / size_t(nx)) % size_t(nx)) - hx) * res,
+    const Eigen::Vector3d o(double(int32_t(i % size_t(nx)) - hx) * res,
+                            double(int32_t((i / size_t(nx)) % size_t(nx)) - hx) * res,
                             double(int32_t(i / plane) - ht) * dth);
     mass += wgt;
     mean += wgt * o;
@@ -208,7 +227,8 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
   cov(0, 0) += res * res / 12.0;
   cov(1, 1) += res * res / 12.0;
   cov(2, 2) += dth * dth / 12.0;
-  const int32_t bt = int32_t(best / plane), by = int32_t((best / size_t(nx)) % size_t(nx)), bx = int32_t(best % size_t(nx));
+  const int32_t bt = int32_t(best / plane), by = int32_t((best / size_t(nx)) % size_t(nx)),
+                bx = int32_t(best % size_t(nx));
   const Pose2 grid_pose{prior.x_m + (bx - hx) * res, prior.y_m + (by - hx) * res,
                         geo::wrap_rad(prior.theta_rad + (bt - ht) * dth)};
   const Pose2 refined = refine(field, arcs, grid_pose);
@@ -238,7 +258,8 @@ MatchResult ScanMatcher::match(const DistanceField& field, const std::vector<Arc
   const Eigen::Matrix2d v = eig.eigenvectors();
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
   c.topLeftCorner<2, 2>() = v * lam.asDiagonal() * v.transpose();
-  const double var_th = std::max(cov(2, 2), cfg_.sigma_floor_theta_rad * cfg_.sigma_floor_theta_rad) * cfg_.cov_scale;
+  const double var_th =
+      std::max(cov(2, 2), cfg_.sigma_floor_theta_rad * cfg_.sigma_floor_theta_rad) * cfg_.cov_scale;
   c(2, 2) = theta_free ? cfg_.unobserved_var_rad2 : var_th;
   if (!major_free && !theta_free) {
     // Keep the position-heading correlation of a well-conditioned match (scaled alike).

@@ -46,11 +46,14 @@ constexpr ExecutorConfig square_executor() {
 constexpr ExecutorConfig kSquareExecutor = square_executor();
 #endif  // HM_CFG_APP_SQUARE
 
-void feed_watchdog(void* /*ctx*/) { hal::watchdog_feed(); }
+void feed_watchdog(void* /*ctx*/) {
+  hal::watchdog_feed();
+}
 
 #if HM_CFG_APP_SQUARE
 WheelTarget square_segment(uint8_t i) {
-  return (i & 1u) == 0 ? straight_counts(kOdoParams, kSquareSideMm) : turn_counts(kOdoParams, kBamQuarterTurn);
+  return (i & 1u) == 0 ? straight_counts(kOdoParams, kSquareSideMm)
+                       : turn_counts(kOdoParams, kBamQuarterTurn);
 }
 
 // Square demo: keeps the executor's queue topped up and returns its duties; ends in Idle.
@@ -88,8 +91,8 @@ void task_sense(void* /*ctx*/, uint32_t now_ms) {
 #if HM_CFG_APP_LANDMARK
   const PoseMm p = current_pose();
   LandmarkCorrection corr;
-  const LandmarkEvent ev =
-      a.landmark.update(hal::adc_get(hal::AdcChannel::Ground), p.x_mm, p.y_mm, p.heading_bam, &corr);
+  const LandmarkEvent ev = a.landmark.update(hal::adc_get(hal::AdcChannel::Ground), p.x_mm, p.y_mm,
+                                             p.heading_bam, &corr);
   if (ev == LandmarkEvent::Corrected) {
     Pose pose = a.odo.pose();
     const int32_t delta_q8 = corr.delta_mm * 256;
@@ -108,12 +111,17 @@ void task_sense(void* /*ctx*/, uint32_t now_ms) {
 
 DriveMode drive_mode_of(uint8_t robot_mode) {
   switch (static_cast<proto::RobotMode>(robot_mode)) {
-    case proto::RobotMode::Manual: return DriveMode::Manual;
-    case proto::RobotMode::Explore: return DriveMode::Explore;
-    case proto::RobotMode::Goal: return DriveMode::Goal;
-    case proto::RobotMode::Light: return DriveMode::Light;
+    case proto::RobotMode::Manual:
+      return DriveMode::Manual;
+    case proto::RobotMode::Explore:
+      return DriveMode::Explore;
+    case proto::RobotMode::Goal:
+      return DriveMode::Goal;
+    case proto::RobotMode::Light:
+      return DriveMode::Light;
     case proto::RobotMode::Idle:
-    case proto::RobotMode::Square: break;
+    case proto::RobotMode::Square:
+      break;
   }
   return DriveMode::Stop;
 }
@@ -170,9 +178,10 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   a.enc.set_motor_direction(m.left_duty, m.right_duty);
   a.status.motors = m;
   a.status.mode = mode;
-  a.status.winner = a.arb.winner() == kNoProcess || a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)
-                        ? BehaviourId::Count
-                        : static_cast<BehaviourId>(a.arb.winner());
+  a.status.winner =
+      a.arb.winner() == kNoProcess || a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)
+          ? BehaviourId::Count
+          : static_cast<BehaviourId>(a.arb.winner());
 
   if (in.goal_valid && a.bst.goal_reached && a.bst.goal_seq == a.goal_seq) {
     post_event(proto::EventId::GoalReached, a.wp_index);
@@ -190,9 +199,13 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   }
 }
 
-void task_grid(void* /*ctx*/, uint32_t /*now_ms*/) { map_follow_and_vfh(); }
+void task_grid(void* /*ctx*/, uint32_t /*now_ms*/) {
+  map_follow_and_vfh();
+}
 
-void task_map_tx(void* /*ctx*/, uint32_t /*now_ms*/) { map_tx(); }
+void task_map_tx(void* /*ctx*/, uint32_t /*now_ms*/) {
+  map_tx();
+}
 
 void task_telemetry(void* /*ctx*/, uint32_t now_ms) {
   App& a = g_app;
@@ -241,10 +254,12 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   for (uint8_t i = 0; i < kRangeSlots; ++i) {
     a.range_mm[i] = kRangeNoEcho;
     a.range_ms[i] = 0;
-    a.bearing_bam[i] = kSonarSweep ? static_cast<int16_t>(static_cast<int32_t>(kSweepScheduleDefaults.sweep_min_bam) +
-                                                          static_cast<int32_t>(i) * kSweepScheduleDefaults.sweep_step_bam)
-                                   : static_cast<int16_t>(static_cast<uint16_t>(
-                                         static_cast<uint32_t>(i) * 65536u / kSonarCount));
+    a.bearing_bam[i] =
+        kSonarSweep
+            ? static_cast<int16_t>(static_cast<int32_t>(kSweepScheduleDefaults.sweep_min_bam) +
+                                   static_cast<int32_t>(i) * kSweepScheduleDefaults.sweep_step_bam)
+            : static_cast<int16_t>(
+                  static_cast<uint16_t>(static_cast<uint32_t>(i) * 65536u / kSonarCount));
   }
   a.enc = EncoderTracker(kEncoderQuadrature);
   hal::EncoderCounts raw;
@@ -300,7 +315,8 @@ Status apply_pose_correction(const proto::PoseCorrection& c) {
     Pose now = a.odo.pose();
     now.x_mm_q8 += (c.x_mm - pose_x_mm(s.pose)) * 256;
     now.y_mm_q8 += (c.y_mm - pose_y_mm(s.pose)) * 256;
-    now.heading_bam32 += static_cast<uint32_t>(static_cast<uint16_t>(c.heading_bam - heading_bam(s.pose))) << 16;
+    now.heading_bam32 +=
+        static_cast<uint32_t>(static_cast<uint16_t>(c.heading_bam - heading_bam(s.pose))) << 16;
     a.odo.set_pose(now);
     map_after_pose_jump();
     // Later snapshots are now inconsistent with the corrected pose.
@@ -396,7 +412,9 @@ Status app_set_landmarks(const Landmark* table, uint8_t count) {
 #endif
 }
 
-const AppStatus& app_status() { return g_app.status; }
+const AppStatus& app_status() {
+  return g_app.status;
+}
 
 }  // namespace app
 }  // namespace hm

@@ -111,47 +111,68 @@ void on_frame(const proto::Frame& f) {
   bool ok = true;
   switch (f.type) {
     case proto::MsgType::HelloRequest:
-      ok = handle<proto::HelloRequest>(f, [](const proto::HelloRequest&) {
-        send_hello();
-        return Status::Ok;
-      }, false);
+      ok = handle<proto::HelloRequest>(
+          f,
+          [](const proto::HelloRequest&) {
+            send_hello();
+            return Status::Ok;
+          },
+          false);
       break;
-    case proto::MsgType::Goal: ok = handle<proto::Goal>(f, on_goal, true); break;
-    case proto::MsgType::Waypoints: ok = handle<proto::Waypoints>(f, on_waypoints, true); break;
-    case proto::MsgType::Velocity: ok = handle<proto::Velocity>(f, on_velocity, false); break;
+    case proto::MsgType::Goal:
+      ok = handle<proto::Goal>(f, on_goal, true);
+      break;
+    case proto::MsgType::Waypoints:
+      ok = handle<proto::Waypoints>(f, on_waypoints, true);
+      break;
+    case proto::MsgType::Velocity:
+      ok = handle<proto::Velocity>(f, on_velocity, false);
+      break;
     case proto::MsgType::Mode:
-      ok = handle<proto::Mode>(f, [](const proto::Mode& m) { return set_robot_mode(m.mode); }, true);
+      ok = handle<proto::Mode>(
+          f, [](const proto::Mode& m) { return set_robot_mode(m.mode); }, true);
       break;
     case proto::MsgType::PoseCorrection:
       ok = handle<proto::PoseCorrection>(f, apply_pose_correction, true);
       break;
 #if HM_CFG_APP_DELTAS
     case proto::MsgType::MapSnapshotRequest:
-      ok = handle<proto::MapSnapshotRequest>(f, [](const proto::MapSnapshotRequest&) {
-        g_app.deltas.invalidate_all(grid());
-        return Status::Ok;
-      }, true);
+      ok = handle<proto::MapSnapshotRequest>(
+          f,
+          [](const proto::MapSnapshotRequest&) {
+            g_app.deltas.invalidate_all(grid());
+            return Status::Ok;
+          },
+          true);
       break;
 #endif
 #if HM_CFG_APP_GRID
     case proto::MsgType::StripAck:
-      ok = handle<proto::StripAck>(f, [](const proto::StripAck& s) {
-        g_app.strips.ack(s.strip_seq);
-        return Status::Ok;
-      }, false);
+      ok = handle<proto::StripAck>(
+          f,
+          [](const proto::StripAck& s) {
+            g_app.strips.ack(s.strip_seq);
+            return Status::Ok;
+          },
+          false);
       break;
 #endif
 #if HM_CFG_APP_STRIP_RESTORE
-    case proto::MsgType::StripRestore: ok = handle<proto::StripRestore>(f, on_strip_restore, true); break;
+    case proto::MsgType::StripRestore:
+      ok = handle<proto::StripRestore>(f, on_strip_restore, true);
+      break;
 #endif
     case proto::MsgType::Ping:
-      ok = handle<proto::Ping>(f, [](const proto::Ping& p) {
-        proto::Pong pong;
-        pong.token = p.token;
-        pong.time_ms = g_app.now_ms;
-        link_send(pong);
-        return Status::Ok;
-      }, false);
+      ok = handle<proto::Ping>(
+          f,
+          [](const proto::Ping& p) {
+            proto::Pong pong;
+            pong.token = p.token;
+            pong.time_ms = g_app.now_ms;
+            link_send(pong);
+            return Status::Ok;
+          },
+          false);
       break;
     default:
       ok = false;  // a firmware -> bridge type coming back: echo or crossed wires
@@ -229,8 +250,10 @@ bool send_mounts_if_due() {
   m.origin_x_mm = kSonarOriginXMm;
   m.origin_y_mm = kSonarOriginYMm;
   m.radius_mm = kSonarRingMm;
-  m.first_bearing_bam = kSonarSweep ? static_cast<uint16_t>(kSweepScheduleDefaults.sweep_min_bam) : 0u;
-  m.step_bam = kSonarSweep ? kSweepScheduleDefaults.sweep_step_bam : static_cast<uint16_t>(65536u / kSonarCount);
+  m.first_bearing_bam =
+      kSonarSweep ? static_cast<uint16_t>(kSweepScheduleDefaults.sweep_min_bam) : 0u;
+  m.step_bam = kSonarSweep ? kSweepScheduleDefaults.sweep_step_bam
+                           : static_cast<uint16_t>(65536u / kSonarCount);
   a.mounts_due = !link_send(m);
   return !a.mounts_due;
 }
@@ -247,19 +270,34 @@ void send_telemetry() {
   const WheelCounts tot = a.enc.total();
   t.enc_left_counts = tot.left;
   t.enc_right_counts = tot.right;
-  t.motor_left_permille = static_cast<int16_t>(div_round_i32(static_cast<int32_t>(a.status.motors.left_duty) * 1000, kMotorDutyMax));
-  t.motor_right_permille = static_cast<int16_t>(div_round_i32(static_cast<int32_t>(a.status.motors.right_duty) * 1000, kMotorDutyMax));
+  t.motor_left_permille = static_cast<int16_t>(
+      div_round_i32(static_cast<int32_t>(a.status.motors.left_duty) * 1000, kMotorDutyMax));
+  t.motor_right_permille = static_cast<int16_t>(
+      div_round_i32(static_cast<int32_t>(a.status.motors.right_duty) * 1000, kMotorDutyMax));
   switch (a.status.winner) {
-    case BehaviourId::Collision: t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Escape); break;
-    case BehaviourId::Avoid: t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Avoid); break;
-    case BehaviourId::Goal: t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::GoalSeek); break;
-    case BehaviourId::Light: t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Light); break;
-    case BehaviourId::Wander: t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Wander); break;
-    case BehaviourId::Manual: t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Manual); break;
+    case BehaviourId::Collision:
+      t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Escape);
+      break;
+    case BehaviourId::Avoid:
+      t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Avoid);
+      break;
+    case BehaviourId::Goal:
+      t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::GoalSeek);
+      break;
+    case BehaviourId::Light:
+      t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Light);
+      break;
+    case BehaviourId::Wander:
+      t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Wander);
+      break;
+    case BehaviourId::Manual:
+      t.behaviour_id = static_cast<uint8_t>(proto::BehaviourId::Manual);
+      break;
     default:
-      t.behaviour_id = static_cast<uint8_t>(a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)
-                                                ? proto::BehaviourId::Square
-                                                : proto::BehaviourId::None);
+      t.behaviour_id =
+          static_cast<uint8_t>(a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)
+                                   ? proto::BehaviourId::Square
+                                   : proto::BehaviourId::None);
       break;
   }
   t.mode = a.robot_mode;
@@ -277,13 +315,16 @@ void send_telemetry() {
   if (dt_ms > 0 && dt_ms < 10000u) {
     const int32_t dx_mm = round_shift_i32(now.x_mm_q8 - a.telemetry_pose.x_mm_q8, 8);
     const int32_t dy_mm = round_shift_i32(now.y_mm_q8 - a.telemetry_pose.y_mm_q8, 8);
-    const int32_t along_mm = mul_q15(dx_mm, cos_q15(p.heading_bam)) + mul_q15(dy_mm, sin_q15(p.heading_bam));
+    const int32_t along_mm =
+        mul_q15(dx_mm, cos_q15(p.heading_bam)) + mul_q15(dy_mm, sin_q15(p.heading_bam));
     const int32_t dh_bam = bam_diff(p.heading_bam, heading_bam(a.telemetry_pose));
     const int32_t dt = static_cast<int32_t>(dt_ms);
-    t.v_mm_s = static_cast<int16_t>(clamp<int32_t>(div_round_i32(along_mm * 1000, dt), -32767, 32767));
+    t.v_mm_s =
+        static_cast<int16_t>(clamp<int32_t>(div_round_i32(along_mm * 1000, dt), -32767, 32767));
     // bam -> mrad: * 2 pi * 1000 / 65536 = * 6283 / 65536; then per second.
     const int32_t dh_mrad = div_round_i32(dh_bam * 6283, 65536);
-    t.omega_mrad_s = static_cast<int16_t>(clamp<int32_t>(div_round_i32(dh_mrad * 1000, dt), -32767, 32767));
+    t.omega_mrad_s =
+        static_cast<int16_t>(clamp<int32_t>(div_round_i32(dh_mrad * 1000, dt), -32767, 32767));
   }
   a.telemetry_pose = now;
   a.telemetry_ms = a.now_ms;
@@ -303,7 +344,8 @@ void send_status_log(uint16_t event_id, int32_t value) {
   s.rejected_readings = a.status.sonar_rejected;
   s.rx_crc_errors = c.crc_errors;
   s.rx_seq_gaps = c.seq_gaps;
-  s.rx_framing_errors = static_cast<uint16_t>(c.oversize_frames + c.framing_errors + c.version_errors);
+  s.rx_framing_errors =
+      static_cast<uint16_t>(c.oversize_frames + c.framing_errors + c.version_errors);
   s.tx_dropped_frames = a.status.tx_dropped;
   link_send(s);
 }

@@ -32,7 +32,8 @@ Status strip_sink(void* /*ctx*/, const EvictedStrip& strip) {
 SonarMount mount_for(int16_t bearing_bam) {
   const bam16_t a = static_cast<bam16_t>(bearing_bam);
   return make_sonar_mount(static_cast<int16_t>(kSonarOriginXMm + mul_q15(kSonarRingMm, cos_q15(a))),
-                          static_cast<int16_t>(kSonarOriginYMm + mul_q15(kSonarRingMm, sin_q15(a))), a);
+                          static_cast<int16_t>(kSonarOriginYMm + mul_q15(kSonarRingMm, sin_q15(a))),
+                          a);
 }
 
 #endif  // HM_CFG_APP_GRID
@@ -52,7 +53,9 @@ uint8_t slot_of(const BearingReading& r) {
 }  // namespace
 
 #if HM_CFG_APP_GRID
-GridView& grid() { return g_view; }
+GridView& grid() {
+  return g_view;
+}
 #endif
 
 void map_init(uint32_t now_us) {
@@ -175,19 +178,23 @@ void map_follow_and_vfh() {
   const int16_t mid_y = static_cast<int16_t>(g_view.origin_y() + kGridH / 2);
   int16_t nx = g_view.origin_x();
   int16_t ny = g_view.origin_y();
-  if (cx > mid_x + kFollowSlackCells) nx = static_cast<int16_t>(nx + (cx - mid_x - kFollowSlackCells));
-  if (cx < mid_x - kFollowSlackCells) nx = static_cast<int16_t>(nx - (mid_x - kFollowSlackCells - cx));
-  if (cy > mid_y + kFollowSlackCells) ny = static_cast<int16_t>(ny + (cy - mid_y - kFollowSlackCells));
-  if (cy < mid_y - kFollowSlackCells) ny = static_cast<int16_t>(ny - (mid_y - kFollowSlackCells - cy));
+  if (cx > mid_x + kFollowSlackCells)
+    nx = static_cast<int16_t>(nx + (cx - mid_x - kFollowSlackCells));
+  if (cx < mid_x - kFollowSlackCells)
+    nx = static_cast<int16_t>(nx - (mid_x - kFollowSlackCells - cx));
+  if (cy > mid_y + kFollowSlackCells)
+    ny = static_cast<int16_t>(ny + (cy - mid_y - kFollowSlackCells));
+  if (cy < mid_y - kFollowSlackCells)
+    ny = static_cast<int16_t>(ny - (mid_y - kFollowSlackCells - cy));
   // Backpressure: every evicted column or row needs a free slot in the strip queue (it is the only
   // copy of those cells until the bridge acknowledges it), so a scroll waits while the link is
   // behind. Only when the robot comes within kForceScrollMarginCells of the window's edge does it
   // scroll anyway, dropping the oldest strips (reported), so that the map around the robot stays
   // live even when the link is dead.
   const int16_t evict_x = static_cast<int16_t>(nx > g_view.origin_x() ? nx - g_view.origin_x()
-                                                                       : g_view.origin_x() - nx);
+                                                                      : g_view.origin_x() - nx);
   const int16_t evict_y = static_cast<int16_t>(ny > g_view.origin_y() ? ny - g_view.origin_y()
-                                                                       : g_view.origin_y() - ny);
+                                                                      : g_view.origin_y() - ny);
   const int16_t free_slots = static_cast<int16_t>(kStripQueueLen - a.strips.size());
   if ((evict_x != 0 || evict_y != 0) && evict_x + evict_y > free_slots) {
     const int16_t ex = static_cast<int16_t>(cx - g_view.origin_x());
@@ -217,7 +224,8 @@ void map_follow_and_vfh() {
   // VFH toward the waypoint when there is one, else straight on.
   bam16_t target = p.heading_bam;
   if (a.wp_index < a.wp_count) {
-    target = atan2_bam(a.waypoints[a.wp_index].y_mm - p.y_mm, a.waypoints[a.wp_index].x_mm - p.x_mm);
+    target =
+        atan2_bam(a.waypoints[a.wp_index].y_mm - p.y_mm, a.waypoints[a.wp_index].x_mm - p.x_mm);
   }
   VfhResult res;
   const Status s = a.vfh.evaluate(g_view, cx, cy, target, p.heading_bam, kDefaultVfhParams, res);

@@ -26,9 +26,11 @@ namespace hm {
 namespace app {
 
 /// Latest-range slots the behaviours see: one per ring sensor, or one per sweep step.
-constexpr uint8_t kSweepSlots = static_cast<uint8_t>(
-    (static_cast<int32_t>(kSweepScheduleDefaults.sweep_max_bam) - kSweepScheduleDefaults.sweep_min_bam) /
-        kSweepScheduleDefaults.sweep_step_bam + 1);
+constexpr uint8_t kSweepSlots =
+    static_cast<uint8_t>((static_cast<int32_t>(kSweepScheduleDefaults.sweep_max_bam) -
+                          kSweepScheduleDefaults.sweep_min_bam) /
+                             kSweepScheduleDefaults.sweep_step_bam +
+                         1);
 constexpr uint8_t kRangeSlots = kSonarSweep ? kSweepSlots : kSonarCount;
 /// A range slot older than this reads as "no echo" (a dead sonar must not keep a stale obstacle).
 constexpr uint16_t kRangeMaxAgeMs = 500;
@@ -80,7 +82,7 @@ struct App {
   uint32_t odo_ms;  // now_ms of the last odometry update: the time telemetry poses are valid at
   uint16_t us_acc;
   uint16_t worst_tick_us;
-  uint32_t overrun_event_ms;   // time of the last LoopOverrun event
+  uint32_t overrun_event_ms;  // time of the last LoopOverrun event
 
   // --- link
   proto::FrameDecoder<kRxFrameBytes> rx;
@@ -88,11 +90,11 @@ struct App {
   uint8_t tx_buf[kTxFrameBytes];
   uint32_t last_rx_ms;
   BootInfo boot;
-  bool mounts_due;             // the SonarMounts after the last Hello are still to be sent
+  bool mounts_due;  // the SonarMounts after the last Hello are still to be sent
 
   // --- commands
-  uint8_t robot_mode;          // proto::RobotMode as commanded
-  MotorCmd manual;             // from Velocity
+  uint8_t robot_mode;  // proto::RobotMode as commanded
+  MotorCmd manual;     // from Velocity
   uint32_t manual_until_ms;
   proto::Waypoint waypoints[kMaxWaypoints];
   uint8_t wp_count;
@@ -102,11 +104,11 @@ struct App {
 #if HM_CFG_APP_SQUARE
   // --- closed-loop wheel motion: the square demo (RobotMode::Square) and a goal's final turn
   MotionExecutor motion;
-  uint8_t square_next;         // next segment of the square to queue (kSquareSegments = done)
-  bool final_turn;             // turning in place to the goal's heading
-  bool goal_has_heading;       // the current Goal asks for a final heading ...
-  bam16_t goal_heading_bam;    // ... this one
-  WheelCounts control_delta;   // wheel counts since the last control tick
+  uint8_t square_next;        // next segment of the square to queue (kSquareSegments = done)
+  bool final_turn;            // turning in place to the goal's heading
+  bool goal_has_heading;      // the current Goal asks for a final heading ...
+  bam16_t goal_heading_bam;   // ... this one
+  WheelCounts control_delta;  // wheel counts since the last control tick
 #endif
 
   // --- control
@@ -121,7 +123,7 @@ struct App {
   Odometry odo;
   PoseSnap history[kPoseHistory];
   uint8_t history_next;
-  Pose telemetry_pose;         // pose and time of the previous Telemetry (speed estimate)
+  Pose telemetry_pose;  // pose and time of the previous Telemetry (speed estimate)
   uint32_t telemetry_ms;
 #if HM_CFG_APP_LANDMARK
   Landmark landmarks[kMaxLandmarks];
@@ -131,7 +133,7 @@ struct App {
   // --- sonar and map
   SonarScheduler sonar;
   SonarStats sonar_stats;
-  ScanBatch scan;              // readings waiting for the next SonarScan
+  ScanBatch scan;  // readings waiting for the next SonarScan
 #if HM_CFG_APP_VFH
   Vfh vfh;
 #endif
@@ -176,7 +178,9 @@ bool link_send(const M& m) {
   return link_write(wire_bytes);
 }
 /// True when the UART tx buffer can take a frame of the largest size the app sends.
-inline bool link_has_room() { return hal::uart_tx_free() >= kTxFrameBytes; }
+inline bool link_has_room() {
+  return hal::uart_tx_free() >= kTxFrameBytes;
+}
 /// Sends Hello and marks the SonarMounts that go with it due (sent at once when the UART has room).
 void send_hello();
 /// Sends the SonarMounts when due and the UART has room for a largest frame. Returns false while

@@ -25,17 +25,20 @@ void DeltaTracker::on_scroll(const GridView& grid, int16_t old_x, int16_t old_y)
   for (int32_t k = 0; k < abs32(dx); ++k) {
     const int32_t x = dx > 0 ? grid.origin_x() + kGridW - 1 - k : grid.origin_x() + k;
     const uint8_t bx = static_cast<uint8_t>(grid.phys_x(static_cast<int16_t>(x)) / kDeltaBlockW);
-    for (uint8_t by = 0; by < kDeltaBlocksY; ++by) mark(static_cast<uint16_t>(by * kDeltaBlocksX + bx));
+    for (uint8_t by = 0; by < kDeltaBlocksY; ++by)
+      mark(static_cast<uint16_t>(by * kDeltaBlocksX + bx));
   }
   for (int32_t k = 0; k < abs32(dy); ++k) {
     const int32_t y = dy > 0 ? grid.origin_y() + kGridH - 1 - k : grid.origin_y() + k;
     const uint8_t by = static_cast<uint8_t>(grid.phys_y(static_cast<int16_t>(y)) / kDeltaBlockH);
-    for (uint8_t bx = 0; bx < kDeltaBlocksX; ++bx) mark(static_cast<uint16_t>(by * kDeltaBlocksX + bx));
+    for (uint8_t bx = 0; bx < kDeltaBlocksX; ++bx)
+      mark(static_cast<uint16_t>(by * kDeltaBlocksX + bx));
   }
 }
 
 void DeltaTracker::invalidate_all(const GridView& grid) {
-  for (uint16_t b = 0; b < kDeltaBlocks; ++b) sums_[b] = static_cast<DeltaSum>(~stored_sum(block_sum(grid, b)));
+  for (uint16_t b = 0; b < kDeltaBlocks; ++b)
+    sums_[b] = static_cast<DeltaSum>(~stored_sum(block_sum(grid, b)));
 }
 
 uint16_t DeltaTracker::block_sum(const GridView& grid, uint16_t b) {
@@ -43,7 +46,8 @@ uint16_t DeltaTracker::block_sum(const GridView& grid, uint16_t b) {
   const uint8_t by = static_cast<uint8_t>(b / kDeltaBlocksX);
   uint16_t h = 0;
   for (uint8_t r = 0; r < kDeltaBlockH; ++r) {
-    const uint8_t* row = grid.row(static_cast<uint8_t>(by * kDeltaBlockH + r)) + bx * (kDeltaBlockW / 2u);
+    const uint8_t* row =
+        grid.row(static_cast<uint8_t>(by * kDeltaBlockH + r)) + bx * (kDeltaBlockW / 2u);
     for (uint8_t k = 0; k < kDeltaBlockW / 2u; ++k) {
       h = static_cast<uint16_t>(static_cast<uint16_t>(h << 5) - h + row[k]);  // h * 31 + byte
     }
@@ -75,7 +79,8 @@ bool DeltaTracker::next_delta(const GridView& grid, uint16_t max_blocks, proto::
       for (uint8_t c = 0; c < kDeltaBlockW; ++c) {
         const uint8_t px = static_cast<uint8_t>(bx * kDeltaBlockW + c);
         const uint8_t byte = row[px >> 1];
-        const uint8_t code = (px & 1u) ? static_cast<uint8_t>(byte >> 4) : static_cast<uint8_t>(byte & 0x0Fu);
+        const uint8_t code =
+            (px & 1u) ? static_cast<uint8_t>(byte >> 4) : static_cast<uint8_t>(byte & 0x0Fu);
         if (!code_observed(code)) continue;
         const uint16_t wx = static_cast<uint16_t>(px >= px0 ? px - px0 : px + kGridW - px0);
         proto::CellValue& cv = out->cells[out->count++];

@@ -22,8 +22,8 @@ Status StripQueue::push(const EvictedStrip& s, uint16_t* dropped_seq) {
   for (uint8_t i = 0; i < kStripQueueLen; ++i) {
     if (!q_[i].used) {
       if (slot == kStripQueueLen) slot = i;
-    } else if (!q_[oldest].used ||
-               static_cast<uint16_t>(next_seq_ - q_[i].seq) > static_cast<uint16_t>(next_seq_ - q_[oldest].seq)) {
+    } else if (!q_[oldest].used || static_cast<uint16_t>(next_seq_ - q_[i].seq) >
+                                       static_cast<uint16_t>(next_seq_ - q_[oldest].seq)) {
       oldest = i;
     }
   }

@@ -21,7 +21,8 @@
 
 // --- Mapping core (HIMM grid, sonar rays, VFH; see mcu/core/docs/grid.md) ---
 /// Active window 80 x 80 cells of 50 mm (4 m square): 3200 B of cells + 16 B bookkeeping (the
-/// firmware app needs ~2.4 KB more static RAM; 96 x 96 = 4608 B would break the 1 KB stack reserve).
+/// firmware app needs ~2.4 KB more static RAM; 96 x 96 = 4608 B would break the 1 KB stack
+/// reserve).
 #define HM_CFG_GRID_W 80
 #define HM_CFG_GRID_H 80
 #define HM_CFG_GRID_CELL_MM 50

@@ -8,7 +8,8 @@ namespace hm {
 uint8_t prioritize(const Process* procs, uint8_t count, MotorCmd* out) {
   uint8_t best = kNoProcess;
   for (uint8_t i = 0; i < count; ++i) {
-    if (procs[i].enabled && (best == kNoProcess || procs[i].priority > procs[best].priority)) best = i;
+    if (procs[i].enabled && (best == kNoProcess || procs[i].priority > procs[best].priority))
+      best = i;
   }
   *out = best == kNoProcess ? MotorCmd{0, 0} : procs[best].output;
   return best;

@@ -52,7 +52,8 @@ void collision_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint3
     *out = MotorCmd{d, d};
   } else {
     const int16_t t = clamp_duty(cfg.turn_duty);
-    *out = st.turn_left ? MotorCmd{static_cast<int16_t>(-t), t} : MotorCmd{t, static_cast<int16_t>(-t)};
+    *out = st.turn_left ? MotorCmd{static_cast<int16_t>(-t), t}
+                        : MotorCmd{t, static_cast<int16_t>(-t)};
   }
 }
 
@@ -78,17 +79,18 @@ void avoid_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t 
   *enabled = true;
   const int32_t depth_mm = max_of(left_push, right_push);
   // Slow down the deeper the obstacle reaches: full cruise at the band's edge, half at contact.
-  const int16_t base = clamp_duty(cfg.cruise_duty -
-                                  static_cast<int32_t>(cfg.cruise_duty) * depth_mm /
-                                                  (2 * static_cast<int32_t>(cfg.avoid_mm)));
+  const int16_t base =
+      clamp_duty(cfg.cruise_duty - static_cast<int32_t>(cfg.cruise_duty) * depth_mm /
+                                       (2 * static_cast<int32_t>(cfg.avoid_mm)));
   if (in.vfh_valid) {
     *out = steer_duty(base, bam_diff(in.vfh_heading_bam, in.heading_bam), cfg.steer_duty);
     return;
   }
   // Veer away from the side that is pushed harder, by up to a quarter turn's worth of steering.
   const int32_t veer_bam = (right_push - left_push) * kBamQuarterTurn / cfg.avoid_mm;
-  *out = steer_duty(base, static_cast<int16_t>(clamp<int32_t>(veer_bam, -kBamQuarterTurn, kBamQuarterTurn)),
-                    cfg.steer_duty);
+  *out = steer_duty(
+      base, static_cast<int16_t>(clamp<int32_t>(veer_bam, -kBamQuarterTurn, kBamQuarterTurn)),
+      cfg.steer_duty);
 }
 
 // Goal seeking: turn toward the waypoint (or the VFH direction) and drive, slowing near it.
@@ -104,7 +106,8 @@ void goal_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t /
   }
   const int32_t dx_mm = clamp<int32_t>(in.goal_x_mm - in.x_mm, -30000, 30000);
   const int32_t dy_mm = clamp<int32_t>(in.goal_y_mm - in.y_mm, -30000, 30000);
-  const uint32_t dist_mm = isqrt_u32(static_cast<uint32_t>(dx_mm * dx_mm) + static_cast<uint32_t>(dy_mm * dy_mm));
+  const uint32_t dist_mm =
+      isqrt_u32(static_cast<uint32_t>(dx_mm * dx_mm) + static_cast<uint32_t>(dy_mm * dy_mm));
   if (dist_mm <= cfg.goal_reach_mm) {
     st.goal_reached = true;
     *enabled = false;
@@ -115,7 +118,8 @@ void goal_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t /
   const int16_t err_bam = bam_diff(want_bam, in.heading_bam);
   if (abs32(err_bam) > static_cast<int32_t>(cfg.goal_pivot_bam)) {
     const int16_t t = clamp_duty(cfg.turn_duty);
-    *out = err_bam > 0 ? MotorCmd{static_cast<int16_t>(-t), t} : MotorCmd{t, static_cast<int16_t>(-t)};
+    *out =
+        err_bam > 0 ? MotorCmd{static_cast<int16_t>(-t), t} : MotorCmd{t, static_cast<int16_t>(-t)};
     return;
   }
   int32_t base = cfg.cruise_duty;

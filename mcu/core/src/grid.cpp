@@ -33,11 +33,14 @@ void GridView::update_base() {
   base_y_mm_ = (static_cast<int32_t>(oy_) - static_cast<int32_t>(kRayMarginCells)) * kGridCellMm;
 }
 
-void GridView::clear() { memset(cells_, 0, bytes()); }
+void GridView::clear() {
+  memset(cells_, 0, bytes());
+}
 
 uint8_t GridView::get_phys(uint8_t px, uint8_t py) const {
   const uint8_t b = row(py)[px >> 1];
-  return static_cast<uint8_t>((px & 1u) ? static_cast<uint8_t>(b >> 4) : static_cast<uint8_t>(b & 0x0Fu));
+  return static_cast<uint8_t>((px & 1u) ? static_cast<uint8_t>(b >> 4)
+                                        : static_cast<uint8_t>(b & 0x0Fu));
 }
 
 void GridView::set_phys(uint8_t px, uint8_t py, uint8_t code) {
@@ -163,11 +166,14 @@ Status GridView::scroll_to(int16_t new_x, int16_t new_y, StripSink sink, void* c
 }
 
 Status GridView::restore_strip(const EvictedStrip& strip) {
-  if (strip.axis > kStripAlongY || strip.len == 0 || strip.len > kGridMaxEdge) return Status::Invalid;
+  if (strip.axis > kStripAlongY || strip.len == 0 || strip.len > kGridMaxEdge)
+    return Status::Invalid;
   bool inside = false;
   for (uint8_t i = 0; i < strip.len; ++i) {
-    const int16_t x = static_cast<int16_t>(strip.axis == kStripAlongX ? strip.x0_cells + i : strip.x0_cells);
-    const int16_t y = static_cast<int16_t>(strip.axis == kStripAlongY ? strip.y0_cells + i : strip.y0_cells);
+    const int16_t x =
+        static_cast<int16_t>(strip.axis == kStripAlongX ? strip.x0_cells + i : strip.x0_cells);
+    const int16_t y =
+        static_cast<int16_t>(strip.axis == kStripAlongY ? strip.y0_cells + i : strip.y0_cells);
     if (!contains(x, y)) continue;
     inside = true;
     const uint8_t px = phys_x(x);
@@ -200,8 +206,9 @@ Status GridView::grow(int16_t x, int16_t y) {
   for (int8_t dy = -1; dy <= 1; ++dy) {
     for (int8_t dx = -1; dx <= 1; ++dx) {
       if (dx == 0 && dy == 0) continue;
-      sum_cv = static_cast<uint16_t>(sum_cv + count_from_code(code_at(static_cast<int16_t>(x + dx),
-                                                                      static_cast<int16_t>(y + dy))));
+      sum_cv =
+          static_cast<uint16_t>(sum_cv + count_from_code(code_at(static_cast<int16_t>(x + dx),
+                                                                 static_cast<int16_t>(y + dy))));
     }
   }
   const uint8_t px = phys_x(x);
@@ -212,7 +219,9 @@ Status GridView::grow(int16_t x, int16_t y) {
 }
 
 namespace {
-inline uint32_t fnv1a(uint32_t h, uint8_t b) { return (h ^ b) * 16777619u; }
+inline uint32_t fnv1a(uint32_t h, uint8_t b) {
+  return (h ^ b) * 16777619u;
+}
 }  // namespace
 
 uint32_t GridView::hash() const {

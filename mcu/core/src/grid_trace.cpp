@@ -7,17 +7,25 @@ namespace {
 
 uint8_t record_len(uint8_t type) {
   switch (type) {
-    case 'P': return 11;
-    case 'S': return 5;
-    case 'D': return 1;
-    case 'V': return 3;
-    default: return 0;
+    case 'P':
+      return 11;
+    case 'S':
+      return 5;
+    case 'D':
+      return 1;
+    case 'V':
+      return 3;
+    default:
+      return 0;
   }
 }
-inline uint16_t u16_at(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
+inline uint16_t u16_at(const uint8_t* p) {
+  return static_cast<uint16_t>(p[0] | (p[1] << 8));
+}
 inline int32_t i32_at(const uint8_t* p) {
   return static_cast<int32_t>(static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
-                              (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24));
+                              (static_cast<uint32_t>(p[2]) << 16) |
+                              (static_cast<uint32_t>(p[3]) << 24));
 }
 
 }  // namespace
@@ -67,7 +75,8 @@ Status TraceReplay::record() {
     }
     case 'S': {
       const RangeSample r{u16_at(b + 2), static_cast<Status>(b[4])};
-      const Status st = sonar_update(grid_, frame_, mounts_[b[1] & 7u], r, kDefaultSonarModel, stats_);
+      const Status st =
+          sonar_update(grid_, frame_, mounts_[b[1] & 7u], r, kDefaultSonarModel, stats_);
       mix(static_cast<uint8_t>(st));
       return Status::Ok;
     }
@@ -76,8 +85,8 @@ Status TraceReplay::record() {
       return Status::Ok;
     case 'V': {
       VfhResult out{0, 0, 0, 0};
-      const Status st = vfh_.evaluate(grid_, cell_of_mm(pose_.x_mm), cell_of_mm(pose_.y_mm), u16_at(b + 1),
-                                      pose_.heading_bam, kDefaultVfhParams, out);
+      const Status st = vfh_.evaluate(grid_, cell_of_mm(pose_.x_mm), cell_of_mm(pose_.y_mm),
+                                      u16_at(b + 1), pose_.heading_bam, kDefaultVfhParams, out);
       mix(static_cast<uint8_t>(st));
       mix16(out.steer_bam);
       mix16(out.speed_mm_s);

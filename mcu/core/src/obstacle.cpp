@@ -13,8 +13,8 @@ ObstacleLevel level_of(uint16_t nearest_mm, const ObstacleThresholds& t) {
 
 }  // namespace
 
-ObstacleState classify_obstacles(const SonarMount* mounts, const RangeSample* readings, uint8_t count,
-                                 const ObstacleThresholds& t) {
+ObstacleState classify_obstacles(const SonarMount* mounts, const RangeSample* readings,
+                                 uint8_t count, const ObstacleThresholds& t) {
   uint16_t front = 0xFFFFu;
   uint16_t left = 0xFFFFu;
   uint16_t right = 0xFFFFu;

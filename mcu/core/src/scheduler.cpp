@@ -5,7 +5,9 @@
 namespace hm {
 namespace {
 
-uint16_t bump(uint16_t v) { return v == 0xFFFFu ? v : static_cast<uint16_t>(v + 1u); }
+uint16_t bump(uint16_t v) {
+  return v == 0xFFFFu ? v : static_cast<uint16_t>(v + 1u);
+}
 
 }  // namespace
 

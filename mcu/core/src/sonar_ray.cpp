@@ -96,9 +96,9 @@ inline int16_t clamp_q15(int16_t a, int16_t b) {
 
 /// Walk state.
 struct Walk {
-  uint8_t* p;           // byte holding the next cell
-  uint8_t odd;          // 1: the next cell is the high nibble
-  uint8_t r;            // Bresenham remainder (see the end of the file)
+  uint8_t* p;   // byte holding the next cell
+  uint8_t odd;  // 1: the next cell is the high nibble
+  uint8_t r;    // Bresenham remainder (see the end of the file)
   uint8_t d_major;
   uint8_t d_minor;
   uint8_t minor_left;   // minor steps until the next minor event (wrap or exit)
@@ -143,7 +143,7 @@ constexpr uint8_t kStopHi = static_cast<uint8_t>(kStopLo << 4);
 // The stop exit: with dec_stop the stop cell is decremented and counted as walked (ZH still holds
 // its phase, X its byte), else left alone; minor_left = 0 and s = 1 tell the C side. Placed after
 // an unconditional jump, so only the stop branches reach it.
-#define HM_RAY_STOP_EXIT                                                                        \
+#define HM_RAY_STOP_EXIT                                                                          \
   "7: sbrs %[e], 0     \n\trjmp 17f           \n\tlpm %[t], Z        \n\tst X, %[t]         \n\t" \
   "dec %[n]           \n\t17: clr %[ml]       \n\tinc %[s]           \n\trjmp 9f            \n\t"
 
@@ -161,8 +161,7 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
       "clr %[s]           \n\t"
       "sbrc %B[z], 0      \n\t"
       "rjmp 3f            \n\t"
-      "1: ld %A[z], X     \n\t"
-      HM_RAY_STOP_LO
+      "1: ld %A[z], X     \n\t" HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "inc %B[z]          \n\t"
@@ -170,8 +169,7 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
       "brcs 5f            \n\t"
       "2: dec %[n]        \n\t"
       "breq 9f            \n\t"
-      "3: ld %A[z], X     \n\t"
-      HM_RAY_STOP_HI
+      "3: ld %A[z], X     \n\t" HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X+, %[t]        \n\t"
       "dec %B[z]          \n\t"
@@ -179,8 +177,7 @@ uint8_t walk_x_fwd(Walk& w, uint8_t n) {
       "brcs 6f            \n\t"
       "4: dec %[n]        \n\t"
       "brne 1b            \n\t"
-      "rjmp 9f            \n\t"
-      HM_RAY_STOP_EXIT
+      "rjmp 9f            \n\t" HM_RAY_STOP_EXIT
       "5: add %[r], %[dM] \n\t"
       "add %A[p], %A[mb]  \n\t"
       "adc %B[p], %B[mb]  \n\t"
@@ -219,8 +216,7 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
       "rjmp 1f            \n\t"
       "adiw %A[p], 1      \n\t"
       "rjmp 3f            \n\t"
-      "1: ld %A[z], X     \n\t"
-      HM_RAY_STOP_LO
+      "1: ld %A[z], X     \n\t" HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "inc %B[z]          \n\t"
@@ -228,8 +224,7 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
       "brcs 5f            \n\t"
       "2: dec %[n]        \n\t"
       "breq 9f            \n\t"
-      "3: ld %A[z], -X    \n\t"
-      HM_RAY_STOP_HI
+      "3: ld %A[z], -X    \n\t" HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "dec %B[z]          \n\t"
@@ -237,8 +232,7 @@ uint8_t walk_x_back(Walk& w, uint8_t n) {
       "brcs 6f            \n\t"
       "4: dec %[n]        \n\t"
       "brne 1b            \n\t"
-      "rjmp 9f            \n\t"
-      HM_RAY_STOP_EXIT
+      "rjmp 9f            \n\t" HM_RAY_STOP_EXIT
       "5: add %[r], %[dM] \n\t"
       "add %A[p], %A[mb]  \n\t"
       "adc %B[p], %B[mb]  \n\t"
@@ -275,8 +269,7 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
       "clr %[s]           \n\t"
       "sbrc %B[z], 0      \n\t"
       "rjmp 3f            \n\t"
-      "1: ld %A[z], X     \n\t"
-      HM_RAY_STOP_LO
+      "1: ld %A[z], X     \n\t" HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -293,8 +286,7 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
       "dec %[n]           \n\t"
       "brne 3f            \n\t"
       "rjmp 9f            \n\t"
-      "3: ld %A[z], X     \n\t"
-      HM_RAY_STOP_HI
+      "3: ld %A[z], X     \n\t" HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -303,8 +295,7 @@ uint8_t walk_y_fwd(Walk& w, uint8_t n) {
       "brcs 4f            \n\t"
       "dec %[n]           \n\t"
       "brne 3b            \n\t"
-      "rjmp 9f            \n\t"
-      HM_RAY_STOP_EXIT
+      "rjmp 9f            \n\t" HM_RAY_STOP_EXIT
       "4: add %[r], %[dM] \n\t"
       "dec %B[z]          \n\t"
       "adiw %A[p], 1      \n\t"
@@ -337,8 +328,7 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
       "clr %[s]           \n\t"
       "sbrc %B[z], 0      \n\t"
       "rjmp 3f            \n\t"
-      "1: ld %A[z], X     \n\t"
-      HM_RAY_STOP_LO
+      "1: ld %A[z], X     \n\t" HM_RAY_STOP_LO
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -356,8 +346,7 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
       "dec %[n]           \n\t"
       "brne 3f            \n\t"
       "rjmp 9f            \n\t"
-      "3: ld %A[z], X     \n\t"
-      HM_RAY_STOP_HI
+      "3: ld %A[z], X     \n\t" HM_RAY_STOP_HI
       "lpm %[t], Z        \n\t"
       "st X, %[t]         \n\t"
       "add %A[p], %A[mb]  \n\t"
@@ -366,8 +355,7 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
       "brcs 4f            \n\t"
       "dec %[n]           \n\t"
       "brne 3b            \n\t"
-      "rjmp 9f            \n\t"
-      HM_RAY_STOP_EXIT
+      "rjmp 9f            \n\t" HM_RAY_STOP_EXIT
       "4: add %[r], %[dM] \n\t"
       "dec %B[z]          \n\t"
       "dec %[ml]          \n\t"
@@ -391,7 +379,9 @@ uint8_t walk_y_back(Walk& w, uint8_t n) {
 
 #else  // portable C with the same contract
 
-inline void dec_cell(uint8_t* p, uint8_t odd) { *p = odd ? kDec.hi.v[*p] : kDec.lo.v[*p]; }
+inline void dec_cell(uint8_t* p, uint8_t odd) {
+  *p = odd ? kDec.hi.v[*p] : kDec.lo.v[*p];
+}
 
 // True when the cell is at or above the clearing stop.
 inline bool stops_clear(const uint8_t* p, uint8_t odd) {
@@ -457,10 +447,18 @@ uint8_t walk_y(Walk& w, uint8_t n) {
   return n;
 }
 
-uint8_t walk_x_fwd(Walk& w, uint8_t n) { return walk_x<true>(w, n); }
-uint8_t walk_x_back(Walk& w, uint8_t n) { return walk_x<false>(w, n); }
-uint8_t walk_y_fwd(Walk& w, uint8_t n) { return walk_y<true>(w, n); }
-uint8_t walk_y_back(Walk& w, uint8_t n) { return walk_y<false>(w, n); }
+uint8_t walk_x_fwd(Walk& w, uint8_t n) {
+  return walk_x<true>(w, n);
+}
+uint8_t walk_x_back(Walk& w, uint8_t n) {
+  return walk_x<false>(w, n);
+}
+uint8_t walk_y_fwd(Walk& w, uint8_t n) {
+  return walk_y<true>(w, n);
+}
+uint8_t walk_y_back(Walk& w, uint8_t n) {
+  return walk_y<false>(w, n);
+}
 
 #endif
 
@@ -479,7 +477,9 @@ void set_minor_events(Walk& w, uint8_t steps_to_wrap, uint8_t steps_to_exit) {
 
 }  // namespace
 
-uint16_t cell_of_rel_mm(uint16_t u_mm) { return cell_div(u_mm); }
+uint16_t cell_of_rel_mm(uint16_t u_mm) {
+  return cell_div(u_mm);
+}
 
 int16_t cell_of_mm(int32_t v_mm) {
   const int32_t q = v_mm / static_cast<int32_t>(kGridCellMm);
@@ -489,15 +489,18 @@ int16_t cell_of_mm(int32_t v_mm) {
 namespace {
 
 // The walk behind ray_update, inlined into sonar_update too (saves a call per reading).
-__attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, int16_t y0, int16_t x1,
-                                                      int16_t y1, RayEnd end, uint16_t* cells_out) {
+__attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, int16_t y0,
+                                                      int16_t x1, int16_t y1, RayEnd end,
+                                                      uint16_t* cells_out) {
   // |x1 - x0| and |y1 - y0| exactly, in 16-bit unsigned arithmetic (no overflow, no 32-bit math).
   const bool x_fwd = x1 >= x0;
   const bool y_fwd = y1 >= y0;
-  const uint16_t adx16 = static_cast<uint16_t>(x_fwd ? static_cast<uint16_t>(x1) - static_cast<uint16_t>(x0)
-                                                     : static_cast<uint16_t>(x0) - static_cast<uint16_t>(x1));
-  const uint16_t ady16 = static_cast<uint16_t>(y_fwd ? static_cast<uint16_t>(y1) - static_cast<uint16_t>(y0)
-                                                     : static_cast<uint16_t>(y0) - static_cast<uint16_t>(y1));
+  const uint16_t adx16 =
+      static_cast<uint16_t>(x_fwd ? static_cast<uint16_t>(x1) - static_cast<uint16_t>(x0)
+                                  : static_cast<uint16_t>(x0) - static_cast<uint16_t>(x1));
+  const uint16_t ady16 =
+      static_cast<uint16_t>(y_fwd ? static_cast<uint16_t>(y1) - static_cast<uint16_t>(y0)
+                                  : static_cast<uint16_t>(y0) - static_cast<uint16_t>(y1));
   const bool too_long = adx16 > 255 || ady16 > 255;
   if (too_long || !g.contains(x0, y0)) {
     if (cells_out != nullptr) *cells_out = 0;
@@ -534,7 +537,9 @@ __attribute__((always_inline)) inline Status ray_walk(GridView& g, int16_t x0, i
   // The line has d_major + 1 cells; it reaches its end cell when they fit the room (<= 254).
   const uint8_t major_room = x_major ? x_room : y_room;
   const bool reaches_end = w.d_major < major_room;
-  uint8_t todo = reaches_end ? (end == RayEnd::Hit ? w.d_major : static_cast<uint8_t>(w.d_major + 1u)) : major_room;
+  uint8_t todo = reaches_end
+                     ? (end == RayEnd::Hit ? w.d_major : static_cast<uint8_t>(w.d_major + 1u))
+                     : major_room;
   uint8_t seg_left = x_major ? x_phys : y_phys;
   int16_t major_wrap;
   w.major_bytes = 0;
@@ -631,18 +636,22 @@ Status sonar_update(GridView& g, const PoseFrame& frame, const SonarMount& mount
   // then the sensor position in 16-bit arithmetic.
   const int32_t rx_mm = frame.pose.x_mm - g.base_x_mm();
   const int32_t ry_mm = frame.pose.y_mm - g.base_y_mm();
-  if (rx_mm < 0 || ry_mm < 0 || rx_mm > static_cast<int32_t>(kRelMaxMm) || ry_mm > static_cast<int32_t>(kRelMaxMm)) {
+  if (rx_mm < 0 || ry_mm < 0 || rx_mm > static_cast<int32_t>(kRelMaxMm) ||
+      ry_mm > static_cast<int32_t>(kRelMaxMm)) {
     ++stats.out_of_window;
     return Status::OutOfWindow;
   }
   const int16_t ch = frame.cos_q15;
   const int16_t sh = frame.sin_q15;
-  const uint16_t ux = static_cast<uint16_t>(static_cast<uint16_t>(rx_mm) +
-                                            static_cast<uint16_t>(q15_mul(mount.x_mm, ch) - q15_mul(mount.y_mm, sh)));
-  const uint16_t uy = static_cast<uint16_t>(static_cast<uint16_t>(ry_mm) +
-                                            static_cast<uint16_t>(q15_mul(mount.x_mm, sh) + q15_mul(mount.y_mm, ch)));
+  const uint16_t ux = static_cast<uint16_t>(
+      static_cast<uint16_t>(rx_mm) +
+      static_cast<uint16_t>(q15_mul(mount.x_mm, ch) - q15_mul(mount.y_mm, sh)));
+  const uint16_t uy = static_cast<uint16_t>(
+      static_cast<uint16_t>(ry_mm) +
+      static_cast<uint16_t>(q15_mul(mount.x_mm, sh) + q15_mul(mount.y_mm, ch)));
   constexpr uint16_t kLo = static_cast<uint16_t>(kRayMarginCells * kGridCellMm);
-  if (static_cast<uint16_t>(ux - kLo) >= g.width_mm() || static_cast<uint16_t>(uy - kLo) >= g.height_mm()) {
+  if (static_cast<uint16_t>(ux - kLo) >= g.width_mm() ||
+      static_cast<uint16_t>(uy - kLo) >= g.height_mm()) {
     ++stats.out_of_window;
     return Status::OutOfWindow;
   }
@@ -653,10 +662,12 @@ Status sonar_update(GridView& g, const PoseFrame& frame, const SonarMount& mount
   const int16_t range = static_cast<int16_t>(range_mm);
   // Axis direction = heading rotation of the mount's unit vector; the two rounded products can
   // sum to +-32768, so clamp to the Q15 range.
-  int16_t c = clamp_q15(q15_mul(ch, mount.cos_q15), static_cast<int16_t>(-q15_mul(sh, mount.sin_q15)));
+  int16_t c =
+      clamp_q15(q15_mul(ch, mount.cos_q15), static_cast<int16_t>(-q15_mul(sh, mount.sin_q15)));
   int16_t s = clamp_q15(q15_mul(sh, mount.cos_q15), q15_mul(ch, mount.sin_q15));
-  bam16_t a = static_cast<bam16_t>(frame.pose.heading_bam + mount.angle_bam -
-                                   ((static_cast<uint16_t>(model.cone_step_bam) * (model.cone_rays - 1u)) >> 1));
+  bam16_t a = static_cast<bam16_t>(
+      frame.pose.heading_bam + mount.angle_bam -
+      ((static_cast<uint16_t>(model.cone_step_bam) * (model.cone_rays - 1u)) >> 1));
   for (uint8_t i = 0; i < model.cone_rays; ++i) {
     if (model.cone_rays > 1) {
       c = cos_q15(a);
@@ -667,7 +678,7 @@ Status sonar_update(GridView& g, const PoseFrame& frame, const SonarMount& mount
     const uint16_t ey = static_cast<uint16_t>(uy + static_cast<uint16_t>(q15_mul(range, s)));
     uint16_t n = 0;
     ray_walk(g, x0, y0, static_cast<int16_t>(bx + static_cast<int16_t>(cell_div(ex))),
-               static_cast<int16_t>(by + static_cast<int16_t>(cell_div(ey))), end, &n);
+             static_cast<int16_t>(by + static_cast<int16_t>(cell_div(ey))), end, &n);
     stats.cells += n;
   }
   if (end == RayEnd::Hit) {
@@ -680,7 +691,8 @@ Status sonar_update(GridView& g, const PoseFrame& frame, const SonarMount& mount
 
 }  // namespace hm
 
-// Design and cycle budget (ATmega2560, figures from mcu/bench in simavr, see mcu/core/docs/grid.md).
+// Design and cycle budget (ATmega2560, figures from mcu/bench in simavr, see
+// mcu/core/docs/grid.md).
 // - Bresenham remainder: r = dM - 1 - ((k dm + floor(dM/2)) mod dM) after cell k, so "minor step
 //   on the next major step" is the unsigned borrow of r - dm, and then r += dM. One SUB and one
 //   BRCS per cell, 8-bit because rays are < 256 cells.

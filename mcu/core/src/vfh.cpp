@@ -74,7 +74,8 @@ constexpr RegionTable make_region_table() {
         const uint16_t a = ce_atan2_bam(dy, dx);
         c.sector = static_cast<uint8_t>((static_cast<uint32_t>(a) * kVfhSectors) >> 16);
         const uint32_t d_q4 = ce_isqrt(static_cast<uint32_t>(dx * dx + dy * dy) * 256u);
-        const int32_t w = static_cast<int32_t>(kVfhA) - static_cast<int32_t>((kVfhB * d_q4 + 8u) >> 4);
+        const int32_t w =
+            static_cast<int32_t>(kVfhA) - static_cast<int32_t>((kVfhB * d_q4 + 8u) >> 4);
         c.weight = static_cast<uint8_t>(w > 0 ? w : 0);
       }
       t.e[j][i] = c;
@@ -93,7 +94,8 @@ constexpr RowHalf make_row_half() {
   RowHalf t{};
   for (int j = 0; j < kVfhTableH; ++j) {
     const int dy = j - kVfhRadiusCells;
-    t.v[j] = static_cast<uint8_t>(ce_isqrt(static_cast<uint32_t>(kVfhRadiusCells * kVfhRadiusCells - dy * dy)));
+    t.v[j] = static_cast<uint8_t>(
+        ce_isqrt(static_cast<uint32_t>(kVfhRadiusCells * kVfhRadiusCells - dy * dy)));
   }
   return t;
 }
@@ -103,7 +105,8 @@ const RowHalf kRowHalf HM_GRID_FLASH = make_row_half();
 constexpr uint8_t kCountSq[16] = {0, 0, 1, 4, 9, 16, 25, 36, 49, 64, 81, 100, 121, 144, 169, 196};
 
 /// Primary histogram entries saturate here so that the smoothed sums fit 16 bits exactly.
-constexpr uint16_t kHistCap = static_cast<uint16_t>(65535u / ((kVfhSmoothL + 1u) * (kVfhSmoothL + 1u)));
+constexpr uint16_t kHistCap =
+    static_cast<uint16_t>(65535u / ((kVfhSmoothL + 1u) * (kVfhSmoothL + 1u)));
 
 inline void add_capped(uint16_t& h, uint16_t m) {
   const uint16_t room = static_cast<uint16_t>(kHistCap - h);
@@ -151,12 +154,14 @@ inline void add_pair(uint16_t* hist, uint8_t b, const CellEntry* te) {
   const uint8_t hi = static_cast<uint8_t>(b >> 4);
   if (lo >= 2u) {
     const uint16_t m = static_cast<uint16_t>(
-        static_cast<uint16_t>(kCountSq[lo] * static_cast<uint16_t>(flash_u8(&te[0].weight))) >> kVfhMagShift);
+        static_cast<uint16_t>(kCountSq[lo] * static_cast<uint16_t>(flash_u8(&te[0].weight))) >>
+        kVfhMagShift);
     add_capped(hist[flash_u8(&te[0].sector)], m);
   }
   if (hi >= 2u) {
     const uint16_t m = static_cast<uint16_t>(
-        static_cast<uint16_t>(kCountSq[hi] * static_cast<uint16_t>(flash_u8(&te[1].weight))) >> kVfhMagShift);
+        static_cast<uint16_t>(kCountSq[hi] * static_cast<uint16_t>(flash_u8(&te[1].weight))) >>
+        kVfhMagShift);
     add_capped(hist[flash_u8(&te[1].sector)], m);
   }
 }
@@ -351,8 +356,8 @@ Status Vfh::evaluate(const GridView& g, int16_t rx, int16_t ry, bam16_t target_b
         if (len >= p.s_max) {
           consider(sector_add(first, static_cast<int16_t>(p.s_max / 2)));
           consider(sector_add(last, static_cast<int16_t>(-(p.s_max / 2))));
-          const uint8_t off = static_cast<uint8_t>(target_sector >= first ? target_sector - first
-                                                                           : target_sector + kVfhSectors - first);
+          const uint8_t off = static_cast<uint8_t>(
+              target_sector >= first ? target_sector - first : target_sector + kVfhSectors - first);
           if (off < len) consider(target_sector);
         } else {
           consider(sector_add(first, static_cast<int16_t>((len - 1) / 2)));
@@ -369,7 +374,8 @@ Status Vfh::evaluate(const GridView& g, int16_t rx, int16_t ry, bam16_t target_b
   const uint8_t shift = p.h_m_shift > 15 ? 15 : p.h_m_shift;
   const uint16_t hm = static_cast<uint16_t>(1u << shift);
   const uint16_t hc = out.density_ahead < hm ? out.density_ahead : hm;
-  out.speed_mm_s = static_cast<uint16_t>((static_cast<uint32_t>(p.v_max_mm_s) * static_cast<uint16_t>(hm - hc)) >> shift);
+  out.speed_mm_s = static_cast<uint16_t>(
+      (static_cast<uint32_t>(p.v_max_mm_s) * static_cast<uint16_t>(hm - hc)) >> shift);
   return Status::Ok;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "../app_rig.hpp"
 #include "hm/app/app.hpp"
 #include "hm/app/app_config.hpp"
 #include "hm/app/delta_tracker.hpp"
@@ -18,7 +19,6 @@
 #include "hm/core/himm.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/sim/sim_board.hpp"
-#include "../app_rig.hpp"
 
 namespace {
 
@@ -71,7 +71,8 @@ TEST(ReducedApp, HelloReportsTheOnBoardWindow) {
 TEST(ReducedApp, SonarSweepMapsTheWindowAndSendsDeltas) {
   Rig r;
   // The wall must lie inside the window: half an edge from the robot minus the ring radius.
-  const uint16_t wall_mm = static_cast<uint16_t>(hm::kGridW / 2 * hm::kGridCellMm - HM_CFG_APP_SONAR_RING_MM - 120);
+  const uint16_t wall_mm =
+      static_cast<uint16_t>(hm::kGridW / 2 * hm::kGridCellMm - HM_CFG_APP_SONAR_RING_MM - 120);
   echo_wall(wall_mm);
   r.run_ms(3000);
   EXPECT_GT(hm::app::app_status().sonar_readings, 10u);
@@ -130,7 +131,8 @@ TEST(ReducedApp, DrivingEvictsWindowColumnsAsStrips) {
       EXPECT_EQ(st.length_cells, hm::kGridH);
       for (uint8_t k = 0; k < st.length_cells; ++k) {
         const uint8_t b = st.cells_packed[k / 2];
-        if (hm::code_observed(static_cast<uint8_t>((k & 1u) ? b >> 4 : b & 0x0Fu))) ++observed_cells;
+        if (hm::code_observed(static_cast<uint8_t>((k & 1u) ? b >> 4 : b & 0x0Fu)))
+          ++observed_cells;
       }
       proto::StripAck a{};
       a.strip_seq = st.strip_seq;
@@ -212,7 +214,9 @@ TEST(ReducedApp, StripRestoreIsRejectedAsUnexpected) {
 
 // ---- 8-bit block sums ------------------------------------------------------------------------
 
-hm::Status accept_strip(void*, const hm::EvictedStrip&) { return hm::Status::Ok; }
+hm::Status accept_strip(void*, const hm::EvictedStrip&) {
+  return hm::Status::Ok;
+}
 
 uint16_t block_of(const hm::GridView& g, int16_t x, int16_t y) {
   return static_cast<uint16_t>(g.phys_y(y) / hm::app::kDeltaBlockH * hm::app::kDeltaBlocksX +
@@ -237,7 +241,8 @@ TEST(ReducedDeltaTracker, EverySingleCellChangeIsReported) {
   for (int y = g.origin_y(); y < g.origin_y() + hm::kGridH; ++y) {
     for (int x = g.origin_x(); x < g.origin_x() + hm::kGridW; ++x) {
       ASSERT_EQ(g.set_code(static_cast<int16_t>(x), static_cast<int16_t>(y),
-                           static_cast<uint8_t>(rng() % (hm::kCodeMax + 1))), hm::Status::Ok);
+                           static_cast<uint8_t>(rng() % (hm::kCodeMax + 1))),
+                hm::Status::Ok);
     }
   }
   t.invalidate_all(g);
@@ -285,7 +290,8 @@ TEST(ReducedDeltaTracker, RayLikeMultiCellChangesAreRarelyMissed) {
     const int16_t by = static_cast<int16_t>(rng() % hm::app::kDeltaBlocksY * hm::app::kDeltaBlockH);
     for (int16_t y = by; y < by + hm::app::kDeltaBlockH; ++y) {
       for (int16_t x = bx; x < bx + hm::app::kDeltaBlockW; ++x) {
-        ASSERT_EQ(g.set_code(x, y, static_cast<uint8_t>(2 + rng() % (hm::kCodeMax - 1))), hm::Status::Ok);
+        ASSERT_EQ(g.set_code(x, y, static_cast<uint8_t>(2 + rng() % (hm::kCodeMax - 1))),
+                  hm::Status::Ok);
       }
     }
     drain(t, g);
@@ -295,7 +301,8 @@ TEST(ReducedDeltaTracker, RayLikeMultiCellChangesAreRarelyMissed) {
     bool changed = false;
     for (int y = by + first; y < by + hm::app::kDeltaBlockH && y < by + first + len; ++y) {
       const uint8_t c = g.code_at(col, static_cast<int16_t>(y));
-      ASSERT_EQ(g.set_code(col, static_cast<int16_t>(y), static_cast<uint8_t>(c - 1)), hm::Status::Ok);
+      ASSERT_EQ(g.set_code(col, static_cast<int16_t>(y), static_cast<uint8_t>(c - 1)),
+                hm::Status::Ok);
       changed = true;
     }
     if (!changed) continue;

@@ -22,11 +22,11 @@ size_t cobs_encode_in_place(uint8_t* buf, size_t raw_bytes);
 
 /// Receive state of a streaming COBS decoder (size-free: the bytes go to a caller's buffer).
 struct CobsRxState {
-  size_t size_bytes;    ///< decoded bytes stored so far in the current frame
-  uint8_t code_left;    ///< data bytes left in the current block; 0 = next byte is a code byte
-  bool zero_pending;    ///< the current block ends with an implicit 0x00 (code < 0xFF)
-  bool overflow;        ///< the frame outgrew the buffer; discard it until the next delimiter
-  bool started;         ///< at least one byte of the current frame was received
+  size_t size_bytes;  ///< decoded bytes stored so far in the current frame
+  uint8_t code_left;  ///< data bytes left in the current block; 0 = next byte is a code byte
+  bool zero_pending;  ///< the current block ends with an implicit 0x00 (code < 0xFF)
+  bool overflow;      ///< the frame outgrew the buffer; discard it until the next delimiter
+  bool started;       ///< at least one byte of the current frame was received
 };
 
 /// Resets @p st to "between frames".

@@ -7,7 +7,8 @@
 /// fully defined (unused array entries zero) when it succeeds. Failures:
 ///   Status::BadLength  payload shorter or longer than the message's layout (or than its count
 ///                      implies), or a count above the array capacity;
-///   Status::Invalid    a field outside its domain (unknown RobotMode, StripAxis, zero-length strip,
+///   Status::Invalid    a field outside its domain (unknown RobotMode, StripAxis, zero-length
+///   strip,
 ///                      non-zero padding nibble);
 ///   (decode_message() in frame.hpp adds Status::BadType when the frame holds another message.)
 #pragma once
@@ -15,8 +16,8 @@
 #include <stdint.h>
 
 #include "hm/proto/messages.hpp"
-#include "hm/status.hpp"
 #include "hm/proto/wire.hpp"
+#include "hm/status.hpp"
 
 namespace hm {
 namespace proto {
@@ -82,25 +83,44 @@ Status encode_payload(const M& m, uint8_t* buf, size_t cap_bytes, size_t* len_by
 /// Largest encoded payload of message type @p t in bytes (arrays full), 0 for an unknown type.
 constexpr size_t max_payload_bytes(MsgType t) {
   switch (t) {
-    case MsgType::Hello: return 34;
-    case MsgType::Telemetry: return 33;
-    case MsgType::SonarScan: return 15 + 5 * SonarScan::kMaxReadings;
-    case MsgType::GridDelta: return 5 + 3 * GridDelta::kMaxCells;
-    case MsgType::GridStrip: return 8 + GridStrip::kMaxPackedBytes;
-    case MsgType::StatusLog: return 26;
-    case MsgType::Ack: return 3;
-    case MsgType::Pong: return 8;
-    case MsgType::SonarMounts: return 11;
-    case MsgType::HelloRequest: return 6;
-    case MsgType::Goal: return 11;
-    case MsgType::Waypoints: return 2 + 8 * Waypoints::kMaxPoints;
-    case MsgType::Velocity: return 6;
-    case MsgType::Mode: return 1;
-    case MsgType::PoseCorrection: return 14;
-    case MsgType::MapSnapshotRequest: return 1;
-    case MsgType::StripAck: return 2;
-    case MsgType::StripRestore: return 8 + StripRestore::kMaxPackedBytes;
-    case MsgType::Ping: return 4;
+    case MsgType::Hello:
+      return 34;
+    case MsgType::Telemetry:
+      return 33;
+    case MsgType::SonarScan:
+      return 15 + 5 * SonarScan::kMaxReadings;
+    case MsgType::GridDelta:
+      return 5 + 3 * GridDelta::kMaxCells;
+    case MsgType::GridStrip:
+      return 8 + GridStrip::kMaxPackedBytes;
+    case MsgType::StatusLog:
+      return 26;
+    case MsgType::Ack:
+      return 3;
+    case MsgType::Pong:
+      return 8;
+    case MsgType::SonarMounts:
+      return 11;
+    case MsgType::HelloRequest:
+      return 6;
+    case MsgType::Goal:
+      return 11;
+    case MsgType::Waypoints:
+      return 2 + 8 * Waypoints::kMaxPoints;
+    case MsgType::Velocity:
+      return 6;
+    case MsgType::Mode:
+      return 1;
+    case MsgType::PoseCorrection:
+      return 14;
+    case MsgType::MapSnapshotRequest:
+      return 1;
+    case MsgType::StripAck:
+      return 2;
+    case MsgType::StripRestore:
+      return 8 + StripRestore::kMaxPackedBytes;
+    case MsgType::Ping:
+      return 4;
   }
   return 0;
 }

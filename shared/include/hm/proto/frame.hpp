@@ -19,8 +19,8 @@
 #include "hm/proto/cobs.hpp"
 #include "hm/proto/codec.hpp"
 #include "hm/proto/messages.hpp"
-#include "hm/status.hpp"
 #include "hm/proto/wire.hpp"
+#include "hm/status.hpp"
 
 namespace hm {
 namespace proto {
@@ -49,8 +49,8 @@ static_assert(kMaxRawFrameBytes <= kCobsInPlaceMaxBytes, "one COBS code byte per
 /// byte is pushed into that decoder.
 struct Frame {
   MsgType type;
-  uint8_t seq;             ///< sender's sequence number
-  uint8_t payload_bytes;   ///< 0..kMaxPayloadBytes
+  uint8_t seq;            ///< sender's sequence number
+  uint8_t payload_bytes;  ///< 0..kMaxPayloadBytes
   const uint8_t* payload;
 };
 
@@ -62,8 +62,8 @@ constexpr size_t kPayloadOffsetInWire = 1 + kFrameHeaderBytes;
 /// delimiter. @p cap_bytes is the size of @p out. Stores the wire size in *wire_bytes. Returns
 /// Status::Ok, Status::BadLength when payload_bytes > kMaxPayloadBytes, or Status::Full when out
 /// is too small (then *wire_bytes = 0).
-Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, uint8_t* out,
-                    size_t cap_bytes, size_t* wire_bytes);
+Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, uint8_t* out, size_t cap_bytes,
+                    size_t* wire_bytes);
 
 /// Encodes @p payload (@p payload_bytes bytes) as a frame of @p type and @p seq into @p out
 /// (capacity @p cap_bytes); stores the wire size (delimiter included) in *wire_bytes. Returns as
@@ -124,16 +124,16 @@ Status parse_frame(const uint8_t* raw, size_t raw_bytes, Frame* out);
 /// Link statistics of one FrameDecoder. Counters saturate at their maximum.
 template <typename Counter>
 struct LinkCounters {
-  Counter frames_ok;         ///< frames delivered (duplicates excluded)
-  Counter crc_errors;        ///< frames with a bad CRC
-  Counter oversize_frames;   ///< frames longer than the decoder buffer
-  Counter framing_errors;    ///< truncated COBS blocks, too short / too long frames
-  Counter version_errors;    ///< frames with other frame-version bits
-  Counter type_errors;       ///< valid CRC but unknown message type
-  Counter seq_gaps;          ///< times a sequence number was skipped
-  Counter frames_lost;       ///< frames missing according to the sequence numbers
-  Counter duplicates;        ///< frames repeating the previous sequence number (dropped)
-  Counter resyncs;           ///< rejected frames of any kind (the decoder resynchronised after each)
+  Counter frames_ok;        ///< frames delivered (duplicates excluded)
+  Counter crc_errors;       ///< frames with a bad CRC
+  Counter oversize_frames;  ///< frames longer than the decoder buffer
+  Counter framing_errors;   ///< truncated COBS blocks, too short / too long frames
+  Counter version_errors;   ///< frames with other frame-version bits
+  Counter type_errors;      ///< valid CRC but unknown message type
+  Counter seq_gaps;         ///< times a sequence number was skipped
+  Counter frames_lost;      ///< frames missing according to the sequence numbers
+  Counter duplicates;       ///< frames repeating the previous sequence number (dropped)
+  Counter resyncs;          ///< rejected frames of any kind (the decoder resynchronised after each)
 };
 
 /// Streaming frame receiver with a fixed buffer of @p Capacity decoded bytes. Feed it every byte
@@ -159,12 +159,23 @@ class FrameDecoder {
     if (s == Status::Empty) return s;
     if (s == Status::Ok) s = parse_frame(buf_, rx_.size_bytes, out);
     switch (s) {
-      case Status::Ok: return track_seq(out);
-      case Status::BadCrc: inc(&counters_.crc_errors); break;
-      case Status::Full: inc(&counters_.oversize_frames); break;
-      case Status::Mismatch: inc(&counters_.version_errors); break;
-      case Status::BadType: inc(&counters_.type_errors); break;
-      default: inc(&counters_.framing_errors); break;
+      case Status::Ok:
+        return track_seq(out);
+      case Status::BadCrc:
+        inc(&counters_.crc_errors);
+        break;
+      case Status::Full:
+        inc(&counters_.oversize_frames);
+        break;
+      case Status::Mismatch:
+        inc(&counters_.version_errors);
+        break;
+      case Status::BadType:
+        inc(&counters_.type_errors);
+        break;
+      default:
+        inc(&counters_.framing_errors);
+        break;
     }
     inc(&counters_.resyncs);
     return s;
@@ -189,7 +200,7 @@ class FrameDecoder {
   static void add(Counter* c, uint8_t n) {
     const Counter max = static_cast<Counter>(~static_cast<Counter>(0));
     *c = static_cast<Counter>(max - *c) < static_cast<Counter>(n) ? max
-                                                                 : static_cast<Counter>(*c + n);
+                                                                  : static_cast<Counter>(*c + n);
   }
 
   Status track_seq(const Frame* f) {

@@ -1,7 +1,7 @@
 /// @file
 /// The HandyMap message catalogue: every payload that crosses the serial link between the firmware
-/// and the bridge, as plain structs with the unit in every field name, plus the protocol version and
-/// the schema hash the Hello handshake compares.
+/// and the bridge, as plain structs with the unit in every field name, plus the protocol version
+/// and the schema hash the Hello handshake compares.
 ///
 /// Wire encoding of each struct (explicit little-endian, field by field, in declaration order) is
 /// in codec.hpp; framing (header, CRC, COBS) in frame.hpp; the full spec in shared/README.md.
@@ -52,14 +52,28 @@ enum class MsgType : uint8_t {
   Ping = 0x2A,
 };
 
-/// Every MsgType, in catalogue order (for table-driven code and tests; on the AVR, reading it at run
-/// time puts a 19-byte copy in RAM).
+/// Every MsgType, in catalogue order (for table-driven code and tests; on the AVR, reading it at
+/// run time puts a 19-byte copy in RAM).
 constexpr MsgType kAllMsgTypes[] = {
-    MsgType::Hello,        MsgType::Telemetry,      MsgType::SonarScan,          MsgType::GridDelta,
-    MsgType::GridStrip,    MsgType::StatusLog,      MsgType::Ack,                MsgType::Pong,
-    MsgType::SonarMounts,  MsgType::HelloRequest,   MsgType::Goal,               MsgType::Waypoints,
-    MsgType::Velocity,     MsgType::Mode,           MsgType::PoseCorrection,     MsgType::MapSnapshotRequest,
-    MsgType::StripAck,     MsgType::StripRestore,   MsgType::Ping,
+    MsgType::Hello,
+    MsgType::Telemetry,
+    MsgType::SonarScan,
+    MsgType::GridDelta,
+    MsgType::GridStrip,
+    MsgType::StatusLog,
+    MsgType::Ack,
+    MsgType::Pong,
+    MsgType::SonarMounts,
+    MsgType::HelloRequest,
+    MsgType::Goal,
+    MsgType::Waypoints,
+    MsgType::Velocity,
+    MsgType::Mode,
+    MsgType::PoseCorrection,
+    MsgType::MapSnapshotRequest,
+    MsgType::StripAck,
+    MsgType::StripRestore,
+    MsgType::Ping,
 };
 constexpr size_t kMsgTypeCount = sizeof(kAllMsgTypes) / sizeof(kAllMsgTypes[0]);
 
@@ -69,24 +83,33 @@ constexpr bool is_known_msg_type(uint8_t raw) {
 }
 
 /// True for messages the firmware sends (bit 5 clear).
-constexpr bool is_from_firmware(MsgType t) { return (static_cast<uint8_t>(t) & 0x20u) == 0; }
+constexpr bool is_from_firmware(MsgType t) {
+  return (static_cast<uint8_t>(t) & 0x20u) == 0;
+}
 
 /// MCU family in Hello::mcu_id (same numbering as HM_CFG_MCU_ID in the board configs).
 enum class McuId : uint8_t { Host = 0, Atmega2560 = 1, Atmega328p = 2, CortexM3 = 3 };
 
 /// Operating mode commanded by the bridge (Mode message) and reported in Telemetry.
-enum class RobotMode : uint8_t { Idle = 0, Manual = 1, Explore = 2, Goal = 3, Light = 4, Square = 5 };
+enum class RobotMode : uint8_t {
+  Idle = 0,
+  Manual = 1,
+  Explore = 2,
+  Goal = 3,
+  Light = 4,
+  Square = 5
+};
 
 /// The behaviour that won arbitration in the last control tick (Telemetry::behaviour_id).
 enum class BehaviourId : uint8_t {
-  None = 0,       ///< motors off
-  Manual = 1,     ///< following a Velocity command
-  Wander = 2,     ///< exploring on its own (VFH)
-  GoalSeek = 3,   ///< driving to the current goal / waypoint
-  Avoid = 4,      ///< obstacle avoidance overrode the others
-  Light = 5,      ///< phototaxis
-  Square = 6,     ///< driving the calibration square
-  Escape = 7,     ///< backing out of a stall or trap
+  None = 0,      ///< motors off
+  Manual = 1,    ///< following a Velocity command
+  Wander = 2,    ///< exploring on its own (VFH)
+  GoalSeek = 3,  ///< driving to the current goal / waypoint
+  Avoid = 4,     ///< obstacle avoidance overrode the others
+  Light = 5,     ///< phototaxis
+  Square = 6,    ///< driving the calibration square
+  Escape = 7,    ///< backing out of a stall or trap
 };
 
 /// Reset cause bits (Hello::reset_cause_flags), same bit positions as the AVR MCUSR register.
@@ -125,36 +148,36 @@ enum class StripAxis : uint8_t { Row = 0, Column = 1 };  ///< Row: cells go +x; 
 struct Hello {
   static constexpr MsgType kType = MsgType::Hello;
   static constexpr size_t kBoardNameBytes = 12;
-  uint16_t protocol_version;           ///< kProtocolVersion of the firmware build
-  uint32_t schema_hash;                ///< kSchemaHash of the firmware build
-  uint8_t mcu_id;                      ///< McuId
-  char board_name[kBoardNameBytes];    ///< NUL-padded, not necessarily NUL-terminated when full
-  uint16_t grid_w_cells;               ///< firmware grid window width
-  uint16_t grid_h_cells;               ///< firmware grid window height
-  uint16_t cell_mm;                    ///< cell edge length
-  uint8_t count_max;                   ///< largest HIMM count (cell codes are 0..count_max <= 15)
-  uint8_t sonar_count;                 ///< sonars wired (sensor indices 0..sonar_count-1)
-  uint32_t build_id;                   ///< firmware build identifier (e.g. git hash prefix)
-  uint8_t reset_cause_flags;           ///< ResetCauseBit set
-  uint16_t last_assert_id;             ///< HM_ASSERT id that caused the last reset, 0 = none
+  uint16_t protocol_version;         ///< kProtocolVersion of the firmware build
+  uint32_t schema_hash;              ///< kSchemaHash of the firmware build
+  uint8_t mcu_id;                    ///< McuId
+  char board_name[kBoardNameBytes];  ///< NUL-padded, not necessarily NUL-terminated when full
+  uint16_t grid_w_cells;             ///< firmware grid window width
+  uint16_t grid_h_cells;             ///< firmware grid window height
+  uint16_t cell_mm;                  ///< cell edge length
+  uint8_t count_max;                 ///< largest HIMM count (cell codes are 0..count_max <= 15)
+  uint8_t sonar_count;               ///< sonars wired (sensor indices 0..sonar_count-1)
+  uint32_t build_id;                 ///< firmware build identifier (e.g. git hash prefix)
+  uint8_t reset_cause_flags;         ///< ResetCauseBit set
+  uint16_t last_assert_id;           ///< HM_ASSERT id that caused the last reset, 0 = none
 };
 
 /// Periodic pose and drive state (firmware's own odometry estimate).
 struct Telemetry {
   static constexpr MsgType kType = MsgType::Telemetry;
-  uint32_t time_ms;          ///< firmware clock
-  int32_t x_mm;              ///< pose in the firmware's world frame
+  uint32_t time_ms;  ///< firmware clock
+  int32_t x_mm;      ///< pose in the firmware's world frame
   int32_t y_mm;
-  uint16_t heading_bam;      ///< 65536 = one turn, CCW from +x
-  int32_t enc_left_counts;   ///< cumulative encoder counts, wrap modulo 2^32
+  uint16_t heading_bam;     ///< 65536 = one turn, CCW from +x
+  int32_t enc_left_counts;  ///< cumulative encoder counts, wrap modulo 2^32
   int32_t enc_right_counts;
-  int16_t motor_left_permille;   ///< commanded duty, -1000..1000 (sign = direction)
+  int16_t motor_left_permille;  ///< commanded duty, -1000..1000 (sign = direction)
   int16_t motor_right_permille;
-  uint8_t behaviour_id;      ///< BehaviourId
-  uint8_t mode;              ///< RobotMode
-  uint8_t obstacle_flags;    ///< bit i: sonar i's last range is below the avoidance threshold
-  int16_t v_mm_s;            ///< forward speed
-  int16_t omega_mrad_s;      ///< yaw rate, CCW positive
+  uint8_t behaviour_id;    ///< BehaviourId
+  uint8_t mode;            ///< RobotMode
+  uint8_t obstacle_flags;  ///< bit i: sonar i's last range is below the avoidance threshold
+  int16_t v_mm_s;          ///< forward speed
+  int16_t omega_mrad_s;    ///< yaw rate, CCW positive
 };
 
 /// One sonar reading in a SonarScan.
@@ -170,10 +193,10 @@ struct SonarScan {
   static constexpr MsgType kType = MsgType::SonarScan;
   static constexpr size_t kMaxReadings = 16;
   uint32_t time_ms;
-  int32_t x_mm;          ///< pose snapshot at time_ms
+  int32_t x_mm;  ///< pose snapshot at time_ms
   int32_t y_mm;
   uint16_t heading_bam;
-  uint8_t count;         ///< readings used, 0..kMaxReadings
+  uint8_t count;  ///< readings used, 0..kMaxReadings
   SonarReading readings[kMaxReadings];
 };
 
@@ -189,7 +212,7 @@ struct GridDelta {
   static constexpr size_t kMaxCells = 38;
   int16_t origin_x_cells;  ///< global cell coordinates of the window's (0, 0) cell
   int16_t origin_y_cells;
-  uint8_t count;           ///< cells used, 0..kMaxCells
+  uint8_t count;  ///< cells used, 0..kMaxCells
   CellValue cells[kMaxCells];
 };
 
@@ -199,11 +222,11 @@ struct GridStrip {
   static constexpr MsgType kType = MsgType::GridStrip;
   static constexpr size_t kMaxCells = 224;
   static constexpr size_t kMaxPackedBytes = kMaxCells / 2;
-  uint16_t strip_seq;       ///< strip counter, +1 per strip sent (not per retransmission)
-  int16_t origin_x_cells;   ///< global cell coordinates of the strip's first cell
+  uint16_t strip_seq;      ///< strip counter, +1 per strip sent (not per retransmission)
+  int16_t origin_x_cells;  ///< global cell coordinates of the strip's first cell
   int16_t origin_y_cells;
-  uint8_t axis;             ///< StripAxis
-  uint8_t length_cells;     ///< 1..kMaxCells; (length_cells + 1) / 2 packed bytes on the wire
+  uint8_t axis;          ///< StripAxis
+  uint8_t length_cells;  ///< 1..kMaxCells; (length_cells + 1) / 2 packed bytes on the wire
   uint8_t cells_packed[kMaxPackedBytes];
 };
 
@@ -211,11 +234,11 @@ struct GridStrip {
 struct StatusLog {
   static constexpr MsgType kType = MsgType::StatusLog;
   uint32_t time_ms;
-  uint16_t event_id;           ///< EventId
-  int32_t value;               ///< event-specific, see EventId
-  uint16_t free_stack_bytes;   ///< untouched bytes of the painted stack (low-water mark)
-  uint16_t loop_overruns;      ///< counters below wrap modulo 65536; readers take differences
-  uint16_t worst_tick_us;      ///< longest control tick since the last report
+  uint16_t event_id;          ///< EventId
+  int32_t value;              ///< event-specific, see EventId
+  uint16_t free_stack_bytes;  ///< untouched bytes of the painted stack (low-water mark)
+  uint16_t loop_overruns;     ///< counters below wrap modulo 65536; readers take differences
+  uint16_t worst_tick_us;     ///< longest control tick since the last report
   uint16_t rejected_readings;
   uint16_t rx_crc_errors;
   uint16_t rx_seq_gaps;
@@ -246,8 +269,8 @@ struct Pong {
 /// its step). This is the geometry the firmware maps with.
 struct SonarMounts {
   static constexpr MsgType kType = MsgType::SonarMounts;
-  uint8_t count;               ///< indices 0..count-1 (sensors, or servo steps)
-  int16_t origin_x_mm;         ///< centre of the ring / the servo's axis, robot frame
+  uint8_t count;        ///< indices 0..count-1 (sensors, or servo steps)
+  int16_t origin_x_mm;  ///< centre of the ring / the servo's axis, robot frame
   int16_t origin_y_mm;
   uint16_t radius_mm;          ///< transducer distance from that centre
   uint16_t first_bearing_bam;  ///< bearing of index 0
@@ -289,8 +312,8 @@ enum WaypointsFlag : uint8_t { kWaypointsAppend = 0x01 };  ///< else replace the
 struct Waypoints {
   static constexpr MsgType kType = MsgType::Waypoints;
   static constexpr size_t kMaxPoints = 8;
-  uint8_t flags;   ///< WaypointsFlag bits
-  uint8_t count;   ///< points used, 0..kMaxPoints (0 with replace = clear the path)
+  uint8_t flags;  ///< WaypointsFlag bits
+  uint8_t count;  ///< points used, 0..kMaxPoints (0 with replace = clear the path)
   Waypoint points[kMaxPoints];
 };
 
@@ -299,7 +322,7 @@ struct Velocity {
   static constexpr MsgType kType = MsgType::Velocity;
   int16_t v_mm_s;        ///< forward speed
   int16_t omega_mrad_s;  ///< yaw rate, CCW positive
-  uint16_t timeout_ms;   ///< stop when no new command arrives within this time; 0 = firmware default
+  uint16_t timeout_ms;  ///< stop when no new command arrives within this time; 0 = firmware default
 };
 
 /// Operating mode change.
@@ -337,11 +360,11 @@ struct StripRestore {
   static constexpr MsgType kType = MsgType::StripRestore;
   static constexpr size_t kMaxCells = GridStrip::kMaxCells;
   static constexpr size_t kMaxPackedBytes = GridStrip::kMaxPackedBytes;
-  uint16_t strip_seq;       ///< the bridge's restore counter (the firmware Acks the frame)
+  uint16_t strip_seq;  ///< the bridge's restore counter (the firmware Acks the frame)
   int16_t origin_x_cells;
   int16_t origin_y_cells;
-  uint8_t axis;             ///< StripAxis
-  uint8_t length_cells;     ///< 1..kMaxCells
+  uint8_t axis;          ///< StripAxis
+  uint8_t length_cells;  ///< 1..kMaxCells
   uint8_t cells_packed[kMaxPackedBytes];
 };
 

@@ -38,7 +38,9 @@ template <int N>
 using PoseJac = Eigen::Matrix<double, meas_dim<N>(3), N>;
 
 /// The filter's name for geo::wrap_rad: wraps an angle (rad) into [-pi, pi).
-inline double wrap_angle_rad(double a_rad) { return geo::wrap_rad(a_rad); }
+inline double wrap_angle_rad(double a_rad) {
+  return geo::wrap_rad(a_rad);
+}
 
 /// Odometry increment over one encoder interval: the control input of the predict step. The
 /// displacement is given in the frame of the mid-interval heading theta + dtheta / 2: ds_m along
@@ -183,8 +185,8 @@ PoseVec<N> pose_model(const StateVec<N>& s, double lag_s, PoseJac<N>& H) {
 // u = [ds, dtheta] over dt as a control input, integrated at the mid-interval heading
 // phi = theta + dtheta/2 (exact for a constant-curvature arc to second order), plus the
 // displacement l across phi (zero for an arc; the exact relative pose of two odometry poses):
-//   x' = x + ds cos(phi) - l sin(phi),  y' = y + ds sin(phi) + l cos(phi),  theta' = theta + dtheta,
-//   v' = ds/dt,  omega' = dtheta/dt,  b' = b.
+//   x' = x + ds cos(phi) - l sin(phi),  y' = y + ds sin(phi) + l cos(phi),  theta' = theta +
+//   dtheta, v' = ds/dt,  omega' = dtheta/dt,  b' = b.
 // relative_increment: a relative pose (dx, dy, dtheta) in the start frame is the displacement
 // R(theta) (dx, dy); in the frame of phi it is R(-dtheta/2) (dx, dy) = (ds, l), so
 // x' = x + R(phi) (ds, l) = x + R(theta) (dx, dy) exactly. l is data, not a noise input: the noise
@@ -195,9 +197,8 @@ PoseVec<N> pose_model(const StateVec<N>& s, double lag_s, PoseJac<N>& H) {
 // omega', P holds cov(theta', omega') = var_dtheta/dt: a gyro reading that corrects omega also
 // corrects theta by dt times the rate innovation, i.e. it replaces the wheel heading increment
 // by the gyro's one in proportion to their variances. That is how the gyro steers heading.
-//   F = df/ds = I except F(x,theta) = -ds sin(phi) - l cos(phi), F(y,theta) = ds cos(phi) - l sin(phi),
-//   F(v,v) = F(w,w) = 0.
-//   G = df/du: d/dds = [cos(phi), sin(phi), 0, 1/dt, 0, 0]^T,
+//   F = df/ds = I except F(x,theta) = -ds sin(phi) - l cos(phi), F(y,theta) = ds cos(phi) - l
+//   sin(phi), F(v,v) = F(w,w) = 0. G = df/du: d/dds = [cos(phi), sin(phi), 0, 1/dt, 0, 0]^T,
 //              d/ddtheta = [F(x,theta)/2, F(y,theta)/2, 1, 0, 1/dt, 0]^T
 //   (phi depends on dtheta with d(phi)/d(dtheta) = 1/2).
 //   P' = F P F^T + G U G^T + Q,  Q = diag(0,0,0,0,0, q_b dt) (bias random walk).

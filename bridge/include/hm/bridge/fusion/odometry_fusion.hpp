@@ -1,10 +1,12 @@
 /// @file
 /// OdometryFusion: drives the EKF from the firmware's odometry and the IMU's gyro, PX4 EKF2 style:
 /// timestamped setters in, state out, no bytes, no clock and no I/O.
-///   sync_clock() / on_pong()  map the firmware's clock onto the bridge's (NTP-style from Ping/Pong,
+///   sync_clock() / on_pong()  map the firmware's clock onto the bridge's (NTP-style from
+///   Ping/Pong,
 ///                             bounded by the smallest Telemetry latency)
-///   push_imu()                queues gyro samples (bridge clock; each the mean rate since the last)
-///   on_odometry()             one odometry interval: the gyro over exactly that interval; at rest
+///   push_imu()                queues gyro samples (bridge clock; each the mean rate since the
+///   last) on_odometry()             one odometry interval: the gyro over exactly that interval; at
+///   rest
 ///                             (for certain) a bias update, moving the gyro turns the heading and
 ///                             the wheels give the displacement, without a gyro the wheels alone
 ///   on_firmware_pose_shifted() / on_board_reset()  keep the odometry baseline consistent when the
@@ -43,9 +45,9 @@ struct OdometryFusionConfig {
 
 /// What the firmware reported of its wheels with an odometry pose.
 struct WheelReport {
-  int32_t enc_left_counts = 0;   ///< cumulative encoder counts
+  int32_t enc_left_counts = 0;  ///< cumulative encoder counts
   int32_t enc_right_counts = 0;
-  bool motors_off = false;       ///< both commanded duties zero
+  bool motors_off = false;  ///< both commanded duties zero
 };
 
 /// The fused pose of one robot. Not thread-safe.
@@ -55,7 +57,9 @@ class OdometryFusion {
 
   /// True when fw_time_ms (firmware clock, ms) is earlier than the last odometry's: the firmware
   /// restarted (call on_board_reset() before using it).
-  bool clock_restarted(uint32_t fw_time_ms) const { return have_clock_ && fw_time_ms < last_fw_time_ms_; }
+  bool clock_restarted(uint32_t fw_time_ms) const {
+    return have_clock_ && fw_time_ms < last_fw_time_ms_;
+  }
   /// Maps firmware time fw_time_ms of an odometry received at now_s (bridge clock, s) onto the
   /// bridge clock and returns it (s).
   double sync_clock(uint32_t fw_time_ms, double now_s);
@@ -75,7 +79,8 @@ class OdometryFusion {
   /// symmetric positive definite), e.g. a scan match against the map. gated false fuses it
   /// without the Mahalanobis gate (a pose the caller validated, such as a loop closure's).
   /// Returns the EKF's outcome; Invalid before the first odometry.
-  Outcome on_pose_measurement(double t_s, const geo::Pose2& pose, const Eigen::Matrix3d& cov, bool gated = true);
+  Outcome on_pose_measurement(double t_s, const geo::Pose2& pose, const Eigen::Matrix3d& cov,
+                              bool gated = true);
   /// The firmware rebooted: clock, odometry baseline and drift start over (state kept).
   void on_board_reset();
 
@@ -99,7 +104,7 @@ class OdometryFusion {
  private:
   /// Gyro samples of one odometry interval.
   struct GyroWindow {
-    uint32_t n = 0;                      ///< samples with a part of their period in the window
+    uint32_t n = 0;  ///< samples with a part of their period in the window
     double mean_rad_s = 0.0;
     double var_mean_rad2_s2 = 0.0;       ///< variance of the mean (samples' or configured noise)
     double rest_var_mean_rad2_s2 = 0.0;  ///< the same from the samples' own scatter (at rest)
@@ -125,13 +130,13 @@ class OdometryFusion {
   std::deque<ImuSample> imu_;
   bool have_gyro_prev_ = false;  ///< gyro_prev_ holds the last IMU sample integrated
   ImuSample gyro_prev_;
-  GyroWindow prev_gyro_;         ///< the previous interval's window
+  GyroWindow prev_gyro_;  ///< the previous interval's window
   // wheels and drift
-  bool have_drift_ = false;      ///< fw_drift_rad_ is set (since the last (re)registration)
-  double fw_drift_rad_ = 0.0;    ///< firmware heading drift: fused - firmware, less quantisation
-  bool have_enc_ = false;        ///< last_wheels_ holds the previous odometry's wheels
+  bool have_drift_ = false;    ///< fw_drift_rad_ is set (since the last (re)registration)
+  double fw_drift_rad_ = 0.0;  ///< firmware heading drift: fused - firmware, less quantisation
+  bool have_enc_ = false;      ///< last_wheels_ holds the previous odometry's wheels
   WheelReport last_wheels_;
-  bool prev_quiet_ = false;      ///< the previous interval had no count and no drive
+  bool prev_quiet_ = false;  ///< the previous interval had no count and no drive
   uint64_t imu_samples_ = 0;
   uint64_t gyro_gated_ = 0;
   uint64_t rest_intervals_ = 0;

@@ -22,13 +22,17 @@ inline double wrap_rad(double a_rad) {
 }
 
 /// Binary angle (0..65535, 65536 = one turn) to radians in [-pi, pi).
-inline double rad_of_bam(uint16_t bam) { return wrap_rad(static_cast<double>(bam) * kRadPerBam); }
+inline double rad_of_bam(uint16_t bam) {
+  return wrap_rad(static_cast<double>(bam) * kRadPerBam);
+}
 
 /// Radians (any finite value) to the nearest binary angle, modulo one turn.
 uint16_t bam_of_rad(double rad);
 
 /// Metres to the nearest millimetre (half away from zero).
-inline int32_t mm_of_m(double m) { return static_cast<int32_t>(std::lround(m * 1000.0)); }
+inline int32_t mm_of_m(double m) {
+  return static_cast<int32_t>(std::lround(m * 1000.0));
+}
 
 /// A planar point, m.
 struct Point2 {
@@ -55,8 +59,14 @@ Pose2 compose(const Pose2& a, const Pose2& r);
 Pose2 relative(const Pose2& a, const Pose2& b);
 
 /// Euclidean distance between the positions, m.
-inline double distance_m(const Point2& a, const Point2& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
-inline double distance_m(const Pose2& a, const Pose2& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
-inline double distance_m(const Pose2& a, const Point2& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
+inline double distance_m(const Point2& a, const Point2& b) {
+  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+}
+inline double distance_m(const Pose2& a, const Pose2& b) {
+  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+}
+inline double distance_m(const Pose2& a, const Point2& b) {
+  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+}
 
 }  // namespace hm::geo

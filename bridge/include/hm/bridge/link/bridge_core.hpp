@@ -46,17 +46,17 @@ struct BridgeConfig {
   double ping_period_s = 0.25;          ///< keepalive (firmware stops after 1 s of silence)
   double hello_request_period_s = 2.0;  ///< HelloRequest while no valid Hello was accepted
   double plan_period_s = 1.0;           ///< explorer step period
-  double command_retry_s = 0.5;         ///< a Mode, Goal or Waypoints not Acked by then is sent again
-  double explore_warmup_s = 2.0;        ///< no planning (nor "done") before this much telemetry
-  double stats_log_period_s = 10.0;     ///< link statistics line; 0 = never
-  size_t max_waypoints = 8;             ///< points per Waypoints message (halved on an Ack Full)
-  mapping::MapConfig map;               ///< global map (resolution should equal Hello::cell_mm)
+  double command_retry_s = 0.5;      ///< a Mode, Goal or Waypoints not Acked by then is sent again
+  double explore_warmup_s = 2.0;     ///< no planning (nor "done") before this much telemetry
+  double stats_log_period_s = 10.0;  ///< link statistics line; 0 = never
+  size_t max_waypoints = 8;          ///< points per Waypoints message (halved on an Ack Full)
+  mapping::MapConfig map;            ///< global map (resolution should equal Hello::cell_mm)
   /// Filter tuning (fusion/odometry_fusion.hpp: the wheels' heading noise is raised for hobby
   /// encoders, so the gyro carries the heading).
   fusion::EkfConfig ekf = bridge_ekf_defaults();
-  double gyro_var_rad2_s2 = 4e-4;       ///< used when an IMU sample carries no variance
-  double odom_quantum_rad = 0.02;       ///< heading change of one encoder count (rad)
-  double odom_quantum_m = 0.0015;       ///< axle travel of one encoder count (m)
+  double gyro_var_rad2_s2 = 4e-4;  ///< used when an IMU sample carries no variance
+  double odom_quantum_rad = 0.02;  ///< heading change of one encoder count (rad)
+  double odom_quantum_m = 0.0015;  ///< axle travel of one encoder count (m)
   /// Sonar mounts by sensor index, overriding the firmware's SonarMounts message (empty: use the
   /// firmware's; readings are not mapped until it arrives).
   std::vector<mapping::SonarMount> sonar_mounts;
@@ -138,9 +138,9 @@ class BridgeCore final : private LinkHandler {
   nlohmann::ordered_json report_json() const;
   /// Writes the run's files into dir (export_bridge(); this facade's one I/O call, kept for its
   /// callers). Returns the first failure.
-  mapping::IoResult export_to(const std::string& dir,
-                              const std::vector<mapping::Trajectory>& extra_trajectories = {},
-                              const nlohmann::ordered_json& extra_report = nlohmann::ordered_json::object()) const;
+  mapping::IoResult export_to(
+      const std::string& dir, const std::vector<mapping::Trajectory>& extra_trajectories = {},
+      const nlohmann::ordered_json& extra_report = nlohmann::ordered_json::object()) const;
 
  private:
   // LinkHandler
@@ -158,7 +158,8 @@ class BridgeCore final : private LinkHandler {
   void board_reset();
   /// Moves the IMU source's samples up to t_s (and the first one after it) into the fusion.
   void pump_imu(double t_s);
-  void record_trajectory(const proto::Telemetry& t, double t_s, const mapping::Pose2& fw, const mapping::Pose2& fused);
+  void record_trajectory(const proto::Telemetry& t, double t_s, const mapping::Pose2& fw,
+                         const mapping::Pose2& fused);
   void plan(double now_s);
   void send_mode(uint8_t mode);
   void send_waypoints();
@@ -191,11 +192,11 @@ class BridgeCore final : private LinkHandler {
   };
   /// What the firmware's StatusLogs said about its health.
   struct FirmwareHealth {
-    uint64_t loop_overruns = 0;            ///< summed over boots
-    uint16_t last_overruns = 0;            ///< the last StatusLog's counter (wraps at 65536)
-    uint16_t worst_tick_us = 0;            ///< longest control tick reported
-    uint16_t min_free_stack_bytes = 0;     ///< lowest reported (valid when reported)
-    bool reported = false;                 ///< a StatusLog arrived
+    uint64_t loop_overruns = 0;         ///< summed over boots
+    uint16_t last_overruns = 0;         ///< the last StatusLog's counter (wraps at 65536)
+    uint16_t worst_tick_us = 0;         ///< longest control tick reported
+    uint16_t min_free_stack_bytes = 0;  ///< lowest reported (valid when reported)
+    bool reported = false;              ///< a StatusLog arrived
   };
 
   BridgeConfig cfg_;

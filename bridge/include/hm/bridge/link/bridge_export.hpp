@@ -14,8 +14,9 @@
 namespace hm::link {
 
 /// Writes core's map and report into dir (created). Returns the first failure.
-mapping::IoResult export_bridge(const BridgeCore& core, const std::string& dir,
-                                const std::vector<mapping::Trajectory>& extra_trajectories = {},
-                                const nlohmann::ordered_json& extra_report = nlohmann::ordered_json::object());
+mapping::IoResult export_bridge(
+    const BridgeCore& core, const std::string& dir,
+    const std::vector<mapping::Trajectory>& extra_trajectories = {},
+    const nlohmann::ordered_json& extra_report = nlohmann::ordered_json::object());
 
 }  // namespace hm::link

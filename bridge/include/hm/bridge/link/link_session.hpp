@@ -31,7 +31,8 @@ class LinkHandler {
   virtual void on_ack(const proto::Ack& a) = 0;
   virtual void on_status_log(const proto::StatusLog& s) = 0;
   virtual void on_sonar_mounts(const proto::SonarMounts& m) = 0;
-  /// The Pong to our last Ping (sent at sent_s) arrived at now_s, stamped fw_time_ms by the firmware.
+  /// The Pong to our last Ping (sent at sent_s) arrived at now_s, stamped fw_time_ms by the
+  /// firmware.
   virtual void on_pong(uint32_t fw_time_ms, double sent_s, double now_s) = 0;
 };
 
@@ -46,7 +47,7 @@ struct SessionCounters {
   uint64_t transport_reopens = 0;
   uint64_t pings_sent = 0;
   uint64_t pongs = 0;
-  double last_rtt_s = 0.0;      ///< Ping -> Pong round trip
+  double last_rtt_s = 0.0;  ///< Ping -> Pong round trip
 };
 
 /// Timing of the session's own traffic (caller's clock, s).

@@ -14,18 +14,18 @@ namespace hm::link {
 struct LinkStats {
   uint64_t bytes_rx = 0;
   uint64_t bytes_tx = 0;
-  uint64_t frames_ok = 0;         ///< valid frames (decoder)
+  uint64_t frames_ok = 0;  ///< valid frames (decoder)
   uint64_t crc_errors = 0;
   uint64_t oversize_frames = 0;
   uint64_t framing_errors = 0;
   uint64_t version_errors = 0;
   uint64_t type_errors = 0;
   uint64_t seq_gaps = 0;
-  uint64_t frames_lost = 0;       ///< per the sequence numbers
+  uint64_t frames_lost = 0;  ///< per the sequence numbers
   uint64_t duplicates = 0;
-  uint64_t resyncs = 0;           ///< rejected frames (the decoder resynchronised after each)
-  uint64_t decode_errors = 0;     ///< valid frame, payload did not decode
-  uint64_t frames_ignored = 0;    ///< frames before a valid handshake, or bridge->firmware types
+  uint64_t resyncs = 0;         ///< rejected frames (the decoder resynchronised after each)
+  uint64_t decode_errors = 0;   ///< valid frame, payload did not decode
+  uint64_t frames_ignored = 0;  ///< frames before a valid handshake, or bridge->firmware types
   uint64_t hellos = 0;
   uint64_t handshake_refusals = 0;
   uint64_t board_resets = 0;
@@ -39,17 +39,17 @@ struct LinkStats {
   uint64_t strips_applied = 0;    ///< distinct strips written to the counts layer
   uint64_t strips_duplicate = 0;  ///< retransmissions of a strip already applied
   uint64_t strips_acked = 0;
-  uint64_t strip_seq_gaps = 0;    ///< times the strip sequence skipped ahead
-  uint64_t strips_missing = 0;    ///< skipped strip numbers never received (so far)
+  uint64_t strip_seq_gaps = 0;              ///< times the strip sequence skipped ahead
+  uint64_t strips_missing = 0;              ///< skipped strip numbers never received (so far)
   uint64_t strips_dropped_by_firmware = 0;  ///< StripDropped events
   uint64_t pose_corrections_sent = 0;
-  uint64_t pose_corrections_applied = 0;    ///< Acked Ok by the firmware
-  uint64_t pose_corrections_rejected = 0;   ///< Acked with another status (snapshot expired)
-  uint64_t commands_rejected = 0;           ///< other commands Acked with a failure
-  uint64_t commands_resent = 0;             ///< Mode / Goal / Waypoints sent again for want of an Ack
+  uint64_t pose_corrections_applied = 0;   ///< Acked Ok by the firmware
+  uint64_t pose_corrections_rejected = 0;  ///< Acked with another status (snapshot expired)
+  uint64_t commands_rejected = 0;          ///< other commands Acked with a failure
+  uint64_t commands_resent = 0;  ///< Mode / Goal / Waypoints sent again for want of an Ack
   uint64_t pings_sent = 0;
   uint64_t pongs = 0;
-  double last_rtt_s = 0.0;                  ///< Ping -> Pong round trip
+  double last_rtt_s = 0.0;  ///< Ping -> Pong round trip
   uint64_t plans = 0;
   uint64_t waypoint_messages = 0;
   uint64_t imu_samples = 0;
@@ -65,8 +65,8 @@ struct LinkStatField {
   uint64_t LinkStats::*count;  ///< nullptr for the real-valued row
   double LinkStats::*value;    ///< nullptr for counter rows
   const char* log_label;
-  const char* log_unit;        ///< "" for none
-  double log_scale;            ///< real-valued rows only
+  const char* log_unit;  ///< "" for none
+  double log_scale;      ///< real-valued rows only
 };
 
 /// Every LinkStats member, in report order.
@@ -75,7 +75,8 @@ const std::vector<LinkStatField>& link_stat_fields();
 /// report.json's "link" object: every row of the table, in order.
 nlohmann::ordered_json link_stats_json(const LinkStats& s);
 
-/// "rx 120 B, tx 44 B, frames 10, ..." : the rows with a log label, in order (the round trip in ms).
+/// "rx 120 B, tx 44 B, frames 10, ..." : the rows with a log label, in order (the round trip in
+/// ms).
 std::string link_stats_line(const LinkStats& s);
 
 }  // namespace hm::link

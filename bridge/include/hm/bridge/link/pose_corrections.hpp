@@ -42,7 +42,8 @@ class PoseCorrections {
 
   /// The correction to send now for odometry t (the firmware's pose) whose fused pose is fused,
   /// received at now_s; nullopt when none is due.
-  std::optional<proto::PoseCorrection> due(const proto::Telemetry& t, const geo::Pose2& fused, double now_s) const;
+  std::optional<proto::PoseCorrection> due(const proto::Telemetry& t, const geo::Pose2& fused,
+                                           double now_s) const;
   /// Correction c (built by due() for t) went out with sequence number seq at now_s.
   void sent(const proto::PoseCorrection& c, const proto::Telemetry& t, uint8_t seq, double now_s);
   /// An Ack of a PoseCorrection with sequence number seq: the shift the firmware applied (Ok), or

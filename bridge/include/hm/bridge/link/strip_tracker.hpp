@@ -1,10 +1,10 @@
 /// @file
 /// StripTracker: which of the firmware's evicted strips the bridge has, by extended sequence
-/// number. The firmware numbers its GridStrips with a 16-bit counter from 0 at each boot and resends
-/// a strip until it is acknowledged, so the bridge sees retransmissions, reordering after a loss,
-/// and gaps. The tracker widens each number to 64 bits relative to the newest one (a jump of less
-/// than half the counter either way), answers "new or duplicate", and keeps the numbers skipped so
-/// far that have not arrived (the missing set), both within a window behind the newest.
+/// number. The firmware numbers its GridStrips with a 16-bit counter from 0 at each boot and
+/// resends a strip until it is acknowledged, so the bridge sees retransmissions, reordering after a
+/// loss, and gaps. The tracker widens each number to 64 bits relative to the newest one (a jump of
+/// less than half the counter either way), answers "new or duplicate", and keeps the numbers
+/// skipped so far that have not arrived (the missing set), both within a window behind the newest.
 #pragma once
 #include <cstdint>
 #include <set>

@@ -1,7 +1,7 @@
 /// @file
 /// The one call the loops that own a BridgeCore make to feed the live view. Header-only on
-/// purpose: hm_live does not depend on hm_link; the programs that have a BridgeCore (handymap-bridge,
-/// handymap-sim) link both.
+/// purpose: hm_live does not depend on hm_link; the programs that have a BridgeCore
+/// (handymap-bridge, handymap-sim) link both.
 #pragma once
 #include <vector>
 

@@ -16,8 +16,9 @@
 /// address but 127.0.0.1, see http_access.hpp) every /api/ request must carry it, as the header
 /// "Authorization: Bearer TOKEN" or the query "?token=TOKEN" (EventSource cannot send headers);
 /// otherwise it gets 401 with "WWW-Authenticate: Bearer" and a JSON error saying whether the token
-/// was missing or wrong. The page's files (/, app.js, panels.js, style.css) are the same for everyone and are
-/// served without it, so that the page can ask for the token. No endpoint changes anything.
+/// was missing or wrong. The page's files (/, app.js, panels.js, style.css) are the same for
+/// everyone and are served without it, so that the page can ask for the token. No endpoint changes
+/// anything.
 #pragma once
 #include <atomic>
 #include <cstddef>

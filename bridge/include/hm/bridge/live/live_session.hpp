@@ -28,7 +28,7 @@ struct LiveSession {
 /// prints "<program>: from another machine: URL" for each of this machine's addresses. Returns
 /// null with *error set (e.g. "cannot listen on 127.0.0.1:8080: address already in use (--http 0
 /// picks a free port)") when the token cannot be made or the server cannot start.
-std::unique_ptr<LiveSession> start_live_session(LiveServerConfig cfg, std::FILE* out, const std::string& program,
-                                                std::string* error);
+std::unique_ptr<LiveSession> start_live_session(LiveServerConfig cfg, std::FILE* out,
+                                                const std::string& program, std::string* error);
 
 }  // namespace hm::live

@@ -53,13 +53,13 @@ namespace hm::live {
 
 /// Tuning of a LiveView.
 struct LiveViewConfig {
-  double publish_rate_hz = 8.0;         ///< publish_due() is true at most this often (wall clock)
+  double publish_rate_hz = 8.0;          ///< publish_due() is true at most this often (wall clock)
   std::size_t client_queue_events = 32;  ///< deltas a subscriber may fall behind before a resync
   std::size_t max_delta_cells = 50000;   ///< a larger map change is sent as a resync (snapshot)
   std::size_t max_trajectory_points = 50000;  ///< per trajectory; later points are not kept
-  double trajectory_min_step_m = 0.01;   ///< a pose closer than this to the last point is not added
-  std::size_t max_series_points = 720;   ///< time-series points kept (thinned by 2 when full)
-  double series_min_step_s = 0.5;        ///< initial spacing of the time-series points, s
+  double trajectory_min_step_m = 0.01;  ///< a pose closer than this to the last point is not added
+  std::size_t max_series_points = 720;  ///< time-series points kept (thinned by 2 when full)
+  double series_min_step_s = 0.5;       ///< initial spacing of the time-series points, s
 };
 
 class LiveView;
@@ -181,11 +181,11 @@ class LiveView {
   // producer side
   mutable std::mutex pending_mutex_;
   Pending pending_;
-  bool have_last_est_ = false;     ///< guarded by pending_mutex_
+  bool have_last_est_ = false;  ///< guarded by pending_mutex_
   mapping::Point2 last_est_;
   bool have_last_truth_ = false;
   mapping::Point2 last_truth_;
-  std::size_t est_points_ = 0;     ///< points accepted so far (capped)
+  std::size_t est_points_ = 0;  ///< points accepted so far (capped)
   std::size_t truth_points_ = 0;
 
   // published state

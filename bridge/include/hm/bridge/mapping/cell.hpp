@@ -17,11 +17,17 @@ struct Cell {
 };
 
 /// Cells compare equal when both coordinates match.
-inline bool operator==(const Cell& a, const Cell& b) { return a.x == b.x && a.y == b.y; }
+inline bool operator==(const Cell& a, const Cell& b) {
+  return a.x == b.x && a.y == b.y;
+}
 /// Cells differ when either coordinate differs.
-inline bool operator!=(const Cell& a, const Cell& b) { return !(a == b); }
+inline bool operator!=(const Cell& a, const Cell& b) {
+  return !(a == b);
+}
 /// Row-major order (y first, then x): the canonical order of frontier cells.
-inline bool operator<(const Cell& a, const Cell& b) { return a.y < b.y || (a.y == b.y && a.x < b.x); }
+inline bool operator<(const Cell& a, const Cell& b) {
+  return a.y < b.y || (a.y == b.y && a.x < b.x);
+}
 
 /// Three-way classification of a map cell (values are stored in class grids as uint8_t).
 enum class CellClass : uint8_t {
@@ -52,9 +58,7 @@ struct ClassGridView {
     return static_cast<CellClass>(cells[index_of(c)]);
   }
   /// Row-major local index of global cell c (c must be inside the view).
-  int64_t index_of(Cell c) const {
-    return int64_t(c.y - origin_y) * width + (c.x - origin_x);
-  }
+  int64_t index_of(Cell c) const { return int64_t(c.y - origin_y) * width + (c.x - origin_x); }
 };
 
 using geo::Point2;  ///< planar point in world metres (geometry.hpp)

@@ -49,8 +49,8 @@ enum class RecoveryKind : uint8_t { None = 0, Sweep, BackOff };
 
 /// What a recovery asks the robot to do this plan.
 struct RecoveryCommand {
-  Point2 waypoint;               ///< world m
-  bool has_heading = false;      ///< turn to heading_rad at the waypoint
+  Point2 waypoint;           ///< world m
+  bool has_heading = false;  ///< turn to heading_rad at the waypoint
   double heading_rad = 0.0;
   RecoveryKind kind = RecoveryKind::None;
 };

@@ -24,23 +24,23 @@ namespace hm::mapping {
 
 /// Result of one exploration step.
 struct ExploreStep {
-  bool done = false;              ///< true: nothing left to explore (see reason)
-  Point2 waypoint;                ///< next waypoint (world m) when !done
-  std::vector<Point2> waypoints;  ///< the remaining simplified path (first = waypoint)
-  std::string reason;             ///< human-readable state, e.g. "no reachable frontier left"
-  bool has_final_heading = false; ///< turn to final_heading_rad on reaching the last waypoint
-  double final_heading_rad = 0.0; ///< world rad, CCW from +x (a turn in place when the only
-                                  ///< waypoint is where the robot stands)
+  bool done = false;               ///< true: nothing left to explore (see reason)
+  Point2 waypoint;                 ///< next waypoint (world m) when !done
+  std::vector<Point2> waypoints;   ///< the remaining simplified path (first = waypoint)
+  std::string reason;              ///< human-readable state, e.g. "no reachable frontier left"
+  bool has_final_heading = false;  ///< turn to final_heading_rad on reaching the last waypoint
+  double final_heading_rad = 0.0;  ///< world rad, CCW from +x (a turn in place when the only
+                                   ///< waypoint is where the robot stands)
 };
 
 /// One frontier as the explorer last judged it.
 struct FrontierReport {
-  Point2 centroid;                ///< world m
+  Point2 centroid;  ///< world m
   std::size_t cells = 0;
   FrontierState state = FrontierState::Small;
-  double looked_from_m = -1.0;    ///< closest look at one of its cells (m); -1 never
-  uint8_t tries = 0;              ///< give-ups (median over its cells)
-  bool approached = false;        ///< the robot went to the nearest reachable place to it
+  double looked_from_m = -1.0;  ///< closest look at one of its cells (m); -1 never
+  uint8_t tries = 0;            ///< give-ups (median over its cells)
+  bool approached = false;      ///< the robot went to the nearest reachable place to it
 };
 
 /// The explorer's account: its state, the frontiers of the last plan and why each is or is not a
@@ -50,12 +50,12 @@ struct ExplorationSummary {
   std::string reason;
   std::vector<FrontierReport> frontiers;  ///< last plan's frontiers of at least the minimum size
   uint32_t plans = 0;
-  uint32_t sweeps = 0;           ///< turns in place (recoveries and the sweeps before "done")
+  uint32_t sweeps = 0;  ///< turns in place (recoveries and the sweeps before "done")
   uint32_t back_offs = 0;
   uint32_t goals_given_up = 0;
-  uint32_t narrow_plans = 0;     ///< plans whose goal needed the narrower inflation margin
-  uint32_t wide_plans = 0;       ///< plans made with the wider margin after a back-off
-  uint32_t approaches = 0;       ///< goals that were a no-viewpoint frontier's nearest place
+  uint32_t narrow_plans = 0;  ///< plans whose goal needed the narrower inflation margin
+  uint32_t wide_plans = 0;    ///< plans made with the wider margin after a back-off
+  uint32_t approaches = 0;    ///< goals that were a no-viewpoint frontier's nearest place
 };
 
 /// The summary as JSON: {"done", "reason", "plans", "sweeps", ..., "left": {state: count},
@@ -83,43 +83,44 @@ struct FrontierExplorerConfig {
   double margin_cells = 0.5;         ///< inflation beyond the radius: an Occupied cell's half-width
   double narrow_margin_cells = 0.0;  ///< tried when nothing is reachable at margin_cells
   double wide_margin_cells = 1.5;    ///< used for wide_plans plans after a back-off
-  double soft_band_m = 0.25;         ///< penalty band beyond the blocked radius (paths keep central)
-  uint8_t soft_penalty = 20;         ///< extra cost at the blocked edge (20: a cell there costs three)
-  double sight_gap_m = 0.20;         ///< a beam passes only gaps at least this wide (robot width)
-  double sight_unknown_m = 0.10;     ///< and unknown runs at most this long (speckle, not regions)
-  double look_unknown_m = 0.5;       ///< a look is recorded this far into an unknown region
-  double view_range_m = 1.0;         ///< farthest useful look; also at most the map's no-echo
-                                     ///< free limit minus min_clear_beyond_m
-  double min_clear_beyond_m = 0.5;   ///< a look must clear at least this much beyond the frontier
-  double min_view_m = 0.5;           ///< a cell looked at from closer than this / shrink is done
-                                     ///< (the firmware keeps about 0.5 m from what is ahead)
-  double shrink = 0.5;               ///< a new look must be closer than shrink * the closest so far
+  double soft_band_m = 0.25;      ///< penalty band beyond the blocked radius (paths keep central)
+  uint8_t soft_penalty = 20;      ///< extra cost at the blocked edge (20: a cell there costs three)
+  double sight_gap_m = 0.20;      ///< a beam passes only gaps at least this wide (robot width)
+  double sight_unknown_m = 0.10;  ///< and unknown runs at most this long (speckle, not regions)
+  double look_unknown_m = 0.5;    ///< a look is recorded this far into an unknown region
+  double view_range_m = 1.0;      ///< farthest useful look; also at most the map's no-echo
+                                  ///< free limit minus min_clear_beyond_m
+  double min_clear_beyond_m = 0.5;  ///< a look must clear at least this much beyond the frontier
+  double min_view_m = 0.5;          ///< a cell looked at from closer than this / shrink is done
+                                    ///< (the firmware keeps about 0.5 m from what is ahead)
+  double shrink = 0.5;              ///< a new look must be closer than shrink * the closest so far
   std::size_t min_frontier_cells = 3;  ///< smaller frontiers are ignored (sensor speckle)
-  double min_depth_m = 0.15;         ///< Unknown beyond a frontier cell thinner than this is a
-                                     ///< sliver (a wall's unresolved surface), not worth a look
-  double size_weight = 0.5;          ///< score = path - size_weight * open length (capped) + turn
+  double min_depth_m = 0.15;           ///< Unknown beyond a frontier cell thinner than this is a
+                                       ///< sliver (a wall's unresolved surface), not worth a look
+  double size_weight = 0.5;            ///< score = path - size_weight * open length (capped) + turn
   double size_bonus_cap_m = 2.0;
-  double turn_cost_m_per_rad = 0.1;  ///< cruise speed / turn rate of the thesis robot, rounded up
-  double hysteresis_m = 0.5;         ///< another goal must score this much better to replace one
-  uint8_t max_tries = 2;             ///< a frontier is given up after this many failed goals
-  SonarRing ring;                    ///< which directions a look covers
-  std::size_t max_waypoints = 8;     ///< waypoints per plan
-  int32_t stall_plans = 10;          ///< plans without progress before a recovery
-  double min_gain_m2 = 0.1;          ///< area newly known that counts as progress
-  double sweep_turn_rad = 1.0471976; ///< 60 deg per sweep: more than the 45 deg between sonar
-                                     ///< axes, so every direction passes a free cone
-  int32_t final_sweeps = 1;          ///< sweeps in place that found nothing new before declaring
-                                     ///< done (one that gained min_gain_m2 does not count)
-  double back_off_m = 0.3;           ///< back-off distance along the trail
+  double turn_cost_m_per_rad = 0.1;   ///< cruise speed / turn rate of the thesis robot, rounded up
+  double hysteresis_m = 0.5;          ///< another goal must score this much better to replace one
+  uint8_t max_tries = 2;              ///< a frontier is given up after this many failed goals
+  SonarRing ring;                     ///< which directions a look covers
+  std::size_t max_waypoints = 8;      ///< waypoints per plan
+  int32_t stall_plans = 10;           ///< plans without progress before a recovery
+  double min_gain_m2 = 0.1;           ///< area newly known that counts as progress
+  double sweep_turn_rad = 1.0471976;  ///< 60 deg per sweep: more than the 45 deg between sonar
+                                      ///< axes, so every direction passes a free cone
+  int32_t final_sweeps = 1;           ///< sweeps in place that found nothing new before declaring
+                                      ///< done (one that gained min_gain_m2 does not count)
+  double back_off_m = 0.3;            ///< back-off distance along the trail
   int32_t wide_plans = 20;
-  double reach_m = 0.1;              ///< a recovery's point is reached within this (firmware: 60 mm)
-  double arrive_m = 0.2;             ///< a viewpoint counts as visited within this
-  double arrive_approach_m = 0.35;   ///< a no-viewpoint frontier's nearest place (next to an
-                                     ///< obstacle, which the firmware keeps away from) within this
-  double approach_radius_m = 1.0;    ///< places this close to one approached count as approached
-  double passed_radius_m = 0.5;      ///< and so do places this close to where the robot has been
-  int32_t max_fruitless_approaches = 3;  ///< approaches stop after this many in a row led to no
-                                         ///< viewpoint (the obstacle was a wall, not a smeared door)
+  double reach_m = 0.1;             ///< a recovery's point is reached within this (firmware: 60 mm)
+  double arrive_m = 0.2;            ///< a viewpoint counts as visited within this
+  double arrive_approach_m = 0.35;  ///< a no-viewpoint frontier's nearest place (next to an
+                                    ///< obstacle, which the firmware keeps away from) within this
+  double approach_radius_m = 1.0;   ///< places this close to one approached count as approached
+  double passed_radius_m = 0.5;     ///< and so do places this close to where the robot has been
+  int32_t max_fruitless_approaches =
+      3;  ///< approaches stop after this many in a row led to no
+          ///< viewpoint (the obstacle was a wall, not a smeared door)
 };
 
 /// Frontier-based exploration on viewpoints. Each step: clear the robot's footprint, update the
@@ -169,14 +170,14 @@ class FrontierExplorer : public Explorer {
   uint64_t geometry_version_ = ~uint64_t(0);
   std::vector<Frontier> frontiers_;
   ClassGridView view_{};
-  std::vector<uint8_t> obstacles_;   ///< view_ with the firmware's HIMM hits as Occupied
+  std::vector<uint8_t> obstacles_;  ///< view_ with the firmware's HIMM hits as Occupied
   ClassGridView obst_view_{};
   ViewMemory mem_;
   SightGrid sight_;
   std::vector<uint8_t> clearance_;
   CostGrid cost_;
   CellLayer<uint8_t> ever_known_{0};
-  int64_t known_cells_ = 0;          ///< cells ever known: grows only, so map flicker is no progress
+  int64_t known_cells_ = 0;  ///< cells ever known: grows only, so map flicker is no progress
   ProgressWatch watch_;
   Recovery recovery_;
   PoseTrail trail_;
@@ -189,9 +190,9 @@ class FrontierExplorer : public Explorer {
   int32_t level_ = 0;
   int32_t wide_left_ = 0;
   int32_t final_sweeps_done_ = 0;
-  int64_t final_sweep_known_ = 0;   ///< known_cells_ when the last final sweep started
+  int64_t final_sweep_known_ = 0;  ///< known_cells_ when the last final sweep started
   int32_t fruitless_approaches_ = 0;
-  bool approach_done_ = false;      ///< an approach ended; the next plan judges whether it paid
+  bool approach_done_ = false;  ///< an approach ended; the next plan judges whether it paid
   struct RecentGoal {
     int64_t id;
     Cell target;
@@ -204,15 +205,15 @@ class FrontierExplorer : public Explorer {
 
 /// DFS explorer parameters.
 struct DfsExplorerConfig {
-  double coarse_cell_m = 0.30;     ///< coarse cell edge (about the robot's size)
-  double reach_tolerance_m = 0.12; ///< waypoint reached when closer than this (above the
-                                   ///< firmware's 60 mm goal_reach_mm, or the robot stops short)
-  double min_free_fraction = 0.5;  ///< coarse cell traversable when no fine cell is Occupied and
-                                   ///< at least this fraction of its fine cells is Free
-  int max_steps_per_target = 30;   ///< steps (plans) spent on one target before it is given up
-                                   ///< as unreachable (the firmware's avoidance keeps it away)
-  FrontierExplorerConfig finish;   ///< the viewpoint rule run when the stack is empty (defaults:
-                                   ///< the frontier explorer's, with no size bonus: nearest first)
+  double coarse_cell_m = 0.30;      ///< coarse cell edge (about the robot's size)
+  double reach_tolerance_m = 0.12;  ///< waypoint reached when closer than this (above the
+                                    ///< firmware's 60 mm goal_reach_mm, or the robot stops short)
+  double min_free_fraction = 0.5;   ///< coarse cell traversable when no fine cell is Occupied and
+                                    ///< at least this fraction of its fine cells is Free
+  int max_steps_per_target = 30;    ///< steps (plans) spent on one target before it is given up
+                                    ///< as unreachable (the firmware's avoidance keeps it away)
+  FrontierExplorerConfig finish;    ///< the viewpoint rule run when the stack is empty (defaults:
+                                    ///< the frontier explorer's, with no size bonus: nearest first)
   DfsExplorerConfig() { finish.size_weight = 0.0; }
 };
 

@@ -1,7 +1,7 @@
 /// @file
 /// Map export: ROS map_server PGM + YAML (trinary: 254 free, 0 occupied, 205 unknown; row 0 = top,
-/// YAML origin = lower-left corner of the lower-left cell), a PNG with trajectory overlays, the HIMM
-/// counts layer as PGM, a CSV of cells, and a JSON report.
+/// YAML origin = lower-left corner of the lower-left cell), a PNG with trajectory overlays, the
+/// HIMM counts layer as PGM, a CSV of cells, and a JSON report.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -43,7 +43,8 @@ IoResult write_map_pgm_yaml(const GlobalMap& map, const std::string& pgm_path,
 
 /// Writes the HIMM counts layer over region as binary PGM (row 0 = top): never observed = 205,
 /// HIMM count k (code k + 1, 0..14) = 254 - round(k * 254 / 14), so count 0 is white, 14 black.
-IoResult write_counts_pgm(const GlobalMap& map, const std::string& path, const ExportRegion& region);
+IoResult write_counts_pgm(const GlobalMap& map, const std::string& path,
+                          const ExportRegion& region);
 
 /// A polyline drawn on the PNG (world metres) in one colour.
 struct Trajectory {
@@ -99,7 +100,8 @@ IoResult export_all(const GlobalMap& map, const std::string& dir,
 /// A run's export: creates dir (and its parents), writes export_all()'s files and dir/report.json
 /// (report's keys in order). Returns the first failure (a directory that cannot be created names
 /// it).
-IoResult export_run(const GlobalMap& map, const std::string& dir, const std::vector<Trajectory>& trajectories,
+IoResult export_run(const GlobalMap& map, const std::string& dir,
+                    const std::vector<Trajectory>& trajectories,
                     const std::vector<Frontier>* frontiers, const nlohmann::ordered_json& report);
 
 }  // namespace hm::mapping

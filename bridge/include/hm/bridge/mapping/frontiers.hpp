@@ -57,8 +57,8 @@ class IncrementalFrontiers {
   int32_t new_label();
 
   ClassGridView grid_{};
-  std::vector<uint8_t> flag_;    ///< 1 = frontier cell
-  std::vector<int32_t> label_;   ///< component label (0 = none)
+  std::vector<uint8_t> flag_;                ///< 1 = frontier cell
+  std::vector<int32_t> label_;               ///< component label (0 = none)
   std::vector<std::vector<int64_t>> comps_;  ///< cells (local index) of each label; [0] unused
   std::vector<uint8_t> comp_mark_;
   std::vector<int32_t> free_labels_;

@@ -22,11 +22,11 @@ namespace hm::mapping {
 
 /// Construction parameters of a GlobalMap.
 struct MapConfig {
-  double resolution_m = 0.05;     ///< cell edge (m), > 0; also the firmware strips' cell size
-  int32_t chunk_cells = 64;       ///< growth granularity (cells), > 0
-  double logodds_min = -4.0;      ///< clamp of the log-odds layer
+  double resolution_m = 0.05;  ///< cell edge (m), > 0; also the firmware strips' cell size
+  int32_t chunk_cells = 64;    ///< growth granularity (cells), > 0
+  double logodds_min = -4.0;   ///< clamp of the log-odds layer
   double logodds_max = 4.0;
-  double occupied_prob = 0.65;    ///< classification thresholds (probabilities)
+  double occupied_prob = 0.65;  ///< classification thresholds (probabilities)
   double free_prob = 0.196;
   /// Classes of the HIMM counts layer (count_class()): Occupied from count counts_occupied up,
   /// Free below count counts_free_below, Unknown between (and for never observed cells).
@@ -40,7 +40,7 @@ struct CountStrip {
   int32_t x0 = 0;
   int32_t y0 = 0;
   proto::StripAxis axis = proto::StripAxis::Row;  ///< Row: codes run along +x; Column: along +y
-  std::vector<uint8_t> codes;  ///< 4-bit codes 0..15 (0 = never observed)
+  std::vector<uint8_t> codes;                     ///< 4-bit codes 0..15 (0 = never observed)
 };
 
 /// Growing two-layer map. Not thread-safe. Class changes are logged for one consumer (the
@@ -123,36 +123,39 @@ class GlobalMap {
   std::vector<Cell> take_class_changes(bool* overflowed = nullptr);
 
  private:
-  int64_t local_index(Cell c) const { return int64_t(c.y - origin_y_) * width_ + (c.x - origin_x_); }
+  int64_t local_index(Cell c) const {
+    return int64_t(c.y - origin_y_) * width_ + (c.x - origin_x_);
+  }
   bool inside(Cell c) const {
-    return c.x >= origin_x_ && c.y >= origin_y_ && c.x < origin_x_ + width_ && c.y < origin_y_ + height_;
+    return c.x >= origin_x_ && c.y >= origin_y_ && c.x < origin_x_ + width_ &&
+           c.y < origin_y_ + height_;
   }
   void set_logodds_local(int64_t i, Cell c, double value);
   /// Angular bins across a cone for blocking free evidence.
   static constexpr int32_t kSonarBins = 64;
   /// Per-reading geometry of an echo, computed once (global_map_sonar.cpp).
   struct Beam {
-    double x_m, y_m;         ///< sensor (m)
-    double c, s;             ///< cos, sin of the axis heading
-    double range_m;          ///< measured range (m)
-    double half_depth_m;     ///< half a cell's extent along the beam (m)
-    double sigma_m;          ///< standard deviation of the surface's range (m)
-    double ring_m;           ///< half-width of the band around range_m where a cell's role is uncertain
-    double tan_beta;         ///< tangent of the cone's half-angle
-    double tan_free;         ///< tangent of the free cone's half-angle
-    double bin_scale;        ///< angular bins per unit of tangent
+    double x_m, y_m;      ///< sensor (m)
+    double c, s;          ///< cos, sin of the axis heading
+    double range_m;       ///< measured range (m)
+    double half_depth_m;  ///< half a cell's extent along the beam (m)
+    double sigma_m;       ///< standard deviation of the surface's range (m)
+    double ring_m;     ///< half-width of the band around range_m where a cell's role is uncertain
+    double tan_beta;   ///< tangent of the cone's half-angle
+    double tan_free;   ///< tangent of the free cone's half-angle
+    double bin_scale;  ///< angular bins per unit of tangent
   };
   /// One cone cell of the reading being integrated.
   struct ConeCell {
-    int64_t index;   ///< local index
+    int64_t index;  ///< local index
     Cell cell;
-    float range_m;   ///< centre's distance from the sensor (m)
-    float tan_off;   ///< |tan| of the centre's angle from the axis
-    int32_t bin;     ///< angular bin of the centre, 0 .. kSonarBins - 1
-    float before;    ///< P(the cell lies wholly before the echoing surface), less on_arc
-    float on_arc;    ///< how well the cell's near face explains the range, in [0, 1]
-    float detect;    ///< arc cells: P(the cell returns this echo | occupied), 0 when hidden
-    float q;         ///< arc cells: P(occupied) * detect, then the increment
+    float range_m;      ///< centre's distance from the sensor (m)
+    float tan_off;      ///< |tan| of the centre's angle from the axis
+    int32_t bin;        ///< angular bin of the centre, 0 .. kSonarBins - 1
+    float before;       ///< P(the cell lies wholly before the echoing surface), less on_arc
+    float on_arc;       ///< how well the cell's near face explains the range, in [0, 1]
+    float detect;       ///< arc cells: P(the cell returns this echo | occupied), 0 when hidden
+    float q;            ///< arc cells: P(occupied) * detect, then the increment
     uint8_t incidence;  ///< Incidence of the ray from the sensor (cells with occupied evidence)
   };
   /// How a ray meets the occupied evidence around a cell.
@@ -185,16 +188,16 @@ class GlobalMap {
   int32_t width_ = 0;
   int32_t height_ = 0;
   uint64_t geometry_version_ = 0;
-  std::vector<uint8_t> counts_;    ///< 4-bit codes
-  std::vector<float> logodds_;     ///< clamped log-odds
-  std::vector<uint8_t> classes_;   ///< CellClass derived from logodds_
-  std::vector<uint8_t> seen_;      ///< 1 once the log-odds layer touched the cell
+  std::vector<uint8_t> counts_;   ///< 4-bit codes
+  std::vector<float> logodds_;    ///< clamped log-odds
+  std::vector<uint8_t> classes_;  ///< CellClass derived from logodds_
+  std::vector<uint8_t> seen_;     ///< 1 once the log-odds layer touched the cell
   std::vector<Cell> changes_;
   bool changes_overflowed_ = false;
   std::optional<SonarTable> sonar_table_;  ///< for the last half-angle seen
   std::vector<ConeCell> free_cells_;       ///< scratch of integrate_sonar
   std::vector<ConeCell> arc_cells_;
-  std::vector<float> block_m_;             ///< per angular bin: range where free evidence stops
+  std::vector<float> block_m_;  ///< per angular bin: range where free evidence stops
 };
 
 }  // namespace hm::mapping

@@ -33,7 +33,8 @@ struct PlannerGrid {
 /// Builds the planner grid: Occupied cells, and every cell whose centre is within radius_cells
 /// (cell units, >= 0) of an Occupied cell's centre, are blocked; Unknown cells are blocked too
 /// when unknown_blocked is true.
-PlannerGrid make_inflated_grid(const ClassGridView& grid, double radius_cells, bool unknown_blocked);
+PlannerGrid make_inflated_grid(const ClassGridView& grid, double radius_cells,
+                               bool unknown_blocked);
 
 /// Cost of one move: 1 for a side step, sqrt(2) for a diagonal (cells).
 double move_cost(int32_t dx, int32_t dy);

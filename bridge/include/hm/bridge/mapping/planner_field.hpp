@@ -29,10 +29,10 @@ void clearance_field(const ClassGridView& grid, std::vector<uint8_t>& out);
 /// How a cost grid is cut from the clearance (radii in cells from an Occupied cell's centre).
 struct CostParams {
   double blocked_radius_cells = 2.5;  ///< cells with clearance <= this are blocked
-  double soft_radius_cells = 5.5;     ///< cells with clearance below this (and not blocked) cost more
-  uint8_t soft_penalty = 10;          ///< extra cost units for entering a cell at the blocked edge,
-                                      ///< falling linearly to 0 at soft_radius_cells
-  bool unknown_blocked = true;        ///< Unknown cells are blocked (drive only on seen-free space)
+  double soft_radius_cells = 5.5;  ///< cells with clearance below this (and not blocked) cost more
+  uint8_t soft_penalty = 10;       ///< extra cost units for entering a cell at the blocked edge,
+                                   ///< falling linearly to 0 at soft_radius_cells
+  bool unknown_blocked = true;     ///< Unknown cells are blocked (drive only on seen-free space)
 };
 
 /// A traversability grid plus the extra cost units of entering each local cell.
@@ -70,7 +70,9 @@ class DistanceField {
   /// Settles every cell left.
   void finish();
   /// Cost (units) of a settled local cell; kUnreached when not settled (yet).
-  uint32_t cost(int64_t index) const { return settled_[size_t(index)] != 0 ? cost_[size_t(index)] : kUnreached; }
+  uint32_t cost(int64_t index) const {
+    return settled_[size_t(index)] != 0 ? cost_[size_t(index)] : kUnreached;
+  }
   /// Global cells from the start to settled local cell index (both included); empty otherwise.
   std::vector<Cell> path_to(int64_t index) const;
 

@@ -52,8 +52,8 @@ class ScanRegistration {
 
   /// Integrates n readings taken from firmware pose fw at fw_time_ms into map. Readings whose
   /// sensor index has no mount are skipped. Returns the number of readings integrated.
-  size_t integrate(GlobalMap& map, uint32_t fw_time_ms, const Pose2& fw, const RangeReading* readings,
-                   size_t n) const;
+  size_t integrate(GlobalMap& map, uint32_t fw_time_ms, const Pose2& fw,
+                   const RangeReading* readings, size_t n) const;
 
  private:
   struct PoseRecord {

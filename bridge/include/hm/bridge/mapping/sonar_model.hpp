@@ -17,15 +17,15 @@ namespace hm::mapping {
 
 /// Parameters of the sonar model (distances in metres, angles in radians, probabilities in (0, 1)).
 struct SonarModelParams {
-  double max_range_m = 4.0;      ///< R in the weight formula; echoes beyond it count as no-echo
-  double min_range_m = 0.02;     ///< readings shorter than this are ignored (HC-SR04 minimum)
+  double max_range_m = 4.0;   ///< R in the weight formula; echoes beyond it count as no-echo
+  double min_range_m = 0.02;  ///< readings shorter than this are ignored (HC-SR04 minimum)
   /// Standard deviation of where a reading puts the echoing surface, in metres:
   /// max(range_sigma_min_m, range_sigma_frac * range). The floor covers the fused pose's position
   /// error (a few cm), the fraction the HC-SR04's random range error (see the notes).
   double range_sigma_min_m = 0.02;
   double range_sigma_frac = 0.01;
-  double free_prob_min = 0.30;   ///< P(occupied) after one reading of Region II on the axis at
-                                 ///< r = 0 (< 0.5); fixes the peak detection probability
+  double free_prob_min = 0.30;  ///< P(occupied) after one reading of Region II on the axis at
+                                ///< r = 0 (< 0.5); fixes the peak detection probability
   /// Region II covers only |angle from axis| <= free_cone_fraction * half-angle (0, 1]: the cone's
   /// edges meet walls at the most grazing angles and lose their echoes first.
   double free_cone_fraction = 0.5;
@@ -49,12 +49,12 @@ struct SonarModelParams {
 
 /// One sonar measurement in world coordinates.
 struct SonarReading {
-  double x_m = 0.0;          ///< sensor position (m)
+  double x_m = 0.0;  ///< sensor position (m)
   double y_m = 0.0;
-  double theta_rad = 0.0;    ///< beam axis heading (rad, CCW from +x)
-  double range_m = 0.0;      ///< measured range (m); ignored when echo is false
+  double theta_rad = 0.0;       ///< beam axis heading (rad, CCW from +x)
+  double range_m = 0.0;         ///< measured range (m); ignored when echo is false
   double half_angle_rad = 0.2;  ///< cone half-angle beta (rad, > 0)
-  bool echo = true;          ///< false: no echo (timeout / max range), never marks obstacles
+  bool echo = true;             ///< false: no echo (timeout / max range), never marks obstacles
 };
 
 /// Where a sonar sits on the robot: position in the robot frame (x forward, y left, m), beam

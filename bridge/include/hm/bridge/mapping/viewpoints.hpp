@@ -36,41 +36,42 @@ const char* state_name(FrontierState s);
 
 /// Viewpoint search parameters (distances in cells unless the name says otherwise).
 struct ViewpointParams {
-  double view_range_cells = 20.0;   ///< farthest useful look
-  double min_view_cells = 5.0;      ///< a cell looked at from closer than min_view / shrink is done
-  double shrink = 0.5;              ///< a new look must be closer than shrink * the closest so far
-  int32_t rays = 32;                ///< rays cast from each frontier sample
-  int32_t max_samples = 12;         ///< samples per frontier
-  double sample_spacing_cells = 5;  ///< minimum Chebyshev spacing of samples (more for big frontiers)
+  double view_range_cells = 20.0;  ///< farthest useful look
+  double min_view_cells = 5.0;     ///< a cell looked at from closer than min_view / shrink is done
+  double shrink = 0.5;             ///< a new look must be closer than shrink * the closest so far
+  int32_t rays = 32;               ///< rays cast from each frontier sample
+  int32_t max_samples = 12;        ///< samples per frontier
+  double sample_spacing_cells =
+      5;  ///< minimum Chebyshev spacing of samples (more for big frontiers)
   std::size_t min_frontier_cells = 3;
-  int32_t min_depth_cells = 3;      ///< Unknown cells in a row beyond a cell that make it worth a look
-  double size_weight = 0.5;         ///< score = path - size_weight * open length (capped) + turn
+  int32_t min_depth_cells = 3;  ///< Unknown cells in a row beyond a cell that make it worth a look
+  double size_weight = 0.5;     ///< score = path - size_weight * open length (capped) + turn
   double size_bonus_cap_m = 2.0;
-  double turn_cost_m_per_rad = 0.1; ///< a turn in place costs this much path per radian
-  double hysteresis_m = 0.5;        ///< the current goal is kept unless another scores this much better
-  uint8_t max_tries = 2;            ///< a frontier is given up when most of its cells reach this
+  double turn_cost_m_per_rad = 0.1;  ///< a turn in place costs this much path per radian
+  double hysteresis_m = 0.5;  ///< the current goal is kept unless another scores this much better
+  uint8_t max_tries = 2;      ///< a frontier is given up when most of its cells reach this
 };
 
 /// Per-frontier outcome of one evaluation.
 struct FrontierEval {
   FrontierState state = FrontierState::Small;
-  double score_m = 0.0;         ///< when Goal or Reachable
-  double path_m = 0.0;          ///< path cost to the viewpoint (m, penalties included)
-  int64_t viewpoint = -1;       ///< local index of its cheapest useful viewpoint
-  Cell target{};                ///< the frontier cell that viewpoint looks at
+  double score_m = 0.0;             ///< when Goal or Reachable
+  double path_m = 0.0;              ///< path cost to the viewpoint (m, penalties included)
+  int64_t viewpoint = -1;           ///< local index of its cheapest useful viewpoint
+  Cell target{};                    ///< the frontier cell that viewpoint looks at
   double looked_from_cells = -1.0;  ///< closest look at any of its cells (-1: never)
-  bool approached = false;      ///< the robot has been near its nearest reachable place
-  uint8_t tries = 0;            ///< median give-ups of its cells
+  bool approached = false;          ///< the robot has been near its nearest reachable place
+  uint8_t tries = 0;                ///< median give-ups of its cells
 };
 
 /// The chosen goal of one evaluation.
 struct ViewGoal {
   bool valid = false;
-  bool approach = false;        ///< true: no viewpoint, going to the nearest reachable cell
-  int32_t frontier = -1;        ///< index into the evaluated frontier list
-  int64_t viewpoint = -1;       ///< local index on the cost grid
+  bool approach = false;   ///< true: no viewpoint, going to the nearest reachable cell
+  int32_t frontier = -1;   ///< index into the evaluated frontier list
+  int64_t viewpoint = -1;  ///< local index on the cost grid
   Cell viewpoint_cell{};
-  Cell target{};                ///< frontier cell to face on arrival
+  Cell target{};  ///< frontier cell to face on arrival
   double path_m = 0.0;
 };
 
@@ -84,8 +85,8 @@ struct KeepGoal {
 
 /// The explorer's memory per map cell, aligned with the map.
 struct ViewMemory {
-  CellLayer<uint8_t> looked{255};  ///< closest look (whole cells), 255 = never
-  CellLayer<uint8_t> tries{0};     ///< how often a goal on this cell was given up
+  CellLayer<uint8_t> looked{255};    ///< closest look (whole cells), 255 = never
+  CellLayer<uint8_t> tries{0};       ///< how often a goal on this cell was given up
   CellLayer<uint8_t> approached{0};  ///< 1 near places the robot went to (or gave up going to)
                                      ///< for frontiers without a viewpoint
 };
@@ -98,11 +99,11 @@ class ViewpointSearch {
   /// The parameters.
   const ViewpointParams& params() const { return p_; }
   /// Evaluates frontiers (all sizes) for a robot at robot (global cell) heading heading_rad on cost
-  /// (res_m metres per cell), with sight on the same class grid and mem aligned with it. keep is the
-  /// current goal: another frontier must score hysteresis_m better to replace it, and its viewpoint
-  /// is kept while it costs at most half that more than the frontier's cheapest. Fills evals() and
-  /// returns the goal (invalid when no frontier has a reachable useful viewpoint; the distance
-  /// field is then complete).
+  /// (res_m metres per cell), with sight on the same class grid and mem aligned with it. keep is
+  /// the current goal: another frontier must score hysteresis_m better to replace it, and its
+  /// viewpoint is kept while it costs at most half that more than the frontier's cheapest. Fills
+  /// evals() and returns the goal (invalid when no frontier has a reachable useful viewpoint; the
+  /// distance field is then complete).
   ViewGoal evaluate(const std::vector<Frontier>& frontiers, SightGrid& sight, const CostGrid& cost,
                     const ViewMemory& mem, Cell robot, double heading_rad, double res_m,
                     const KeepGoal& keep);
@@ -146,7 +147,7 @@ class ViewpointSearch {
   std::vector<FrontierEval> evals_;
   std::vector<Sample> samples_;
   std::vector<Entry> entries_;
-  std::vector<int32_t> head_;   ///< first entry per local cell, -1 none
+  std::vector<int32_t> head_;  ///< first entry per local cell, -1 none
   std::vector<int64_t> touched_;
   std::vector<double> bonus_m_;
   std::vector<uint8_t> has_sight_;

@@ -19,17 +19,17 @@ class DistanceField {
   /// Distance (field cells) stored for "nothing within max_dist_m".
   static constexpr uint8_t kFar = 255;
 
-  /// Builds the field over the world box [min_x_m, max_x_m] x [min_y_m, max_y_m] (grown to whole map
-  /// cells) from the cells of map whose log-odds is at least occupied_logodds, at subdiv (1..4)
+  /// Builds the field over the world box [min_x_m, max_x_m] x [min_y_m, max_y_m] (grown to whole
+  /// map cells) from the cells of map whose log-odds is at least occupied_logodds, at subdiv (1..4)
   /// field cells per map cell, distances truncated at max_dist_m (> 0; stored distances above it
   /// read kFar). Cells outside the map's allocation count as not occupied. Returns the number of
   /// occupied cells found.
-  size_t build(const mapping::GlobalMap& map, double min_x_m, double min_y_m, double max_x_m, double max_y_m,
-               int32_t subdiv, double occupied_logodds, double max_dist_m);
+  size_t build(const mapping::GlobalMap& map, double min_x_m, double min_y_m, double max_x_m,
+               double max_y_m, int32_t subdiv, double occupied_logodds, double max_dist_m);
 
-  int32_t width() const { return width_; }    ///< field cells along x
-  int32_t height() const { return height_; }  ///< field cells along y
-  double resolution_m() const { return res_m_; }  ///< field cell edge, m
+  int32_t width() const { return width_; }           ///< field cells along x
+  int32_t height() const { return height_; }         ///< field cells along y
+  double resolution_m() const { return res_m_; }     ///< field cell edge, m
   double origin_x_m() const { return origin_x_m_; }  ///< world x of the field's lower-left corner
   double origin_y_m() const { return origin_y_m_; }
   /// Largest stored distance in field cells (truncation).
@@ -58,8 +58,8 @@ class DistanceField {
   int32_t cell_x0_ = 0;  ///< map cell of the field's lower-left corner
   int32_t cell_y0_ = 0;
   uint8_t max_cells_ = 0;
-  std::vector<uint8_t> dist_;      ///< distance in field cells, kFar beyond max_cells_
-  std::vector<int32_t> nearest_;   ///< field index of the nearest seed
+  std::vector<uint8_t> dist_;     ///< distance in field cells, kFar beyond max_cells_
+  std::vector<int32_t> nearest_;  ///< field index of the nearest seed
   // scratch of the transform
   std::vector<double> f_, d_, z_;
   std::vector<int32_t> v_, arg_;

@@ -17,9 +17,9 @@ namespace hm::slam {
 
 /// One keyframe.
 struct Keyframe {
-  double time_s = 0.0;   ///< anchor time (firmware clock), s
-  Pose2 pose;            ///< pose the map is rendered at (map frame)
-  double path_m = 0.0;   ///< distance driven from the first keyframe to this one, m
+  double time_s = 0.0;  ///< anchor time (firmware clock), s
+  Pose2 pose;           ///< pose the map is rendered at (map frame)
+  double path_m = 0.0;  ///< distance driven from the first keyframe to this one, m
   std::vector<StoredReading> readings;
 };
 

@@ -31,7 +31,7 @@ namespace hm::slam {
 
 /// Tuning of MapCorrection (distances m, angles rad, times s).
 struct SlamConfig {
-  bool enabled = false;           ///< false: readings go straight into the map (no matching)
+  bool enabled = false;  ///< false: readings go straight into the map (no matching)
   WindowConfig window;
   MatchConfig match;
   int32_t field_subdiv = 2;       ///< distance field cells per map cell
@@ -55,13 +55,13 @@ struct SlamConfig {
   double odom_var_theta_floor_rad2 = 4e-6;
   // Loop closure.
   bool loop_closure = true;
-  uint32_t loop_min_keyframes = 25;  ///< owner at least this many keyframes back ...
-  double loop_min_path_m = 5.0;      ///< ... and this far back along the path
-  size_t loop_min_cells = 6;         ///< matched cells owned by it
-  double loop_trigger_m = 0.06;      ///< the match moved the pose at least this much ...
-  double loop_trigger_rad = 0.026;   ///< ... or turned it this much
+  uint32_t loop_min_keyframes = 25;     ///< owner at least this many keyframes back ...
+  double loop_min_path_m = 5.0;         ///< ... and this far back along the path
+  size_t loop_min_cells = 6;            ///< matched cells owned by it
+  double loop_trigger_m = 0.06;         ///< the match moved the pose at least this much ...
+  double loop_trigger_rad = 0.026;      ///< ... or turned it this much
   uint32_t loop_min_gap_keyframes = 4;  ///< keyframes between two optimisations
-  double loop_pose_var_m2 = 4e-4;    ///< variance of the loop's pose correction in the filter
+  double loop_pose_var_m2 = 4e-4;       ///< variance of the loop's pose correction in the filter
   double loop_pose_var_rad2 = 1e-4;
 };
 
@@ -72,7 +72,7 @@ struct SlamCounters {
   uint64_t matches_applied = 0;
   uint64_t matches_partial = 0;  ///< applied with one direction unobserved (corridor)
   std::array<uint64_t, kMatchStatuses> refused{};  ///< by MatchStatus (index 0 unused)
-  uint64_t refused_filter_gate = 0;  ///< accepted by the matcher, gated by the filter
+  uint64_t refused_filter_gate = 0;                ///< accepted by the matcher, gated by the filter
   uint64_t loop_closures = 0;
   uint64_t optimisations = 0;
   uint64_t renders = 0;
@@ -113,7 +113,8 @@ class MapCorrection {
   void close_window(mapping::GlobalMap& map);
   MatchResult try_match(const PseudoScan& scan, const mapping::GlobalMap& map);
   bool apply_match(const PseudoScan& scan, const MatchResult& m, Pose2& keyframe_pose);
-  void add_match_edge(uint32_t id, const MatchResult& m, const Pose2& prior, mapping::GlobalMap& map);
+  void add_match_edge(uint32_t id, const MatchResult& m, const Pose2& prior,
+                      mapping::GlobalMap& map);
   void close_loop(uint32_t id, mapping::GlobalMap& map);
   Eigen::Matrix3d odometry_cov(const PseudoScan& scan, const Pose2& rel) const;
   void jumped(const Pose2& before, const Pose2& after);

@@ -19,17 +19,18 @@ struct GraphEdge {
   uint32_t from = 0;
   uint32_t to = 0;
   geo::Pose2 relative;  ///< from^-1 * to (m, rad)
-  Eigen::Matrix3d sqrt_info = Eigen::Matrix3d::Identity();  ///< upper Cholesky factor of the information
-  bool robust = false;  ///< Huber loss on the whitened residual
+  Eigen::Matrix3d sqrt_info =
+      Eigen::Matrix3d::Identity();  ///< upper Cholesky factor of the information
+  bool robust = false;              ///< Huber loss on the whitened residual
 };
 
 /// What one optimisation did.
 struct GraphSolveResult {
-  bool ok = false;             ///< the solver converged or stopped usefully
+  bool ok = false;  ///< the solver converged or stopped usefully
   int iterations = 0;
-  double initial_cost = 0.0;   ///< half the squared whitened residuals
+  double initial_cost = 0.0;  ///< half the squared whitened residuals
   double final_cost = 0.0;
-  double time_ms = 0.0;        ///< wall time of the solve
+  double time_ms = 0.0;  ///< wall time of the solve
 };
 
 /// The graph. Not thread-safe.
@@ -39,7 +40,8 @@ class PoseGraph {
   uint32_t add_node(const geo::Pose2& p);
   /// Adds an edge with covariance cov (3x3 over x, y, theta in from's frame; positive definite).
   /// Returns false (and adds nothing) for an unknown node or a covariance that is not.
-  bool add_edge(uint32_t from, uint32_t to, const geo::Pose2& relative, const Eigen::Matrix3d& cov, bool robust);
+  bool add_edge(uint32_t from, uint32_t to, const geo::Pose2& relative, const Eigen::Matrix3d& cov,
+                bool robust);
   size_t nodes() const { return poses_.size(); }
   const std::vector<GraphEdge>& edges() const { return edges_; }
   const geo::Pose2& pose(uint32_t i) const { return poses_[i]; }

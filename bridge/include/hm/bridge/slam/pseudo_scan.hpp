@@ -19,10 +19,10 @@ using geo::Pose2;
 
 /// One sonar reading relative to its anchor pose (10 bytes).
 struct StoredReading {
-  int16_t x_mm = 0;              ///< sensor position in the anchor frame, mm
+  int16_t x_mm = 0;  ///< sensor position in the anchor frame, mm
   int16_t y_mm = 0;
-  uint16_t heading_bam = 0;      ///< beam axis in the anchor frame, binary angle
-  uint16_t range_mm = 0;         ///< measured range, mm; 0 = no echo
+  uint16_t heading_bam = 0;        ///< beam axis in the anchor frame, binary angle
+  uint16_t range_mm = 0;           ///< measured range, mm; 0 = no echo
   uint16_t half_angle_e4_rad = 0;  ///< cone half-angle, 1e-4 rad
 };
 static_assert(sizeof(StoredReading) == 10, "StoredReading is 10 bytes");
@@ -34,21 +34,21 @@ Pose2 sensor_pose(const StoredReading& r);
 
 /// The gathered readings of one stretch of motion.
 struct PseudoScan {
-  double time_s = 0.0;    ///< bridge clock of the last batch (the anchor's time), s
-  Pose2 anchor;           ///< fused pose at time_s (map frame)
+  double time_s = 0.0;                  ///< bridge clock of the last batch (the anchor's time), s
+  Pose2 anchor;                         ///< fused pose at time_s (map frame)
   std::vector<StoredReading> readings;  ///< in arrival order, echoes and no-echoes
-  double path_m = 0.0;    ///< distance driven inside the stretch, m
-  double turn_rad = 0.0;  ///< absolute heading change summed inside the stretch, rad
-  double duration_s = 0.0;  ///< first to last batch, s
-  uint32_t batches = 0;   ///< SonarScan batches gathered
-  size_t echoes() const;  ///< readings with an echo
+  double path_m = 0.0;                  ///< distance driven inside the stretch, m
+  double turn_rad = 0.0;                ///< absolute heading change summed inside the stretch, rad
+  double duration_s = 0.0;              ///< first to last batch, s
+  uint32_t batches = 0;                 ///< SonarScan batches gathered
+  size_t echoes() const;                ///< readings with an echo
 };
 
 /// When a stretch ends.
 struct WindowConfig {
-  double path_m = 0.5;       ///< distance driven
-  double turn_rad = 0.785;   ///< heading change (45 degrees)
-  double max_s = 8.0;        ///< time since the stretch's first batch (a robot at rest)
+  double path_m = 0.5;      ///< distance driven
+  double turn_rad = 0.785;  ///< heading change (45 degrees)
+  double max_s = 8.0;       ///< time since the stretch's first batch (a robot at rest)
   size_t max_readings = 600;
 };
 

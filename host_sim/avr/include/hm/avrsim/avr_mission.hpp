@@ -50,15 +50,15 @@ struct FirmwareTraffic {
   uint64_t decode_errors = 0;    ///< valid frame whose payload did not decode
   uint64_t by_type[64] = {};     ///< valid frames per MsgType value
   uint64_t hellos = 0;
-  bool hello_valid = false;      ///< last Hello: protocol version and schema hash match this build
-  proto::Hello hello{};          ///< last Hello
+  bool hello_valid = false;  ///< last Hello: protocol version and schema hash match this build
+  proto::Hello hello{};      ///< last Hello
   uint64_t telemetry = 0;
   bool has_telemetry = false;
   proto::Telemetry last_telemetry{};
-  uint64_t sonar_readings = 0;   ///< readings in SonarScan frames
-  uint64_t sonar_ok = 0;         ///< ... with status Ok
-  uint64_t sonar_in_range = 0;   ///< ... Ok and within the HC-SR04's 20..4000 mm
-  uint64_t sonar_matched = 0;    ///< ... Ok and within 3 % + 15 mm of a range the harness injected
+  uint64_t sonar_readings = 0;  ///< readings in SonarScan frames
+  uint64_t sonar_ok = 0;        ///< ... with status Ok
+  uint64_t sonar_in_range = 0;  ///< ... Ok and within the HC-SR04's 20..4000 mm
+  uint64_t sonar_matched = 0;   ///< ... Ok and within 3 % + 15 mm of a range the harness injected
   uint16_t sonar_min_mm = 0xFFFF, sonar_max_mm = 0;
   uint64_t status_logs = 0;
   uint16_t min_free_stack_bytes = 0xFFFF;  ///< smallest StatusLog::free_stack_bytes
@@ -76,7 +76,7 @@ struct PinCounters {
   uint64_t timeouts = 0;        ///< timeout-width pulses (no echo)
   uint64_t encoder_edges = 0;   ///< encoder pin transitions driven
   uint64_t uart_bytes_up = 0;   ///< firmware -> peer
-  uint64_t uart_bytes_down = 0; ///< peer -> firmware (delivered to the USART)
+  uint64_t uart_bytes_down = 0;  ///< peer -> firmware (delivered to the USART)
 };
 
 /// Latency from an echo pin change to the entry of the firmware's echo interrupt (PCINT0_vect):
@@ -105,7 +105,9 @@ class AvrMission final : public sim::FirmwareTarget {
   /// Connects USART0 to @p peer (not owned; null = nothing listens, firmware output is dropped).
   void set_peer(sim::LinkPeer* peer) override { peer_ = peer; }
   /// IMU sample sink, called at the robot's IMU rates (none when the robot has no IMU).
-  void set_imu_sink(std::function<void(const sim::ImuRecord&)> f) override { imu_sink_ = std::move(f); }
+  void set_imu_sink(std::function<void(const sim::ImuRecord&)> f) override {
+    imu_sink_ = std::move(f);
+  }
   /// The image records no inputs log: no effect.
   void set_run_meta(const std::string&, const std::string&) override {}
   const sim::SensorLog* recorded_log() const override { return nullptr; }
@@ -165,9 +167,11 @@ class AvrMission final : public sim::FirmwareTarget {
     uint64_t cycle;
     uint64_t order;  // FIFO among equal cycles
     EventKind kind;
-    uint8_t index;   // sensor or port-D bit
+    uint8_t index;  // sensor or port-D bit
     uint8_t level;
-    bool operator>(const Event& o) const { return cycle != o.cycle ? cycle > o.cycle : order > o.order; }
+    bool operator>(const Event& o) const {
+      return cycle != o.cycle ? cycle > o.cycle : order > o.order;
+    }
   };
   struct Injected {
     uint64_t t_us;

@@ -28,7 +28,15 @@ class LinkPeer {
 };
 
 /// Why a run ended.
-enum class StopReason { MaxTime, Done, ReplayEnd, Interrupted, Watchdog, ReplayDiverged, CpuStopped };
+enum class StopReason {
+  MaxTime,
+  Done,
+  ReplayEnd,
+  Interrupted,
+  Watchdog,
+  ReplayDiverged,
+  CpuStopped
+};
 /// "max-sim-s", "done", "replay-end", "interrupted", "watchdog", "replay-diverged", "cpu-stopped".
 const char* stop_reason_name(StopReason r);
 /// True for the reasons that mean the run failed (watchdog, replay divergence, CPU stopped).

@@ -13,25 +13,27 @@ namespace hm::sim {
 
 /// How the loop runs.
 struct LoopOptions {
-  double max_sim_s = std::numeric_limits<double>::infinity();  ///< stop (MaxTime) at this simulated time
+  double max_sim_s =
+      std::numeric_limits<double>::infinity();  ///< stop (MaxTime) at this simulated time
   double trajectory_period_s = 0.1;  ///< trajectory sample period, simulated s (0 = no trajectory)
   double progress_period_s = 0.0;    ///< progress hook period, simulated s (0 = never)
-  double realtime_factor = 0.0;      ///< pace at this many simulated s per wall-clock s (0 = unpaced)
+  double realtime_factor = 0.0;  ///< pace at this many simulated s per wall-clock s (0 = unpaced)
 };
 
 /// What the loop calls (each may be empty).
 struct LoopHooks {
-  std::function<bool(Pose2& estimate)> estimate;  ///< the peer's estimate for a trajectory sample (false: none)
-  std::function<bool(double now_s)> done;         ///< after a step: true ends the run (Done)
+  std::function<bool(Pose2& estimate)>
+      estimate;  ///< the peer's estimate for a trajectory sample (false: none)
+  std::function<bool(double now_s)> done;  ///< after a step: true ends the run (Done)
   std::function<void(double now_s, double busy_wall_s)> progress;  ///< every progress_period_s
-  std::function<void()> after_step;               ///< after each step that did not end the run
+  std::function<void()> after_step;  ///< after each step that did not end the run
 };
 
 /// How the loop ended, and what it measured.
 struct LoopResult {
   StopReason reason = StopReason::MaxTime;
   std::vector<TrajectorySample> trajectory;  ///< at t = 0, then every trajectory_period_s
-  double wall_s = 0.0;       ///< wall-clock time of the whole loop, s
+  double wall_s = 0.0;                       ///< wall-clock time of the whole loop, s
   double busy_wall_s = 0.0;  ///< wall-clock time inside the target's step() (no pacing), s
   double cpu_s = 0.0;        ///< this process's CPU time during the loop, s
 };
@@ -50,6 +52,7 @@ bool stop_requested();
 double wall_now_s();
 
 /// The sample @p target gives now, with @p estimate (may be empty) asked for the peer's estimate.
-TrajectorySample sample_trajectory(const FirmwareTarget& target, const std::function<bool(Pose2&)>& estimate);
+TrajectorySample sample_trajectory(const FirmwareTarget& target,
+                                   const std::function<bool(Pose2&)>& estimate);
 
 }  // namespace hm::sim

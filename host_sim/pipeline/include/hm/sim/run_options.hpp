@@ -17,12 +17,17 @@ struct RunOptionHandles {
 };
 
 /// Adds --world --robot --seed --max-sim-s --explore --cell-mm --out --pty --pty-link
-/// --link-faults --progress-s --pose-hz --no-imu --slam to @p app, bound to @p s (which must outlive it).
+/// --link-faults --progress-s --pose-hz --no-imu --slam to @p app, bound to @p s (which must
+/// outlive it).
 inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
   RunOptionHandles h;
-  h.world = app.add_option("--world", s.world_path, "world map (ROS map_server YAML with a 'start' pose)");
-  app.add_option("--robot", s.robot, "robot preset (thesis, thesis_ideal, handyboard) or a robot YAML file")->capture_default_str();
-  app.add_option("--seed", s.seed, "seed of every random stream (same seed, same bytes)")->capture_default_str();
+  h.world = app.add_option("--world", s.world_path,
+                           "world map (ROS map_server YAML with a 'start' pose)");
+  app.add_option("--robot", s.robot,
+                 "robot preset (thesis, thesis_ideal, handyboard) or a robot YAML file")
+      ->capture_default_str();
+  app.add_option("--seed", s.seed, "seed of every random stream (same seed, same bytes)")
+      ->capture_default_str();
   app.add_option("--max-sim-s", s.max_sim_s, "stop after this much simulated time, s")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -31,21 +36,26 @@ inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
       ->capture_default_str();
   app.add_option("--cell-mm", s.cell_mm, "bridge map cell size, mm (default: the firmware's cell)")
       ->check(CLI::Range(5, 500));
-  app.add_option("--out", s.out_dir, "output directory (map.pgm/yaml/png, counts.pgm, trajectory.csv, "
-                                     "sensors.csv, report.json, report.html)");
-  h.pty = app.add_flag("--pty", s.pty, "firmware UART on a pseudo-terminal for handymap-bridge; real time");
-  app.add_option("--pty-link", s.pty_link, "make PATH a symbolic link to the pseudo-terminal")->needs(h.pty);
-  h.faults = app.add_option("--link-faults", s.link_fault_rate,
-                            "inject UART byte faults (drop/flip/duplicate/insert) at this rate per byte, "
-                            "both directions, in-process or on the pty")
-                 ->check(CLI::Range(0.0, 0.1));
+  app.add_option("--out", s.out_dir,
+                 "output directory (map.pgm/yaml/png, counts.pgm, trajectory.csv, "
+                 "sensors.csv, report.json, report.html)");
+  h.pty = app.add_flag("--pty", s.pty,
+                       "firmware UART on a pseudo-terminal for handymap-bridge; real time");
+  app.add_option("--pty-link", s.pty_link, "make PATH a symbolic link to the pseudo-terminal")
+      ->needs(h.pty);
+  h.faults =
+      app.add_option("--link-faults", s.link_fault_rate,
+                     "inject UART byte faults (drop/flip/duplicate/insert) at this rate per byte, "
+                     "both directions, in-process or on the pty")
+          ->check(CLI::Range(0.0, 0.1));
   app.add_option("--progress-s", s.progress_s, "progress line period in simulated s (0 = none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--pose-hz", s.pose_hz, "bridge PoseCorrection rate, Hz (0 = off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_flag_callback("--no-imu", [&s] { s.imu = false; }, "do not feed the simulated IMU to the bridge");
+  app.add_flag_callback(
+      "--no-imu", [&s] { s.imu = false; }, "do not feed the simulated IMU to the bridge");
   app.add_option("--slam", s.slam, "bridge scan matching against its map and loop closure (on/off)")
       ->capture_default_str();
   return h;

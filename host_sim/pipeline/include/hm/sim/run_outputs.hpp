@@ -24,7 +24,8 @@ std::string ascii_preview(const mapping::GlobalMap& map, mapping::Point2 robot, 
 
 /// Writes trajectory.csv (header line, then one line per sample). Returns "" or an error naming
 /// the file.
-std::string write_trajectory_csv(const std::vector<TrajectorySample>& samples, const std::string& path);
+std::string write_trajectory_csv(const std::vector<TrajectorySample>& samples,
+                                 const std::string& path);
 
 /// "file:///absolute/dir/report.html" for the summary line.
 std::string report_url(const std::string& dir);

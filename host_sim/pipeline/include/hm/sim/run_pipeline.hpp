@@ -24,30 +24,30 @@ constexpr int kExitUsage = 2;
 
 /// The options every run program shares (handymap-sim and handymap-avrsim --help).
 struct RunSettings {
-  std::string world_path;          ///< world YAML (map_server format with a start pose)
-  std::string robot = "thesis";    ///< preset name or YAML path
+  std::string world_path;        ///< world YAML (map_server format with a start pose)
+  std::string robot = "thesis";  ///< preset name or YAML path
   uint64_t seed = 1;
   double max_sim_s = 900.0;
   std::string explore = "frontier";
-  int cell_mm = 0;                 ///< bridge map cell; 0 = the firmware's
-  std::string out_dir;             ///< "" = write nothing
+  int cell_mm = 0;      ///< bridge map cell; 0 = the firmware's
+  std::string out_dir;  ///< "" = write nothing
   bool pty = false;
   std::string pty_link;
-  double link_fault_rate = 0.0;    ///< per-byte fault probability on the UART, both directions
-                                   ///< (drop, bit flip, duplicate, insert; FaultPeer); 0 = none
-  double progress_s = 10.0;        ///< progress line period (simulated s); 0 = none
-  double settle_s = 1.0;           ///< simulated time after exploration is done (last map traffic)
-  double pose_hz = 2.0;            ///< bridge PoseCorrection rate (as handymap-bridge --pose-hz)
-  bool imu = true;                 ///< feed the simulated IMU to the bridge's EKF
-  bool slam = false;               ///< the bridge's scan matching and loop closure (issue 13)
-  bool print_report = true;        ///< print the report summary and the map preview on stdout
-  int http_port = -1;              ///< live view on http_bind:PORT during the run (0 = any free
-                                   ///< port, -1 = none); in-process bridge only
-  std::string http_bind;           ///< live view address ("" = 127.0.0.1); any other needs a token
-  std::string http_token;          ///< its access token ("" = generated where one is needed)
-  double http_linger_s = 0.0;      ///< wall-clock s to keep serving the final map after the run
-  double realtime_factor = 0.0;    ///< pace the run at this many simulated s per wall-clock s
-                                   ///< (0 = as fast as possible); the pty always runs at 1
+  double link_fault_rate = 0.0;  ///< per-byte fault probability on the UART, both directions
+                                 ///< (drop, bit flip, duplicate, insert; FaultPeer); 0 = none
+  double progress_s = 10.0;      ///< progress line period (simulated s); 0 = none
+  double settle_s = 1.0;         ///< simulated time after exploration is done (last map traffic)
+  double pose_hz = 2.0;          ///< bridge PoseCorrection rate (as handymap-bridge --pose-hz)
+  bool imu = true;               ///< feed the simulated IMU to the bridge's EKF
+  bool slam = false;             ///< the bridge's scan matching and loop closure (issue 13)
+  bool print_report = true;      ///< print the report summary and the map preview on stdout
+  int http_port = -1;            ///< live view on http_bind:PORT during the run (0 = any free
+                                 ///< port, -1 = none); in-process bridge only
+  std::string http_bind;         ///< live view address ("" = 127.0.0.1); any other needs a token
+  std::string http_token;        ///< its access token ("" = generated where one is needed)
+  double http_linger_s = 0.0;    ///< wall-clock s to keep serving the final map after the run
+  double realtime_factor = 0.0;  ///< pace the run at this many simulated s per wall-clock s
+                                 ///< (0 = as fast as possible); the pty always runs at 1
 };
 
 /// What a program tells the pipeline about its run besides the settings.
@@ -76,7 +76,7 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
 
 /// Loads @p path into @p world, checking it has a start pose. Returns kExitOk, or kExitRuntime
 /// after printing "<program>: <why>" to @p err.
-int load_world_checked(const std::string& path, const std::string& program, std::optional<World>& world,
-                       std::FILE* err);
+int load_world_checked(const std::string& path, const std::string& program,
+                       std::optional<World>& world, std::FILE* err);
 
 }  // namespace hm::sim

@@ -21,7 +21,8 @@ namespace hm::sim {
 struct CoverageTimes {
   double time_to_90_s = -1.0;  ///< first sample at >= 90 % coverage, simulated s (-1: never)
   double time_to_95_s = -1.0;  ///< first sample at >= 95 % coverage, simulated s (-1: never)
-  nlohmann::ordered_json curve = nlohmann::ordered_json::array();  ///< [[sim s, coverage], ...] every 30 s
+  nlohmann::ordered_json curve =
+      nlohmann::ordered_json::array();  ///< [[sim s, coverage], ...] every 30 s
 };
 
 /// Everything a finished run's report and outputs are made of (pointers null when absent).
@@ -30,9 +31,9 @@ struct RunOutcome {
   const RunPlan& plan;
   const FirmwareTarget& target;
   const LoopResult& loop;
-  const link::BridgeCore* core = nullptr;   ///< the in-process bridge
-  const PtyPeer* pty = nullptr;             ///< the pseudo-terminal
-  const FaultPeer* faults = nullptr;        ///< link faults
+  const link::BridgeCore* core = nullptr;     ///< the in-process bridge
+  const PtyPeer* pty = nullptr;               ///< the pseudo-terminal
+  const FaultPeer* faults = nullptr;          ///< link faults
   const mapping::TruthGrid* truth = nullptr;  ///< ground truth in the map frame
   const CoverageTimes* coverage = nullptr;    ///< coverage over time (a simulated run with a truth)
 };
@@ -52,7 +53,8 @@ nlohmann::ordered_json live_figures(const RunOutcome& o, bool score);
 
 /// Writes trajectory.csv, sensors.csv (when the target recorded inputs) and, with the bridge, its
 /// map export and report.json merged with @p rep, plus report.html; without it report.json and a
-/// report.html saying the map is in handymap-bridge. Returns kExitOk, or kExitRuntime after printing
+/// report.html saying the map is in handymap-bridge. Returns kExitOk, or kExitRuntime after
+/// printing
 /// "<program>: <why>" to @p err.
 int write_run_outputs(const RunOutcome& o, const nlohmann::ordered_json& rep, std::FILE* err);
 

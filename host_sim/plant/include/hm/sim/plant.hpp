@@ -36,7 +36,8 @@ struct MapFrame {
 struct DriveCommand {
   double left_duty = 0.0;   ///< left motor duty, -1..1 (positive drives forward)
   double right_duty = 0.0;  ///< right motor duty, -1..1
-  double servo_rad = 0.0;   ///< sonar servo target, rad (0 = ahead, CCW positive); ignored without a servo
+  double servo_rad =
+      0.0;  ///< sonar servo target, rad (0 = ahead, CCW positive); ignored without a servo
 };
 
 /// The light and ground sensors as the firmware's 10-bit ADC sees them.
@@ -83,7 +84,8 @@ class Plant {
   uint64_t next_mag_us_ = 0;
 };
 
-/// @p v on a 0..@p adc_max scale as a 10-bit ADC count (rounded, at most 1023; 0 when adc_max is 0).
+/// @p v on a 0..@p adc_max scale as a 10-bit ADC count (rounded, at most 1023; 0 when adc_max is
+/// 0).
 uint16_t adc_10bit(uint16_t v, uint16_t adc_max);
 
 }  // namespace hm::sim

@@ -28,15 +28,15 @@ struct ImuRecord {
 struct SensorRecord {
   uint64_t t_us = 0;
   RecordKind kind = RecordKind::End;
-  uint8_t id = 0;                ///< sonar index (Sonar), 1 = has magnetometer (Imu)
-  uint32_t rise_delay_us = 0;    ///< Sonar: echo rise after the trigger fall
-  uint32_t width_us = 0;         ///< Sonar: echo pulse width (the timeout width when no echo)
-  bool echo = false;             ///< Sonar: an echo came back
-  uint32_t range_mm = 0;         ///< Sonar: measured range (0 when none)
-  uint32_t true_range_mm = 0;    ///< Sonar: noise-free range (0 when none)
-  uint16_t enc[3] = {0, 0, 0};   ///< Encoder: left, right raw counters, invalid transitions
-  uint16_t adc[3] = {0, 0, 0};   ///< Adc: light left, light right, ground (10 bit)
-  ImuRecord imu;                 ///< Imu
+  uint8_t id = 0;               ///< sonar index (Sonar), 1 = has magnetometer (Imu)
+  uint32_t rise_delay_us = 0;   ///< Sonar: echo rise after the trigger fall
+  uint32_t width_us = 0;        ///< Sonar: echo pulse width (the timeout width when no echo)
+  bool echo = false;            ///< Sonar: an echo came back
+  uint32_t range_mm = 0;        ///< Sonar: measured range (0 when none)
+  uint32_t true_range_mm = 0;   ///< Sonar: noise-free range (0 when none)
+  uint16_t enc[3] = {0, 0, 0};  ///< Encoder: left, right raw counters, invalid transitions
+  uint16_t adc[3] = {0, 0, 0};  ///< Adc: light left, light right, ground (10 bit)
+  ImuRecord imu;                ///< Imu
 };
 
 /// The whole stream plus its header (key=value pairs: step_us, seed, world, robot, explore, ...).

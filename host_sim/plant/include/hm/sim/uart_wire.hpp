@@ -15,7 +15,8 @@ constexpr uint32_t kUartBytesPerS = 11520;
 class UartWire {
  public:
   /// @p step_us: the simulation step (> 0) after which earn_step() is called, us.
-  explicit UartWire(uint32_t step_us) : per_step_(static_cast<uint64_t>(step_us) * kUartBytesPerS) {}
+  explicit UartWire(uint32_t step_us)
+      : per_step_(static_cast<uint64_t>(step_us) * kUartBytesPerS) {}
 
   /// Earns one step of wire time in each direction (at most one step and one byte saved up).
   void earn_step();

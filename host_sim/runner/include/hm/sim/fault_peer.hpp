@@ -17,8 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "hm/proto/frame.hpp"
-#include "hm/sim/rng.hpp"
 #include "hm/sim/firmware_target.hpp"
+#include "hm/sim/rng.hpp"
 
 namespace hm::sim {
 
@@ -39,14 +39,14 @@ struct FaultConfig {
 
 /// What FaultPeer did to one direction.
 struct FaultCounters {
-  uint64_t bytes_in = 0;      ///< bytes offered by the sender
-  uint64_t bytes_out = 0;     ///< bytes passed to the receiver
+  uint64_t bytes_in = 0;   ///< bytes offered by the sender
+  uint64_t bytes_out = 0;  ///< bytes passed to the receiver
   uint64_t dropped = 0;
   uint64_t flipped = 0;
   uint64_t duplicated = 0;
   uint64_t inserted = 0;
   uint64_t bursts = 0;
-  uint64_t burst_bytes = 0;   ///< bytes replaced inside bursts
+  uint64_t burst_bytes = 0;  ///< bytes replaced inside bursts
   /// Sum of the byte faults (a burst counts its bytes).
   uint64_t faults() const { return dropped + flipped + duplicated + inserted + burst_bytes; }
 };
@@ -54,17 +54,21 @@ struct FaultCounters {
 /// One direction watched before and after the faults: frames sent, frames that reached the
 /// receiver intact, rejected frames and how the receiver resynchronised.
 struct StreamWatch {
-  uint64_t frames_sent = 0;        ///< valid frames in the clean stream
-  uint64_t frames_delivered = 0;   ///< valid new frames the receiver's decoder produced
-  uint64_t frames_rejected = 0;    ///< frames the receiver's decoder rejected (CRC, framing, ...)
-  uint64_t garbage_runs = 0;       ///< runs of consecutive rejected frames
-  uint32_t max_rejected_run = 0;   ///< longest run of rejected frames before a good one
-  double resync_s_sum = 0.0;       ///< sum over runs: first rejection -> next good frame, s
+  uint64_t frames_sent = 0;       ///< valid frames in the clean stream
+  uint64_t frames_delivered = 0;  ///< valid new frames the receiver's decoder produced
+  uint64_t frames_rejected = 0;   ///< frames the receiver's decoder rejected (CRC, framing, ...)
+  uint64_t garbage_runs = 0;      ///< runs of consecutive rejected frames
+  uint32_t max_rejected_run = 0;  ///< longest run of rejected frames before a good one
+  double resync_s_sum = 0.0;      ///< sum over runs: first rejection -> next good frame, s
   double resync_s_max = 0.0;
   /// frames_sent - frames_delivered (frames the faults cost; 0 when more arrived, e.g. a
   /// duplicate that the sequence check could not catch).
-  uint64_t frames_lost() const { return frames_sent > frames_delivered ? frames_sent - frames_delivered : 0; }
-  double resync_s_mean() const { return garbage_runs ? resync_s_sum / static_cast<double>(garbage_runs) : 0.0; }
+  uint64_t frames_lost() const {
+    return frames_sent > frames_delivered ? frames_sent - frames_delivered : 0;
+  }
+  double resync_s_mean() const {
+    return garbage_runs ? resync_s_sum / static_cast<double>(garbage_runs) : 0.0;
+  }
 };
 
 /// A LinkPeer decorator that corrupts both directions of the firmware's UART stream. Seeded:
@@ -93,7 +97,9 @@ class FaultPeer final : public LinkPeer {
   /// Distinct GridStrip numbers (boot, extended sequence) the firmware sent / that reached the
   /// peer intact. Boot counts on_firmware_reset() calls.
   const std::set<std::pair<uint32_t, int64_t>>& strips_sent() const { return strips_sent_; }
-  const std::set<std::pair<uint32_t, int64_t>>& strips_delivered() const { return strips_delivered_; }
+  const std::set<std::pair<uint32_t, int64_t>>& strips_delivered() const {
+    return strips_delivered_;
+  }
   /// Strips sent but never delivered intact.
   std::vector<std::pair<uint32_t, int64_t>> strips_never_delivered() const;
   /// Strip numbers the firmware skipped: per boot, numbers from 0 to the highest sent that it
@@ -118,7 +124,8 @@ class FaultPeer final : public LinkPeer {
   void corrupt(const FaultConfig& cfg, FaultCounters& c, const uint8_t* data, size_t n,
                std::vector<uint8_t>& out);
   void watch_clean(Tap& t, StreamWatch& w, const uint8_t* data, size_t n, bool strips);
-  void watch_dirty(Tap& t, StreamWatch& w, const uint8_t* data, size_t n, double now_s, bool strips);
+  void watch_dirty(Tap& t, StreamWatch& w, const uint8_t* data, size_t n, double now_s,
+                   bool strips);
 
   LinkPeer* inner_;
   FaultConfig up_cfg_, down_cfg_;
@@ -136,50 +143,50 @@ class FaultPeer final : public LinkPeer {
 
 /// One mission with the in-process bridge behind a FaultPeer.
 struct FaultMission {
-  std::string world_path;        ///< world YAML
-  std::string robot = "thesis";  ///< preset name or YAML path
-  uint64_t seed = 1;             ///< robot and fault seed (faults use a stream derived from it)
-  double sim_s = 90.0;           ///< mission length, simulated s (the run never goes past it)
-  double settle_s = 10.0;        ///< at the end: faults off for this long before the checks
-  FaultConfig up, down;          ///< faults during the mission (before the settle period)
-  std::vector<double> reset_at_s;     ///< firmware resets at these simulated times
-  bool reset_watchdog = true;         ///< reset cause: watchdog (else power-on)
+  std::string world_path;          ///< world YAML
+  std::string robot = "thesis";    ///< preset name or YAML path
+  uint64_t seed = 1;               ///< robot and fault seed (faults use a stream derived from it)
+  double sim_s = 90.0;             ///< mission length, simulated s (the run never goes past it)
+  double settle_s = 10.0;          ///< at the end: faults off for this long before the checks
+  FaultConfig up, down;            ///< faults during the mission (before the settle period)
+  std::vector<double> reset_at_s;  ///< firmware resets at these simulated times
+  bool reset_watchdog = true;      ///< reset cause: watchdog (else power-on)
   std::vector<double> bridge_restart_at_s;  ///< bridge replaced by a fresh one at these times
-  double sample_period_s = 0.0;  ///< memory sample period, simulated s (0 = none)
-  double trajectory_period_s = 1.0;  ///< the loop's trajectory sample period (memory)
+  double sample_period_s = 0.0;             ///< memory sample period, simulated s (0 = none)
+  double trajectory_period_s = 1.0;         ///< the loop's trajectory sample period (memory)
 };
 
 /// Memory and progress figures at one time.
 struct MemorySample {
   double t_s = 0.0;
-  long rss_kb = 0;                  ///< this process's resident set (/proc/self/statm)
-  size_t bridge_trajectory = 0;     ///< BridgeCore::trajectory().size()
-  int64_t map_cells = 0;            ///< GlobalMap width * height
-  double coverage = 0.0;            ///< map coverage of the world's truth
+  long rss_kb = 0;               ///< this process's resident set (/proc/self/statm)
+  size_t bridge_trajectory = 0;  ///< BridgeCore::trajectory().size()
+  int64_t map_cells = 0;         ///< GlobalMap width * height
+  double coverage = 0.0;         ///< map coverage of the world's truth
   uint64_t strips_applied = 0;
-  size_t board_triggers = 0;        ///< SimBoard::triggers().size() (the simulated board's log)
+  size_t board_triggers = 0;  ///< SimBoard::triggers().size() (the simulated board's log)
 };
 
 /// Result of run_fault_mission().
 struct FaultRunResult {
-  std::string stop_reason;           ///< Runner's stop reason name
+  std::string stop_reason;  ///< Runner's stop reason name
   double sim_s = 0.0;
   double wall_s = 0.0;
   bool exploration_done = false;
-  double coverage = 0.0, accuracy = 0.0;   ///< of the final bridge's map (mapping::score_map)
+  double coverage = 0.0, accuracy = 0.0;  ///< of the final bridge's map (mapping::score_map)
   FaultCounters up, down;
   StreamWatch up_watch, down_watch;
-  size_t strips_sent = 0;            ///< distinct, per the clean-stream watch
-  size_t strips_delivered = 0;       ///< distinct, intact at the bridge
+  size_t strips_sent = 0;       ///< distinct, per the clean-stream watch
+  size_t strips_delivered = 0;  ///< distinct, intact at the bridge
   size_t strips_never_delivered = 0;
-  size_t strips_never_sent = 0;      ///< evicted strips the firmware dropped unsent (lost cells)
+  size_t strips_never_sent = 0;  ///< evicted strips the firmware dropped unsent (lost cells)
   std::vector<std::pair<uint32_t, int64_t>> unsent;  ///< their (boot, strip number)
-  uint64_t bridges = 1;              ///< bridge instances (1 + restarts)
-  nlohmann::ordered_json bridge;     ///< final BridgeCore::report_json()
-  nlohmann::ordered_json firmware;   ///< firmware status counters at the end
-  uint64_t bridge_hellos_total = 0;  ///< Hellos accepted summed over every bridge instance
+  uint64_t bridges = 1;                              ///< bridge instances (1 + restarts)
+  nlohmann::ordered_json bridge;                     ///< final BridgeCore::report_json()
+  nlohmann::ordered_json firmware;                   ///< firmware status counters at the end
+  uint64_t bridge_hellos_total = 0;          ///< Hellos accepted summed over every bridge instance
   uint64_t bridge_strips_applied_total = 0;  ///< strips_applied summed over every bridge instance
-  uint16_t loop_overruns = 0;        ///< firmware scheduler overruns (summed over boots)
+  uint16_t loop_overruns = 0;                ///< firmware scheduler overruns (summed over boots)
   std::vector<MemorySample> samples;
 };
 

@@ -53,12 +53,12 @@ int load_robot_for_firmware(const std::string& name, const std::string& program,
 
 /// Runner settings.
 struct RunnerOptions {
-  uint64_t seed = 1;            ///< seeds every random stream of the robot
-  uint32_t step_us = 1000;      ///< lockstep period, us (100..1000)
+  uint64_t seed = 1;        ///< seeds every random stream of the robot
+  uint32_t step_us = 1000;  ///< lockstep period, us (100..1000)
   double max_sim_s = std::numeric_limits<double>::infinity();  ///< stop (MaxTime) after this much
                                                                ///< simulated time; the run loop
                                                                ///< usually owns the length instead
-  bool record = true;           ///< keep the sensor log (sensors.csv)
+  bool record = true;  ///< keep the sensor log (sensors.csv)
 };
 
 /// The lockstep runner. Owns the firmware (a process-wide singleton: one Runner at a time).
@@ -117,7 +117,9 @@ class Runner final : public FirmwareTarget {
   Pose2 true_pose_map() const { return plant_ ? plant_->true_pose_map() : Pose2{}; }
 
   void set_run_meta(const std::string& key, const std::string& value) override;
-  const SensorLog* recorded_log() const override { return !replay_ && opt_.record ? &log_ : nullptr; }
+  const SensorLog* recorded_log() const override {
+    return !replay_ && opt_.record ? &log_ : nullptr;
+  }
   /// The sensor log recorded so far (sim mode with record) or being replayed.
   const SensorLog& log() const { return log_; }
   SensorLog& log() { return log_; }

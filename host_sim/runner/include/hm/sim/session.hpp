@@ -20,8 +20,8 @@ namespace hm::sim {
 /// Everything handymap-sim can ask for (see handymap-sim --help): the run options every program
 /// shares, plus a replay or a demo.
 struct SimSettings : RunSettings {
-  std::string replay_path;         ///< re-run firmware and bridge on a recorded sensors.csv
-  std::string demo;                ///< "", "square" or "landmark"
+  std::string replay_path;  ///< re-run firmware and bridge on a recorded sensors.csv
+  std::string demo;         ///< "", "square" or "landmark"
 };
 
 /// Runs what @p s asks for, writing outputs to s.out_dir (report.html beside report.json), the
@@ -37,10 +37,10 @@ int run_demo(const SimSettings& s, std::FILE* out, std::FILE* err);
 
 /// Result of one run of the square demo.
 struct SquareResult {
-  std::string method;           ///< "firmware Mode Square" or "Goal-mode waypoints"
-  bool completed = false;       ///< the square finished (robot stopped) before 120 s
+  std::string method;      ///< "firmware Mode Square" or "Goal-mode waypoints"
+  bool completed = false;  ///< the square finished (robot stopped) before 120 s
   double sim_s = 0.0;
-  double error_m = 0.0;         ///< true distance of the end point from the start
+  double error_m = 0.0;            ///< true distance of the end point from the start
   double heading_error_deg = 0.0;  ///< true final heading minus the intended one
   double firmware_error_m = 0.0;   ///< distance of the firmware's own end pose from the start
   double odometry_error_m = 0.0;   ///< firmware belief minus truth at the end
@@ -65,11 +65,11 @@ struct LandmarkFix {
 struct LandmarkResult {
   bool completed = false;
   double sim_s = 0.0;
-  int landmarks = 0;             ///< tape lines given to the firmware
-  uint16_t fixes = 0;            ///< accepted corrections (AppStatus::landmark_fixes)
+  int landmarks = 0;   ///< tape lines given to the firmware
+  uint16_t fixes = 0;  ///< accepted corrections (AppStatus::landmark_fixes)
   uint16_t rejects = 0;
-  double final_error_m = 0.0;    ///< |firmware pose - truth| at the end
-  double max_error_m = 0.0;      ///< largest |firmware pose - truth| on the way
+  double final_error_m = 0.0;  ///< |firmware pose - truth| at the end
+  double max_error_m = 0.0;    ///< largest |firmware pose - truth| on the way
   std::vector<LandmarkFix> fix_log;
 };
 

@@ -20,11 +20,11 @@ struct SensorMount {
 /// Light sensor parameters (photocell behind a divider into an ADC).
 struct LightSensorConfig {
   double ambient_lux = 50.0;
-  double fov_half_deg = 60.0;     ///< no light from farther off-axis
-  double noise_frac = 0.02;       ///< reading noise sigma as a fraction of the illuminance
-  double lux_full_scale = 1000.0; ///< illuminance that reads as adc_max (before inversion)
-  uint16_t adc_max = 255;         ///< the Handy Board's 8-bit ADC
-  bool inverted = true;           ///< photocell pull-up: brighter reads lower
+  double fov_half_deg = 60.0;      ///< no light from farther off-axis
+  double noise_frac = 0.02;        ///< reading noise sigma as a fraction of the illuminance
+  double lux_full_scale = 1000.0;  ///< illuminance that reads as adc_max (before inversion)
+  uint16_t adc_max = 255;          ///< the Handy Board's 8-bit ADC
+  bool inverted = true;            ///< photocell pull-up: brighter reads lower
 };
 
 /// One light sensor.

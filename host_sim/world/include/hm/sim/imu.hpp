@@ -13,7 +13,7 @@ namespace sim {
 
 /// IMU noise and rates. Defaults are MPU-9250 datasheet class values.
 struct ImuConfig {
-  double gyro_rate_hz = 200.0;              ///< the runner samples at these rates
+  double gyro_rate_hz = 200.0;  ///< the runner samples at these rates
   double accel_rate_hz = 200.0;
   double mag_rate_hz = 50.0;
   double gyro_bias_sigma_rad_s = 0.01;      ///< initial bias ~ N(0, this)
@@ -22,12 +22,12 @@ struct ImuConfig {
   double accel_bias_sigma_m_s2 = 0.05;
   double accel_noise_m_s2 = 0.03;
   double mag_noise_ut = 0.3;
-  double earth_horizontal_ut = 20.0;        ///< horizontal earth field
-  double earth_vertical_ut = -44.0;         ///< +z up (negative: field points down, north hemisphere)
-  double north_rad = 1.5707963267948966;    ///< world-frame direction of magnetic north
-  int disturbance_sources = 12;             ///< Gaussian blobs spread over the map
-  double disturbance_ut = 10.0;             ///< sigma of each blob's peak vector components
-  double disturbance_scale_m = 0.5;         ///< blob radius (sigma), metres
+  double earth_horizontal_ut = 20.0;      ///< horizontal earth field
+  double earth_vertical_ut = -44.0;       ///< +z up (negative: field points down, north hemisphere)
+  double north_rad = 1.5707963267948966;  ///< world-frame direction of magnetic north
+  int disturbance_sources = 12;           ///< Gaussian blobs spread over the map
+  double disturbance_ut = 10.0;           ///< sigma of each blob's peak vector components
+  double disturbance_scale_m = 0.5;       ///< blob radius (sigma), metres
 };
 
 /// A 3-vector in the body frame (x forward, y left, z up) or world frame.

@@ -26,10 +26,10 @@ struct DriveConfig {
   double max_motor_rpm = 9600.0;        ///< motor speed at |duty| = 1
   double motor_tau_s = 0.05;            ///< first-order lag from duty to wheel speed
   EncoderType encoder = EncoderType::Quadrature;
-  double left_diameter_error = 0.0;     ///< true left diameter = nominal * (1 + this)
+  double left_diameter_error = 0.0;  ///< true left diameter = nominal * (1 + this)
   double right_diameter_error = 0.0;
-  double base_width_error = 0.0;        ///< true base width = nominal * (1 + this)
-  double slip_sigma_sqrt_m = 0.0;       ///< ground travel error sigma per wheel after 1 m, m/sqrt(m)
+  double base_width_error = 0.0;   ///< true base width = nominal * (1 + this)
+  double slip_sigma_sqrt_m = 0.0;  ///< ground travel error sigma per wheel after 1 m, m/sqrt(m)
 };
 
 /// One encoder signal transition.

@@ -13,28 +13,28 @@ namespace sim {
 
 /// Parameters of one HC-SR04 (all sensors of a robot share them).
 struct SonarConfig {
-  double cone_full_deg = 30.0;       ///< full beam angle; the thesis measured 20-33 degrees
-  int rays = 9;                      ///< rays spread evenly across the cone (1 = axis only)
-  double critical_angle_deg = 30.0;  ///< a ray hitting at a larger incidence returns no echo
-  double noise_frac = 0.03;          ///< range noise sigma as a fraction of the range
-  double min_range_m = 0.02;         ///< closer targets read as this range
-  double max_range_m = 4.0;          ///< farther targets give no echo
-  double temperature_c = 20.0;       ///< air temperature for the speed of sound
-  uint32_t timeout_us = 38000;       ///< echo pulse width reported when there is no echo
-  bool crosstalk = false;            ///< let a neighbour's echo be heard (see SonarBank)
+  double cone_full_deg = 30.0;           ///< full beam angle; the thesis measured 20-33 degrees
+  int rays = 9;                          ///< rays spread evenly across the cone (1 = axis only)
+  double critical_angle_deg = 30.0;      ///< a ray hitting at a larger incidence returns no echo
+  double noise_frac = 0.03;              ///< range noise sigma as a fraction of the range
+  double min_range_m = 0.02;             ///< closer targets read as this range
+  double max_range_m = 4.0;              ///< farther targets give no echo
+  double temperature_c = 20.0;           ///< air temperature for the speed of sound
+  uint32_t timeout_us = 38000;           ///< echo pulse width reported when there is no echo
+  bool crosstalk = false;                ///< let a neighbour's echo be heard (see SonarBank)
   uint32_t crosstalk_window_us = 30000;  ///< neighbours that fired less than this before us count
   double crosstalk_max_sep_deg = 60.0;   ///< only neighbours whose axes are this close count
-  int normal_window_cells = 5;       ///< wall normal window radius, cells (World::raycast)
+  int normal_window_cells = 5;           ///< wall normal window radius, cells (World::raycast)
 };
 
 /// One measurement.
 struct SonarReading {
-  bool echo = false;          ///< false: timeout (no echo within max range)
-  double range_m = 0.0;       ///< measured range (noise included); 0 when !echo
-  uint32_t echo_us = 0;       ///< echo pulse width to inject (timeout_us when !echo)
-  double true_range_m = 0.0;  ///< noise-free range of the winning ray; 0 when !echo
-  double incidence_rad = 0.0; ///< incidence angle of the winning ray
-  bool crosstalk = false;     ///< the echo came from a neighbour's ping
+  bool echo = false;           ///< false: timeout (no echo within max range)
+  double range_m = 0.0;        ///< measured range (noise included); 0 when !echo
+  uint32_t echo_us = 0;        ///< echo pulse width to inject (timeout_us when !echo)
+  double true_range_m = 0.0;   ///< noise-free range of the winning ray; 0 when !echo
+  double incidence_rad = 0.0;  ///< incidence angle of the winning ray
+  bool crosstalk = false;      ///< the echo came from a neighbour's ping
 };
 
 /// Speed of sound in air at temperature_c (degrees Celsius), m/s: 331.3 * sqrt(1 + T / 273.15).
@@ -63,10 +63,10 @@ class SonarModel {
 
 /// Where a sonar sits on the robot.
 struct SonarMount {
-  double x_m = 0.0;      ///< forward of the robot centre
-  double y_m = 0.0;      ///< left of the robot centre
-  double yaw_rad = 0.0;  ///< beam axis relative to the robot heading (CCW)
-  bool on_servo = false; ///< the servo angle is added to yaw_rad
+  double x_m = 0.0;       ///< forward of the robot centre
+  double y_m = 0.0;       ///< left of the robot centre
+  double yaw_rad = 0.0;   ///< beam axis relative to the robot heading (CCW)
+  bool on_servo = false;  ///< the servo angle is added to yaw_rad
 };
 
 /// A robot's sonars with optional crosstalk: when sensor i fires at t and a neighbour j (axes at

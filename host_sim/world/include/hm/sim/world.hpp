@@ -2,8 +2,8 @@
 // floor features (light sources, tape lines) the Handy Board sensors see.
 #pragma once
 
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
@@ -37,10 +37,10 @@ struct TapeLine {
 
 /// First solid cell along a ray.
 struct RayHit {
-  bool hit = false;         ///< false: nothing solid within max_range_m
-  double range_m = 0.0;     ///< distance from the ray start to the entry point of the solid cell
-  int ix = -1, iy = -1;     ///< the solid cell (may lie outside the map: the border counts as wall)
-  double normal_x = 0.0;    ///< unit surface normal at the hit, world frame, pointing into free space
+  bool hit = false;       ///< false: nothing solid within max_range_m
+  double range_m = 0.0;   ///< distance from the ray start to the entry point of the solid cell
+  int ix = -1, iy = -1;   ///< the solid cell (may lie outside the map: the border counts as wall)
+  double normal_x = 0.0;  ///< unit surface normal at the hit, world frame, pointing into free space
   double normal_y = 0.0;
 };
 
@@ -57,8 +57,8 @@ class World {
   /// Build a world from cells in OccupancyGrid order (index = iy * width + ix). Sizes must match
   /// (throws std::invalid_argument otherwise). Used by tests and generators.
   World(int width_cells, int height_cells, double resolution_m, Pose2 origin,
-        std::vector<int16_t> cells, MapMode mode = MapMode::Trinary,
-        double occupied_thresh = 0.65, double free_thresh = 0.196);
+        std::vector<int16_t> cells, MapMode mode = MapMode::Trinary, double occupied_thresh = 0.65,
+        double free_thresh = 0.196);
 
   /// Map width in cells (> 0).
   int width_cells() const { return width_; }
@@ -131,7 +131,7 @@ class World {
   double free_thresh_ = 0.196;
   std::string source_path_;
   std::vector<int16_t> cells_;
-  std::vector<uint8_t> solid_;  ///< 1 where is_solid, same order as cells_
+  std::vector<uint8_t> solid_;          ///< 1 where is_solid, same order as cells_
   std::vector<float> clearance_cells_;  ///< lower bound of the distance to a solid cell centre
   std::optional<Pose2> start_;
   std::vector<LightSource> lights_;
@@ -150,7 +150,7 @@ World load_world(const std::string& yaml_path);
 struct Image {
   int width = 0;
   int height = 0;
-  int channels = 0;         ///< 1 gray, 2 gray+alpha, 3 RGB, 4 RGBA
+  int channels = 0;          ///< 1 gray, 2 gray+alpha, 3 RGB, 4 RGBA
   std::vector<double> data;  ///< row-major, `channels` values per pixel, each in [0, 255]
 };
 

@@ -9,7 +9,8 @@
 /// Use (AVR main and host_sim runner alike):
 ///   hal::board_init();                       // host: SimBoard::instance().reset() instead
 ///   app::app_init(hal::time_us(), boot);     // once; sends Hello, enables the watchdog
-///   for (;;) app::app_step(hal::time_us());  // as often as possible (>= every 1 ms for sonar timing)
+///   for (;;) app::app_step(hal::time_us());  // as often as possible (>= every 1 ms for sonar
+///   timing)
 /// app_set_landmarks() may be called any time after app_init() (e.g. by the runner from the world).
 /// All I/O goes through the HAL; time comes in as an argument (only the tick-duration
 /// measurement at the end of app_step reads hal::time_us()).
@@ -32,32 +33,32 @@ struct BootInfo {
 
 /// Counters and state the app exposes for tests, the simulator and StatusLog.
 struct AppStatus {
-  uint32_t now_ms;              ///< app clock (ms since app_init)
-  int32_t x_mm;                 ///< pose estimate
+  uint32_t now_ms;  ///< app clock (ms since app_init)
+  int32_t x_mm;     ///< pose estimate
   int32_t y_mm;
   bam16_t heading_bam;
-  DriveMode mode;               ///< mode in effect (Stop while the link is silent)
-  uint8_t robot_mode;           ///< last commanded proto::RobotMode
-  bool link_up;                 ///< a valid frame arrived within the link timeout
-  BehaviourId winner;           ///< behaviour that won the last arbitration (Count = none)
-  MotorCmd motors;              ///< duties last given to hal::motor_set
-  uint8_t waypoint_index;       ///< current waypoint (== waypoint_count when done)
+  DriveMode mode;          ///< mode in effect (Stop while the link is silent)
+  uint8_t robot_mode;      ///< last commanded proto::RobotMode
+  bool link_up;            ///< a valid frame arrived within the link timeout
+  BehaviourId winner;      ///< behaviour that won the last arbitration (Count = none)
+  MotorCmd motors;         ///< duties last given to hal::motor_set
+  uint8_t waypoint_index;  ///< current waypoint (== waypoint_count when done)
   uint8_t waypoint_count;
-  uint16_t rx_frames;           ///< valid frames handled
-  uint16_t rx_rejected;         ///< garbage: rejected frames + undecodable or unexpected messages
-  uint16_t tx_frames;           ///< frames written to the UART
-  uint16_t tx_dropped;          ///< frames not sent because the UART tx buffer was full
-  uint16_t sonar_readings;      ///< readings applied to the grid
-  uint16_t sonar_rejected;      ///< readings rejected (range limits, outside window)
-  uint16_t strips_sent;         ///< GridStrip frames (with retransmissions)
-  uint16_t strips_dropped;      ///< strips dropped unacknowledged from a full queue
-  uint16_t scrolls_deferred;    ///< grid ticks a scroll waited for room in the strip queue
-  uint16_t window_restarts;     ///< windows discarded after a re-registering pose jump
-  uint16_t deltas_sent;         ///< GridDelta frames
-  uint16_t landmark_fixes;      ///< accepted landmark corrections
-  uint16_t landmark_rejects;    ///< crossings rejected (gate, ambiguous, along the line)
-  uint16_t loop_overruns;       ///< scheduler late starts + ticks over budget
-  bool vfh_valid;               ///< the last VFH evaluation produced a direction
+  uint16_t rx_frames;         ///< valid frames handled
+  uint16_t rx_rejected;       ///< garbage: rejected frames + undecodable or unexpected messages
+  uint16_t tx_frames;         ///< frames written to the UART
+  uint16_t tx_dropped;        ///< frames not sent because the UART tx buffer was full
+  uint16_t sonar_readings;    ///< readings applied to the grid
+  uint16_t sonar_rejected;    ///< readings rejected (range limits, outside window)
+  uint16_t strips_sent;       ///< GridStrip frames (with retransmissions)
+  uint16_t strips_dropped;    ///< strips dropped unacknowledged from a full queue
+  uint16_t scrolls_deferred;  ///< grid ticks a scroll waited for room in the strip queue
+  uint16_t window_restarts;   ///< windows discarded after a re-registering pose jump
+  uint16_t deltas_sent;       ///< GridDelta frames
+  uint16_t landmark_fixes;    ///< accepted landmark corrections
+  uint16_t landmark_rejects;  ///< crossings rejected (gate, ambiguous, along the line)
+  uint16_t loop_overruns;     ///< scheduler late starts + ticks over budget
+  bool vfh_valid;             ///< the last VFH evaluation produced a direction
   bam16_t vfh_heading_bam;
 };
 

@@ -211,7 +211,9 @@ constexpr uint8_t kStripMaxCells = kGridW > kGridH ? kGridW : kGridH;
 constexpr uint8_t kStripPackedBytes = static_cast<uint8_t>((kStripMaxCells + 1u) / 2u);
 
 /// Largest payload the app sends: the max over the messages at the sizes configured above.
-constexpr uint16_t max_u16(uint16_t a, uint16_t b) { return a > b ? a : b; }
+constexpr uint16_t max_u16(uint16_t a, uint16_t b) {
+  return a > b ? a : b;
+}
 constexpr uint16_t kMaxTxPayloadBytes =
     max_u16(max_u16(34u /*Hello*/, 33u /*Telemetry*/),
             max_u16(max_u16(26u /*StatusLog*/, 15u + 4u * kScanReadings /*SonarScan*/),
@@ -222,7 +224,8 @@ constexpr uint16_t kTxFrameBytes = kMaxTxPayloadBytes + 6u;
 
 static_assert(kStripMaxCells <= proto::GridStrip::kMaxCells, "grid edge longer than a wire strip");
 static_assert(kDeltaCells >= 4 && kDeltaCells <= proto::GridDelta::kMaxCells, "delta cells 4..38");
-static_assert(kScanReadings >= 1 && kScanReadings <= proto::SonarScan::kMaxReadings, "scan readings");
+static_assert(kScanReadings >= 1 && kScanReadings <= proto::SonarScan::kMaxReadings,
+              "scan readings");
 static_assert(kMaxWaypoints >= 1 && kMaxWaypoints <= proto::Waypoints::kMaxPoints, "waypoints");
 static_assert(kStripQueueLen >= 1, "strip queue needs a slot");
 static_assert(kRxFrameBytes >= 2u + 66u + 2u, "rx buffer must hold a Waypoints frame");
@@ -230,7 +233,8 @@ static_assert(kTxFrameBytes <= HM_CFG_UART_TX_BYTES, "every frame must fit the U
 static_assert(kSonarCount >= 1 && kSonarCount <= 16, "1..16 sonars");
 static_assert(HM_CFG_APP_GRID || !HM_CFG_APP_VFH, "VFH needs the grid");
 static_assert(HM_CFG_APP_GRID || !HM_CFG_APP_DELTAS, "deltas need the grid");
-static_assert(HM_CFG_APP_DELTA_SUM_BITS == 8 || HM_CFG_APP_DELTA_SUM_BITS == 16, "8 or 16 bit sums");
+static_assert(HM_CFG_APP_DELTA_SUM_BITS == 8 || HM_CFG_APP_DELTA_SUM_BITS == 16,
+              "8 or 16 bit sums");
 static_assert(HM_CFG_APP_GRID || !HM_CFG_APP_STRIP_RESTORE, "StripRestore needs the grid");
 
 }  // namespace app

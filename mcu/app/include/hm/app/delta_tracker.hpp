@@ -49,7 +49,8 @@ static_assert(kDeltaBlockH >= 1 && kDeltaBlockW * kDeltaBlockH <= kDeltaCells, "
 /// bytes added mod 256 (8; see the rationale in delta_tracker.cpp).
 #if HM_CFG_APP_DELTA_SUM_BITS == 8
 typedef uint8_t DeltaSum;
-static_assert(kDeltaBlockW * kDeltaBlockH <= 16, "8-bit sums catch every single-cell change only up to 8 bytes");
+static_assert(kDeltaBlockW * kDeltaBlockH <= 16,
+              "8-bit sums catch every single-cell change only up to 8 bytes");
 #else
 typedef uint16_t DeltaSum;
 #endif
@@ -87,7 +88,9 @@ class DeltaTracker {
   }
 
  private:
-  void mark(uint16_t b) { forced_[b >> 3] = static_cast<uint8_t>(forced_[b >> 3] | (1u << (b & 7u))); }
+  void mark(uint16_t b) {
+    forced_[b >> 3] = static_cast<uint8_t>(forced_[b >> 3] | (1u << (b & 7u)));
+  }
   DeltaSum sums_[kDeltaBlocks];
   uint8_t forced_[(kDeltaBlocks + 7u) / 8u];  ///< bit per block: send at the next check
   uint16_t cursor_;

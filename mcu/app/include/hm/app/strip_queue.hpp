@@ -18,15 +18,15 @@ namespace app {
 
 /// One queued strip, packed as on the wire.
 struct QueuedStrip {
-  uint16_t seq;           ///< GridStrip::strip_seq
-  int16_t x0_cells;       ///< world cell of the first cell
+  uint16_t seq;      ///< GridStrip::strip_seq
+  int16_t x0_cells;  ///< world cell of the first cell
   int16_t y0_cells;
-  uint8_t axis;           ///< proto::StripAxis value
-  uint8_t len;            ///< cells, 1..kStripMaxCells
+  uint8_t axis;  ///< proto::StripAxis value
+  uint8_t len;   ///< cells, 1..kStripMaxCells
   uint8_t packed[kStripPackedBytes];
-  uint32_t sent_ms;       ///< time of the last transmission
+  uint32_t sent_ms;  ///< time of the last transmission
   bool used;
-  bool sent;              ///< sent at least once
+  bool sent;  ///< sent at least once
 };
 
 /// Fixed-capacity queue of kStripQueueLen strips.

@@ -25,9 +25,10 @@ struct MotorCmd {
 /// One arbitrated process (behaviour).
 struct Process {
   const char* name;  ///< short name for status output; never null
-  uint8_t priority;  ///< larger wins; priorities in one table are distinct (checked by Arbiter::add)
-  bool enabled;      ///< false: the process does not compete
-  MotorCmd output;   ///< what the process would like the motors to do
+  uint8_t
+      priority;     ///< larger wins; priorities in one table are distinct (checked by Arbiter::add)
+  bool enabled;     ///< false: the process does not compete
+  MotorCmd output;  ///< what the process would like the motors to do
 };
 
 /// Index returned by prioritize() when no process is enabled.

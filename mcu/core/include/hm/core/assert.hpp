@@ -16,7 +16,7 @@ namespace hm {
 }  // namespace hm
 
 /// HM_ASSERT(id, cond): calls hm::assert_failed(id) when @p cond is false.
-#define HM_ASSERT(id, cond)                                 \
-  do {                                                      \
+#define HM_ASSERT(id, cond)                                      \
+  do {                                                           \
     if (!(cond)) ::hm::assert_failed(static_cast<uint16_t>(id)); \
   } while (0)

@@ -1,6 +1,7 @@
 /// @file
 /// The robot's behaviours (the lab's processes) and the table that arbitrates them:
-/// collision reaction > obstacle avoidance > goal seeking > light following > wander > manual > stop.
+/// collision reaction > obstacle avoidance > goal seeking > light following > wander > manual >
+/// stop.
 ///
 /// Each behaviour is a plain function in a const table (no virtual calls): it reads the shared
 /// BehaviourInputs and the time, updates its own part of BehaviourState, and says whether it wants
@@ -30,55 +31,68 @@ enum class DriveMode : uint8_t {
   Manual = 1,  ///< velocity command from the bridge, collision reaction still active
   Goal = 2,    ///< drive to the current waypoint: collision, avoid, goal
   Light = 3,   ///< follow the brighter light: collision, avoid, light
-  Explore = 4, ///< wander (cruise, along the VFH direction when there is one): collision, avoid, wander
+  Explore =
+      4,  ///< wander (cruise, along the VFH direction when there is one): collision, avoid, wander
 };
 
 /// Tuning of the behaviours. All durations in ms, distances in mm, angles as binary angles.
 struct BehaviourConfig {
-  uint16_t collide_mm;         ///< a front reading closer than this is a bumper hit
-  uint16_t collide_arc_bam;    ///< half-width of the "bumper" sector around straight ahead
-  uint16_t back_ms;            ///< collision: time spent backing off
-  uint16_t turn_ms;            ///< collision: time spent turning after backing off
-  int16_t back_duty;           ///< collision: duty while backing (positive number, applied backwards)
-  int16_t turn_duty;           ///< duty of a turn in place (collision and goal seeking)
-  uint16_t avoid_mm;           ///< a front reading closer than this (but not a hit) triggers avoidance
-  uint16_t avoid_arc_bam;      ///< half-width of the avoidance sector around straight ahead
-  int16_t cruise_duty;         ///< forward duty when driving freely
-  int16_t steer_duty;          ///< extra duty difference per quarter turn of heading error
-  uint16_t goal_reach_mm;      ///< goal seeking stops within this distance of the waypoint
-  uint16_t goal_slow_mm;       ///< goal seeking slows down linearly inside this distance
-  uint16_t goal_pivot_bam;     ///< heading errors larger than this are fixed by turning in place
-  uint16_t light_min_adc;      ///< light following is active when the brighter side reads >= this
-  int16_t light_steer_duty;    ///< duty difference when one side sees all the light
-  uint16_t wheel_base_mm;      ///< distance between the wheels (manual velocity conversion)
-  uint16_t full_speed_mm_s;    ///< wheel speed at full duty (manual velocity conversion)
+  uint16_t collide_mm;       ///< a front reading closer than this is a bumper hit
+  uint16_t collide_arc_bam;  ///< half-width of the "bumper" sector around straight ahead
+  uint16_t back_ms;          ///< collision: time spent backing off
+  uint16_t turn_ms;          ///< collision: time spent turning after backing off
+  int16_t back_duty;         ///< collision: duty while backing (positive number, applied backwards)
+  int16_t turn_duty;         ///< duty of a turn in place (collision and goal seeking)
+  uint16_t avoid_mm;        ///< a front reading closer than this (but not a hit) triggers avoidance
+  uint16_t avoid_arc_bam;   ///< half-width of the avoidance sector around straight ahead
+  int16_t cruise_duty;      ///< forward duty when driving freely
+  int16_t steer_duty;       ///< extra duty difference per quarter turn of heading error
+  uint16_t goal_reach_mm;   ///< goal seeking stops within this distance of the waypoint
+  uint16_t goal_slow_mm;    ///< goal seeking slows down linearly inside this distance
+  uint16_t goal_pivot_bam;  ///< heading errors larger than this are fixed by turning in place
+  uint16_t light_min_adc;   ///< light following is active when the brighter side reads >= this
+  int16_t light_steer_duty;  ///< duty difference when one side sees all the light
+  uint16_t wheel_base_mm;    ///< distance between the wheels (manual velocity conversion)
+  uint16_t full_speed_mm_s;  ///< wheel speed at full duty (manual velocity conversion)
 };
 
 /// Defaults for the lab robot (HandyBoard-sized, ~200 mm wheel base).
 constexpr BehaviourConfig kDefaultBehaviourConfig = {
-    /*collide_mm=*/150, /*collide_arc_bam=*/10923 /* 60 deg */, /*back_ms=*/600, /*turn_ms=*/500,
-    /*back_duty=*/150, /*turn_duty=*/150, /*avoid_mm=*/450, /*avoid_arc_bam=*/12288 /* 67.5 deg */,
-    /*cruise_duty=*/170, /*steer_duty=*/120, /*goal_reach_mm=*/60, /*goal_slow_mm=*/300,
-    /*goal_pivot_bam=*/8192 /* 45 deg */, /*light_min_adc=*/64, /*light_steer_duty=*/120,
-    /*wheel_base_mm=*/200, /*full_speed_mm_s=*/400};
+    /*collide_mm=*/150,
+    /*collide_arc_bam=*/10923 /* 60 deg */,
+    /*back_ms=*/600,
+    /*turn_ms=*/500,
+    /*back_duty=*/150,
+    /*turn_duty=*/150,
+    /*avoid_mm=*/450,
+    /*avoid_arc_bam=*/12288 /* 67.5 deg */,
+    /*cruise_duty=*/170,
+    /*steer_duty=*/120,
+    /*goal_reach_mm=*/60,
+    /*goal_slow_mm=*/300,
+    /*goal_pivot_bam=*/8192 /* 45 deg */,
+    /*light_min_adc=*/64,
+    /*light_steer_duty=*/120,
+    /*wheel_base_mm=*/200,
+    /*full_speed_mm_s=*/400};
 
 /// Everything the behaviours read in one cycle. Pointers must stay valid during behaviours_step().
 struct BehaviourInputs {
   const uint16_t* range_mm;    ///< latest range of each sonar; kRangeNoEcho when none
   const int16_t* bearing_bam;  ///< mounting angle of each sonar relative to straight ahead
-  uint8_t sonar_count;         ///< entries in range_mm / bearing_bam (0 allowed, pointers may be null)
-  int32_t x_mm;                ///< pose estimate, world frame
+  uint8_t sonar_count;  ///< entries in range_mm / bearing_bam (0 allowed, pointers may be null)
+  int32_t x_mm;         ///< pose estimate, world frame
   int32_t y_mm;
   bam16_t heading_bam;
-  bool goal_valid;             ///< a waypoint is set
-  uint8_t goal_seq;            ///< changes whenever a new waypoint is set (re-arms goal seeking)
+  bool goal_valid;   ///< a waypoint is set
+  uint8_t goal_seq;  ///< changes whenever a new waypoint is set (re-arms goal seeking)
   int32_t goal_x_mm;
   int32_t goal_y_mm;
-  bool vfh_valid;              ///< VFH produced a steering direction this cycle
-  bam16_t vfh_heading_bam;     ///< VFH's chosen direction of travel, world frame
-  uint16_t light_left_adc;     ///< light sensors, larger = brighter
+  bool vfh_valid;           ///< VFH produced a steering direction this cycle
+  bam16_t vfh_heading_bam;  ///< VFH's chosen direction of travel, world frame
+  uint16_t light_left_adc;  ///< light sensors, larger = brighter
   uint16_t light_right_adc;
-  MotorCmd manual;             ///< duty requested by the bridge's velocity command
+  MotorCmd manual;  ///< duty requested by the bridge's velocity command
 };
 
 /// Collision-reaction phases.
@@ -95,8 +109,8 @@ struct BehaviourState {
 
 /// One row of the behaviour table: a plain function that computes (enabled, output).
 struct BehaviourDesc {
-  const char* name;   ///< short name
-  uint8_t priority;   ///< larger wins
+  const char* name;  ///< short name
+  uint8_t priority;  ///< larger wins
   /// Runs the behaviour; sets *enabled and, when enabled, *out.
   void (*step)(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t now_ms,
                BehaviourState& st, bool* enabled, MotorCmd* out);
@@ -134,7 +148,8 @@ void behaviours_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint
   for (uint8_t i = 0; i < kBehaviourCount; ++i) {
     bool enabled = false;
     MotorCmd out = {0, 0};
-    if ((static_cast<unsigned>(mask) >> i) & 1u) kBehaviourTable[i].step(cfg, in, now_ms, st, &enabled, &out);
+    if ((static_cast<unsigned>(mask) >> i) & 1u)
+      kBehaviourTable[i].step(cfg, in, now_ms, st, &enabled, &out);
     arb.set(i, enabled, out);
   }
 }

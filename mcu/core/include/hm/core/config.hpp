@@ -9,7 +9,8 @@
 #ifndef HM_CFG_BOARD_NAME
 #error "hm_board_config.hpp must define HM_CFG_BOARD_NAME"
 #endif
-/// MCU identifier sent in the Hello message (1 = ATmega2560, 2 = ATmega328P, 3 = Cortex-M3, 0 = host).
+/// MCU identifier sent in the Hello message (1 = ATmega2560, 2 = ATmega328P, 3 = Cortex-M3, 0 =
+/// host).
 #ifndef HM_CFG_MCU_ID
 #define HM_CFG_MCU_ID 0
 #endif

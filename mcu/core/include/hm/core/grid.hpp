@@ -28,10 +28,10 @@ namespace hm {
 /// One row or column that left the window, codes packed like the grid (cell i in the low nibble
 /// of packed[i/2] when i is even). Core-side form of the wire strip message.
 struct EvictedStrip {
-  int16_t x0_cells;   ///< world cell of the strip's first cell
+  int16_t x0_cells;  ///< world cell of the strip's first cell
   int16_t y0_cells;
-  uint8_t axis;       ///< kStripAlongX: cell i at (x0 + i, y0); kStripAlongY: at (x0, y0 + i)
-  uint8_t len;        ///< number of cells, 1..kGridMaxEdge
+  uint8_t axis;  ///< kStripAlongX: cell i at (x0 + i, y0); kStripAlongY: at (x0, y0 + i)
+  uint8_t len;   ///< number of cells, 1..kGridMaxEdge
   uint8_t packed[(kGridMaxEdge + 1) / 2];
 };
 constexpr uint8_t kStripAlongX = 0;
@@ -40,7 +40,8 @@ constexpr uint8_t kStripAlongY = 1;
 /// Code of cell @p i of a strip.
 inline uint8_t strip_code(const EvictedStrip& s, uint8_t i) {
   const uint8_t b = s.packed[i >> 1];
-  return static_cast<uint8_t>((i & 1u) ? static_cast<uint8_t>(b >> 4) : static_cast<uint8_t>(b & 0x0Fu));
+  return static_cast<uint8_t>((i & 1u) ? static_cast<uint8_t>(b >> 4)
+                                       : static_cast<uint8_t>(b & 0x0Fu));
 }
 
 /// Where evicted strips go. Returns Ok when the strip was taken; any other status stops the
@@ -54,8 +55,8 @@ class GridView {
   /// with the window origin at world cell (origin_x, origin_y). Bad sizes: HM_ASSERT 0x0301.
   GridView(uint8_t* cells, uint8_t w, uint8_t h, int16_t origin_x = 0, int16_t origin_y = 0);
 
-  uint8_t width() const { return w_; }    ///< window width, cells
-  uint8_t height() const { return h_; }   ///< window height, cells
+  uint8_t width() const { return w_; }      ///< window width, cells
+  uint8_t height() const { return h_; }     ///< window height, cells
   int16_t origin_x() const { return ox_; }  ///< world cell of the window's first column
   int16_t origin_y() const { return oy_; }  ///< world cell of the window's first row
   uint16_t bytes() const { return static_cast<uint16_t>(stride_ * h_); }  ///< cell storage size
@@ -77,7 +78,8 @@ class GridView {
   Status scroll_to(int16_t new_x, int16_t new_y, StripSink sink, void* ctx);
   /// scroll_to() with the window centred on world cell (cx, cy) (origin = c - size/2).
   Status center_on(int16_t cx, int16_t cy, StripSink sink, void* ctx) {
-    return scroll_to(static_cast<int16_t>(cx - w_ / 2), static_cast<int16_t>(cy - h_ / 2), sink, ctx);
+    return scroll_to(static_cast<int16_t>(cx - w_ / 2), static_cast<int16_t>(cy - h_ / 2), sink,
+                     ctx);
   }
   /// Writes the observed cells of a strip the bridge sent back into window cells that are still
   /// "never observed" (newer firmware observations win). Returns OutOfWindow when no cell of
@@ -136,7 +138,7 @@ class GridView {
 
   uint8_t* cells_;
   uint8_t w_, h_, stride_;
-  uint8_t px0_, py0_;   ///< physical column/row of world (ox_, oy_)
+  uint8_t px0_, py0_;  ///< physical column/row of world (ox_, oy_)
   int16_t ox_, oy_;
   uint16_t decay_clock_;
   uint16_t decay_period_;
@@ -156,9 +158,9 @@ class Grid {
       : cells_(), view_(cells_, W, H, origin_x, origin_y) {}
   Grid(const Grid&) = delete;
   Grid& operator=(const Grid&) = delete;
-  GridView& view() { return view_; }              ///< the size-free handle
+  GridView& view() { return view_; }  ///< the size-free handle
   const GridView& view() const { return view_; }
-  const uint8_t* raw() const { return cells_; }   ///< physical bytes (tests, golden dumps)
+  const uint8_t* raw() const { return cells_; }  ///< physical bytes (tests, golden dumps)
 
  private:
   uint8_t cells_[kBytes];

@@ -107,13 +107,14 @@
 
 namespace hm {
 
-constexpr uint8_t kGridW = HM_CFG_GRID_W;                 ///< window width, cells
-constexpr uint8_t kGridH = HM_CFG_GRID_H;                 ///< window height, cells
-constexpr uint16_t kGridCellMm = HM_CFG_GRID_CELL_MM;     ///< cell edge, mm
-constexpr uint8_t kGridCeiling = HM_CFG_GRID_CEILING;     ///< highest certainty count
-constexpr uint8_t kGridInc = HM_CFG_GRID_INC;             ///< hit increment
-constexpr uint8_t kGridDec = HM_CFG_GRID_DEC;             ///< pass-through decrement
-constexpr uint8_t kGridClearStop = HM_CFG_GRID_CLEAR_STOP;  ///< count that ends a clearing ray (0 = off)
+constexpr uint8_t kGridW = HM_CFG_GRID_W;              ///< window width, cells
+constexpr uint8_t kGridH = HM_CFG_GRID_H;              ///< window height, cells
+constexpr uint16_t kGridCellMm = HM_CFG_GRID_CELL_MM;  ///< cell edge, mm
+constexpr uint8_t kGridCeiling = HM_CFG_GRID_CEILING;  ///< highest certainty count
+constexpr uint8_t kGridInc = HM_CFG_GRID_INC;          ///< hit increment
+constexpr uint8_t kGridDec = HM_CFG_GRID_DEC;          ///< pass-through decrement
+constexpr uint8_t kGridClearStop =
+    HM_CFG_GRID_CLEAR_STOP;  ///< count that ends a clearing ray (0 = off)
 constexpr uint16_t kGridDecayTicks = HM_CFG_GRID_DECAY_TICKS;
 constexpr uint8_t kGridGroShift = HM_CFG_GRID_GRO_SHIFT;
 
@@ -133,7 +134,8 @@ constexpr uint8_t kVfhB = HM_CFG_VFH_B;
 constexpr uint8_t kGridMaxEdge = 254;
 /// Cells around the window covered by the 16-bit relative coordinates of the sonar update
 /// (a ray from inside the window never ends farther out than this).
-constexpr uint16_t kRayMarginCells = static_cast<uint16_t>(HM_CFG_HIMM_MAX_RANGE_MM / HM_CFG_GRID_CELL_MM + 2);
+constexpr uint16_t kRayMarginCells =
+    static_cast<uint16_t>(HM_CFG_HIMM_MAX_RANGE_MM / HM_CFG_GRID_CELL_MM + 2);
 /// Largest window-relative coordinate (mm) the sonar update converts to cells.
 constexpr uint32_t kRayRelMaxMm = (2u * kRayMarginCells + kGridMaxEdge) * HM_CFG_GRID_CELL_MM;
 static_assert(kRayRelMaxMm < 65536u,
@@ -145,7 +147,8 @@ static_assert(kGridDec >= 1 && kGridDec <= kGridCeiling, "decrement in 1..ceilin
 static_assert(kGridClearStop <= kGridCeiling, "clearing stop: 0 (off) or a count in 1..ceiling");
 static_assert(kGridGroShift <= 7, "GRO shift 0..7");
 static_assert(kGridW % 2 == 0 && kGridW >= 4 && kGridW <= kGridMaxEdge, "grid width: even, 4..254");
-static_assert(kGridH % 2 == 0 && kGridH >= 4 && kGridH <= kGridMaxEdge, "grid height: even, 4..254");
+static_assert(kGridH % 2 == 0 && kGridH >= 4 && kGridH <= kGridMaxEdge,
+              "grid height: even, 4..254");
 static_assert(kGridCellMm >= 10 && kGridCellMm <= 1000, "cell size 10..1000 mm");
 static_assert(kHimmMinRangeMm < kHimmMaxRangeMm, "min range below max range");
 static_assert(kHimmFreeRangeMm <= kHimmMaxRangeMm, "free-range limit within max range");

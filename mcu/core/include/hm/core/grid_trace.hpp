@@ -41,7 +41,7 @@ class TraceReplay {
   /// when a record is incomplete.
   uint32_t finish() const;
   const SonarStats& stats() const { return stats_; }  ///< sonar counters
-  uint16_t strips() const { return strips_; }          ///< strips evicted
+  uint16_t strips() const { return strips_; }         ///< strips evicted
 
  private:
   static Status on_strip(void* ctx, const EvictedStrip& s);

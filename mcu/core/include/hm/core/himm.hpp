@@ -11,8 +11,8 @@
 
 namespace hm {
 
-constexpr uint8_t kCodeUnknown = 0;                          ///< never observed
-constexpr uint8_t kCodeFree = 1;                             ///< observed, count 0
+constexpr uint8_t kCodeUnknown = 0;                                   ///< never observed
+constexpr uint8_t kCodeFree = 1;                                      ///< observed, count 0
 constexpr uint8_t kCodeMax = static_cast<uint8_t>(kGridCeiling + 1);  ///< count at the ceiling
 
 /// Nibble code of certainty count @p count_cv (0..kGridCeiling; larger values saturate).
@@ -24,7 +24,9 @@ constexpr uint8_t count_from_code(uint8_t code) {
   return static_cast<uint8_t>(code == kCodeUnknown ? 0 : code - 1);
 }
 /// True when the code has ever been observed.
-constexpr bool code_observed(uint8_t code) { return code != kCodeUnknown; }
+constexpr bool code_observed(uint8_t code) {
+  return code != kCodeUnknown;
+}
 
 /// Code after a pass-through (decrement by @p dec, floor at observed-free). Code 0 becomes 1.
 constexpr uint8_t himm_dec(uint8_t code, uint8_t dec = kGridDec) {
@@ -42,7 +44,9 @@ constexpr uint8_t kCodeClearStop =
     static_cast<uint8_t>(kGridClearStop == 0 ? kCodeMax + 1 : code_from_count(kGridClearStop));
 /// True when a pass-through ray goes no further than this cell (confidently occupied): an echo's
 /// ray decrements it, a no-echo ray leaves it alone.
-constexpr bool himm_stops_clear(uint8_t code) { return code >= kCodeClearStop; }
+constexpr bool himm_stops_clear(uint8_t code) {
+  return code >= kCodeClearStop;
+}
 /// Code after one decay step: a positive count drops by one; free and unknown stay.
 constexpr uint8_t himm_decay(uint8_t code) {
   return static_cast<uint8_t>(code <= kCodeFree ? code : code - 1);

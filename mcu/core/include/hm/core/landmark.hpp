@@ -31,23 +31,23 @@ struct Landmark {
 
 /// Sensor and gating parameters.
 struct LandmarkConfig {
-  uint16_t on_adc;            ///< tape starts when the reading reaches this level
-  uint16_t off_adc;           ///< tape ends when the reading passes back beyond this level
-  bool tape_reads_high;       ///< true: tape reads >= on_adc (> off_adc); false: <= on_adc (< off_adc)
-  uint8_t debounce_samples;   ///< consecutive samples needed to accept a level change (>= 1)
-  uint16_t gate_mm;           ///< accept landmarks whose line lies within this distance
-  uint16_t max_span_mm;       ///< reject a crossing when the sensor moved more than this on the tape
-  int16_t sensor_fwd_mm;      ///< sensor position ahead of the pose origin (robot frame)
-  int16_t sensor_left_mm;     ///< sensor position to the left of the pose origin
+  uint16_t on_adc;       ///< tape starts when the reading reaches this level
+  uint16_t off_adc;      ///< tape ends when the reading passes back beyond this level
+  bool tape_reads_high;  ///< true: tape reads >= on_adc (> off_adc); false: <= on_adc (< off_adc)
+  uint8_t debounce_samples;  ///< consecutive samples needed to accept a level change (>= 1)
+  uint16_t gate_mm;          ///< accept landmarks whose line lies within this distance
+  uint16_t max_span_mm;      ///< reject a crossing when the sensor moved more than this on the tape
+  int16_t sensor_fwd_mm;     ///< sensor position ahead of the pose origin (robot frame)
+  int16_t sensor_left_mm;    ///< sensor position to the left of the pose origin
 };
 
 /// Outcome of LandmarkDetector::update().
 enum class LandmarkEvent : uint8_t {
-  None = 0,     ///< no crossing completed this sample
-  Corrected,    ///< crossing matched one landmark; the correction is valid
-  NoneInGate,   ///< crossing, but no landmark within the gate
-  Ambiguous,    ///< crossing, but two or more landmarks within the gate
-  AlongLine,    ///< the sensor stayed on the tape longer than max_span_mm (driving along it)
+  None = 0,    ///< no crossing completed this sample
+  Corrected,   ///< crossing matched one landmark; the correction is valid
+  NoneInGate,  ///< crossing, but no landmark within the gate
+  Ambiguous,   ///< crossing, but two or more landmarks within the gate
+  AlongLine,   ///< the sensor stayed on the tape longer than max_span_mm (driving along it)
 };
 
 /// Correction produced by a matched crossing: add delta_mm to the pose's x (axis X) or y (axis Y).
@@ -87,10 +87,10 @@ class LandmarkDetector {
   const Landmark* table_;
   uint8_t count_;
   bool on_tape_ = false;
-  uint8_t streak_ = 0;       ///< consecutive samples disagreeing with on_tape_
-  int32_t cand_x_mm_ = 0;    ///< sensor position at the first sample of the pending change
+  uint8_t streak_ = 0;     ///< consecutive samples disagreeing with on_tape_
+  int32_t cand_x_mm_ = 0;  ///< sensor position at the first sample of the pending change
   int32_t cand_y_mm_ = 0;
-  int32_t entry_x_mm_ = 0;   ///< sensor position at the confirmed leading edge
+  int32_t entry_x_mm_ = 0;  ///< sensor position at the confirmed leading edge
   int32_t entry_y_mm_ = 0;
   uint8_t accepted_ = 0;
   uint8_t rejected_ = 0;

@@ -40,10 +40,10 @@ enum class ObstacleSummary : uint8_t {
 
 /// Thresholds of the classification.
 struct ObstacleThresholds {
-  uint16_t close_mm;      ///< echo at or below: Close
-  uint16_t far_mm;        ///< echo at or below (and above close_mm): Far
-  bam16_t front_half_bam; ///< half-width of the front sector
-  bam16_t side_max_bam;   ///< side sectors end here (from straight ahead)
+  uint16_t close_mm;       ///< echo at or below: Close
+  uint16_t far_mm;         ///< echo at or below (and above close_mm): Far
+  bam16_t front_half_bam;  ///< half-width of the front sector
+  bam16_t side_max_bam;    ///< side sectors end here (from straight ahead)
 };
 
 /// Defaults: close 300 mm, far 800 mm, front +-30 deg, sides to +-135 deg.
@@ -51,8 +51,8 @@ constexpr ObstacleThresholds kDefaultObstacleThresholds = {300, 800, 5461, 24576
 
 /// Classifies @p count readings taken by the sonars at @p mounts (same order). Never fails;
 /// count 0 gives all Clear.
-ObstacleState classify_obstacles(const SonarMount* mounts, const RangeSample* readings, uint8_t count,
-                                 const ObstacleThresholds& thresholds);
+ObstacleState classify_obstacles(const SonarMount* mounts, const RangeSample* readings,
+                                 uint8_t count, const ObstacleThresholds& thresholds);
 /// The single lab state of @p state.
 ObstacleSummary summarize_obstacles(const ObstacleState& state);
 

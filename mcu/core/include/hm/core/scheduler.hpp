@@ -25,13 +25,13 @@ using FeedFn = void (*)(void* ctx);
 
 /// One periodic task.
 struct Task {
-  const char* name;      ///< short name for status output
-  TaskFn fn;             ///< body; never null
-  void* ctx;             ///< passed to fn
-  uint16_t period_ms;    ///< run every period_ms (>= 1)
-  uint32_t due_ms;       ///< next due time
-  uint16_t runs;         ///< times run (saturating)
-  uint16_t overruns;     ///< times started a period or more late (saturating)
+  const char* name;    ///< short name for status output
+  TaskFn fn;           ///< body; never null
+  void* ctx;           ///< passed to fn
+  uint16_t period_ms;  ///< run every period_ms (>= 1)
+  uint32_t due_ms;     ///< next due time
+  uint16_t runs;       ///< times run (saturating)
+  uint16_t overruns;   ///< times started a period or more late (saturating)
 };
 
 /// Runs the due tasks of @p tasks[0..count) at @p now_ms (see the file comment); returns how many
@@ -69,7 +69,8 @@ class Scheduler {
     if (budget_ms_ != 0 && took_ms > budget_ms_) {
       if (tick_overruns_ != 0xFFFFu) ++tick_overruns_;
     }
-    if (took_ms > longest_tick_ms_) longest_tick_ms_ = took_ms > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(took_ms);
+    if (took_ms > longest_tick_ms_)
+      longest_tick_ms_ = took_ms > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(took_ms);
     if (feed_ != nullptr) feed_(feed_ctx_);
   }
   /// Task @p id (from add()); HM_ASSERT 0x0A21 if unknown.

@@ -74,9 +74,8 @@ struct SonarModel {
 /// The board's sensor model (grid_config.hpp values).
 constexpr SonarModel kDefaultSonarModel = {
     kHimmMinRangeMm, kHimmMaxRangeMm, kHimmFreeRangeMm, kHimmConeRays,
-    static_cast<bam16_t>(kHimmConeRays > 1
-                             ? (2u * kHimmConeHalfDeg * 65536u / 360u) / (kHimmConeRays - 1u)
-                             : 0u)};
+    static_cast<bam16_t>(
+        kHimmConeRays > 1 ? (2u * kHimmConeHalfDeg * 65536u / 360u) / (kHimmConeRays - 1u) : 0u)};
 
 /// Counters of what sonar_update did with the readings it was given.
 struct SonarStats {

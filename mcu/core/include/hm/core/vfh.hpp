@@ -37,34 +37,40 @@ static_assert(static_cast<uint32_t>(kGridCeiling) * kGridCeiling * kVfhA <= 6553
 
 /// Runtime VFH tuning (defaults: kDefaultVfhParams).
 struct VfhParams {
-  uint16_t tau_low;       ///< smoothed density below which a sector becomes free
-  uint16_t tau_high;      ///< smoothed density above which a sector becomes blocked
-  uint8_t s_max;          ///< wide-valley width, sectors (VFH: 18 of 72)
-  uint8_t mu_target;      ///< VFH+ cost weights (5, 2, 2)
+  uint16_t tau_low;   ///< smoothed density below which a sector becomes free
+  uint16_t tau_high;  ///< smoothed density above which a sector becomes blocked
+  uint8_t s_max;      ///< wide-valley width, sectors (VFH: 18 of 72)
+  uint8_t mu_target;  ///< VFH+ cost weights (5, 2, 2)
   uint8_t mu_current;
   uint8_t mu_previous;
-  uint16_t v_max_mm_s;    ///< speed with nothing ahead
-  uint8_t h_m_shift;      ///< speed falls to 0 when the density ahead reaches 2^h_m_shift (0..15)
+  uint16_t v_max_mm_s;  ///< speed with nothing ahead
+  uint8_t h_m_shift;    ///< speed falls to 0 when the density ahead reaches 2^h_m_shift (0..15)
 };
 
 /// Defaults. Scale (mega2560 values): one certain cell (count 14) 0.5 m away adds ~1800 to its
 /// sector, ~11000 to its smoothed sector and ~1800 five sectors away; so tau_high = 4000 blocks
 /// about +-3 sectors around a lone certain cell and tau_low = 2000 frees a sector only with
 /// nothing certain within +-5. Boards with other a, b, l set HM_CFG_VFH_TAU_LOW/HIGH.
-constexpr VfhParams kDefaultVfhParams = {HM_CFG_VFH_TAU_LOW, HM_CFG_VFH_TAU_HIGH,
-                                         static_cast<uint8_t>(kVfhSectors / 4), 5, 2, 2, 300, 15};
+constexpr VfhParams kDefaultVfhParams = {HM_CFG_VFH_TAU_LOW,
+                                         HM_CFG_VFH_TAU_HIGH,
+                                         static_cast<uint8_t>(kVfhSectors / 4),
+                                         5,
+                                         2,
+                                         2,
+                                         300,
+                                         15};
 
 /// Outcome of one evaluation.
 struct VfhResult {
-  bam16_t steer_bam;        ///< world direction to steer toward
-  uint16_t speed_mm_s;      ///< commanded speed after the obstacle reduction
-  uint8_t sector;           ///< chosen sector
-  uint16_t density_ahead;   ///< smoothed density in the current heading's sector
+  bam16_t steer_bam;       ///< world direction to steer toward
+  uint16_t speed_mm_s;     ///< commanded speed after the obstacle reduction
+  uint8_t sector;          ///< chosen sector
+  uint16_t density_ahead;  ///< smoothed density in the current heading's sector
 };
 
 /// VFH state: histograms of the last evaluation and the VFH+ memory (binary histogram, last
-/// choice). RAM: 5 * kVfhSectors + 4 * l + 2 bytes (an evaluation also uses 2 * (kVfhSectors + l) bytes of
-/// stack).
+/// choice). RAM: 5 * kVfhSectors + 4 * l + 2 bytes (an evaluation also uses 2 * (kVfhSectors + l)
+/// bytes of stack).
 class Vfh {
  public:
   Vfh();
