@@ -77,9 +77,12 @@ class Explorer {
 
 /// Frontier explorer parameters (metres, radians; plans are the bridge's 1 s planning periods).
 struct FrontierExplorerConfig {
-  double robot_radius_m = 0.10;      ///< the robot's radius (its footprint is cleared each step)
-  uint8_t himm_obstacle_count = 3;   ///< firmware HIMM counts at least this are obstacles for
-                                     ///< planning and sight (one hit; 0 = log-odds layer only)
+  double robot_radius_m = 0.10;  ///< the robot's radius (its footprint is cleared each step)
+  /// Firmware HIMM counts at least this are obstacles for planning and sight (0 = log-odds layer
+  /// only). 7 is the count at which the firmware's own clearing stops (three +3 hits): one or two
+  /// hits are mostly the sonar arc's smear, which the log-odds layer explains away; as obstacles
+  /// they closed doors and gaps between table legs once the firmware stopped wearing them down.
+  uint8_t himm_obstacle_count = 7;
   double margin_cells = 0.5;         ///< inflation beyond the radius: an Occupied cell's half-width
   double narrow_margin_cells = 0.0;  ///< tried when nothing is reachable at margin_cells
   double wide_margin_cells = 1.5;    ///< used for wide_plans plans after a back-off
