@@ -8,6 +8,15 @@ include(GoogleTest)
 set(HM_AVR_MEGA_DIR "${CMAKE_SOURCE_DIR}/build/avr-mega2560" CACHE PATH "avr-mega2560 build folder")
 set(HM_AVR_UNO_DIR "${CMAKE_SOURCE_DIR}/build/avr-uno" CACHE PATH "avr-uno build folder")
 
+# Test files whose file-local helpers share a name with another file's of the same suite.
+set(HM_TEST_UNITY_APART
+    bridge/mapping_planner_field_test.cpp fusion/ekf_jacobian_test.cpp fusion/ekf_update_test.cpp
+    fusion/imu_source_test.cpp fusion/rl_bags_test.cpp live/live_stress_test.cpp
+    sim/runner_lockstep_test.cpp sim/runner_session_test.cpp sim/sensors_test.cpp)
+list(TRANSFORM HM_TEST_UNITY_APART PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+set_source_files_properties(${HM_TEST_UNITY_APART} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set(HM_TEST_UNITY_BATCH 6 CACHE STRING "Test files compiled together (CMake unity batch size); 0 = all, 1 = none")
+
 # hm_test_suite(area libs...): every *_test.cpp under tests/<area>/ into hm_<area>_tests.
 function(hm_test_suite area)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cpp)
@@ -29,7 +38,11 @@ function(hm_test_suite area)
     HM_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
     HM_AVR_MEGA_DIR="${HM_AVR_MEGA_DIR}"
     HM_AVR_UNO_DIR="${HM_AVR_UNO_DIR}")
-  hm_host_target(${name})
+  hm_host_target(${name} TESTS)
+  # Unity batches: the test files of one suite instantiate the same GoogleTest and json templates;
+  # compiled in batches they are instantiated once per batch (build time only, issue 18). A file
+  # whose file-local names clash with another's is kept apart with SKIP_UNITY_BUILD_INCLUSION.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${HM_TEST_UNITY_BATCH})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
 endfunction()
 

@@ -4,9 +4,12 @@
 #  2. checks the C/C++ formatting against .clang-format (tools/format.sh --check);
 #  3. builds both AVR firmware presets (each build prints flash/RAM and fails over the RAM budget,
 #     on heap symbols or on soft-float);
-#  4. builds and runs the host suite (GoogleTest via CTest; includes the no-std header/core build,
-#     the simavr and qemu cross-target tests, which use the AVR builds from step 3);
-#  5. builds and runs the unit suites again under ASan + UBSan (see ASAN_TARGETS below).
+#  4. builds and runs the host suite optimised (host-release preset: -O2 with line tables, so the
+#     whole-system simulations and the quality gate run at speed; GoogleTest via CTest; includes
+#     the no-std header/core build, the simavr and qemu cross-target tests, which use the AVR
+#     builds from step 3);
+#  5. builds and runs the unit suites again under ASan + UBSan (host-asan preset, -O1; see
+#     ASAN_TARGETS below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CTEST_OUTPUT_ON_FAILURE=1
@@ -25,10 +28,10 @@ for preset in avr-mega2560 avr-uno; do
   cmake --build --preset "$preset"
 done
 
-step "host build + tests"
-cmake --preset host >/dev/null
-cmake --build --preset host
-ctest --preset host
+step "host build + tests (optimised)"
+cmake --preset host-release >/dev/null
+cmake --build --preset host-release
+ctest --preset host-release
 
 # The sanitizer pass covers the code that parses or indexes untrusted bytes and fixed buffers:
 # firmware core and app, protocol, link, bridge, fusion, bad inputs. (The libFuzzer targets are
