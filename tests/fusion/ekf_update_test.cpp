@@ -208,29 +208,54 @@ TEST(EkfUpdate, MagHeadingFromFieldComponents) {
   EXPECT_TRUE(std::isnan(mag_heading_rad(0.0, 0.0, 0.0)));
 }
 
-TEST(EkfUpdate, DynamicBaselineRunsTheSameMath) {
-  // The benchmark's MatrixXd instantiation must track the fixed-size filter step for step.
-  Ekf fixed;
-  BasicEkf<Eigen::Dynamic> dynamic;
-  Ekf::Mat P0 = Ekf::Mat::Identity() * 0.01;
-  fixed.reset(0.0, Ekf::Vec::Zero(), P0);
-  dynamic.reset(0.0, Eigen::VectorXd::Zero(6), Eigen::MatrixXd(P0));
+// The structured production filter and both dense references (the benchmark baselines) must
+// agree step for step on every predict and update kind, to floating-point reordering.
+template <typename A, typename B>
+void expect_same_filter_run() {
+  A a;
+  B b;
+  const Ekf::Mat P0 = Ekf::Mat::Identity() * 0.01;
+  a.reset(0.0, typename A::Vec(Ekf::Vec::Zero()), typename A::Mat(P0));
+  b.reset(0.0, typename B::Vec(Ekf::Vec::Zero()), typename B::Mat(P0));
   double t = 0.0;
-  for (int k = 0; k < 200; ++k) {
+  for (int k = 0; k < 400; ++k) {
     t += 0.02;
     const double dth = 0.004 * std::sin(0.05 * k);
-    EXPECT_EQ(fixed.predict(t, 0.01, dth), dynamic.predict(t, 0.01, dth));
-    EXPECT_EQ(fixed.update_gyro(t, dth / 0.02 + 0.003, 1e-4),
-              dynamic.update_gyro(t, dth / 0.02 + 0.003, 1e-4));
+    if (k % 3 == 2) {  // the gyro as heading input (F has a bias column)
+      EXPECT_EQ(a.predict_gyro(t, 0.01, 0.001, dth, dth / 0.02 + 0.002, 1e-4),
+                b.predict_gyro(t, 0.01, 0.001, dth, dth / 0.02 + 0.002, 1e-4));
+    } else if (k % 3 == 1) {
+      EXPECT_EQ(a.predict_relative(t, 0.01, -0.0005, dth),
+                b.predict_relative(t, 0.01, -0.0005, dth));
+    } else {
+      EXPECT_EQ(a.predict(t, 0.01, dth), b.predict(t, 0.01, dth));
+    }
+    EXPECT_EQ(a.update_gyro(t, dth / 0.02 + 0.003, 1e-4),
+              b.update_gyro(t, dth / 0.02 + 0.003, 1e-4));
+    if (k % 7 == 0) {
+      EXPECT_EQ(a.update_heading(t - 0.01, 0.02 * std::cos(0.01 * k), 1e-3),
+                b.update_heading(t - 0.01, 0.02 * std::cos(0.01 * k), 1e-3));
+    }
     if (k % 20 == 0) {
-      EXPECT_EQ(fixed.update_landmark(t, Axis::Y, 0.0, 0.1, 0.0, 1e-4),
-                dynamic.update_landmark(t, Axis::Y, 0.0, 0.1, 0.0, 1e-4));
-      EXPECT_EQ(fixed.update_pose(t, 0.01 * k, 0.0, 0.0, 0.01, 0.01, 0.1),
-                dynamic.update_pose(t, 0.01 * k, 0.0, 0.0, 0.01, 0.01, 0.1));
+      EXPECT_EQ(a.update_landmark(t, Axis::Y, 0.0, 0.1, 0.0, 1e-4),
+                b.update_landmark(t, Axis::Y, 0.0, 0.1, 0.0, 1e-4));
+      EXPECT_EQ(a.update_pose(t, 0.01 * k, 0.0, 0.0, 0.01, 0.01, 0.1),
+                b.update_pose(t, 0.01 * k, 0.0, 0.0, 0.01, 0.01, 0.1));
     }
   }
-  EXPECT_LT((fixed.state() - dynamic.state()).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((fixed.covariance() - dynamic.covariance()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(a.counters(Meas::Gyro).applied, b.counters(Meas::Gyro).applied);
+  EXPECT_GT(a.counters(Meas::Gyro).applied, 300U);
+  EXPECT_LT((a.state() - b.state()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((a.covariance() - a.covariance().transpose()).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(EkfUpdate, StructuredFilterRunsTheDenseMath) {
+  expect_same_filter_run<Ekf, BasicEkf<kStateSize, true>>();
+}
+
+TEST(EkfUpdate, DynamicBaselineRunsTheSameMath) {
+  expect_same_filter_run<Ekf, BasicEkf<Eigen::Dynamic>>();
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 // bench-host: mean wall time of one EKF step (odometry predict + gyro update + heading update),
-// the fixed-size filter next to its dynamic-size Eigen baseline measured in the same run.
+// the production filter next to its dense fixed-size and dynamic-size Eigen baselines measured in
+// the same run.
 //   bench-host [--iterations N] [--repeats R] [--json FILE]
 // Each figure is the best (lowest) mean over R repeats of N steps, which discards runs disturbed
-// by other processes. Prints a table; --json writes ekf_step_ns, ekf_step_ns_dynamic_baseline,
-// ekf_dynamic_over_fixed. Exit status 0, 2 on a usage error or when FILE cannot be written.
+// by other processes. Prints a table; --json writes ekf_step_ns, ekf_step_ns_dense_baseline,
+// ekf_step_ns_dynamic_baseline, ekf_dense_over_fixed, ekf_dynamic_over_fixed. Exit status 0, 2 on a
+// usage error or when FILE cannot be written.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -39,16 +41,18 @@ int main(int argc, char** argv) {
   }
   if (iterations < 1 || repeats < 1) return usage(argv[0]);
 
-  double fixed_ns = 1e300, dynamic_ns = 1e300;
-  for (int r = 0; r < repeats; ++r) {  // interleaved, so both see the same machine load
+  double fixed_ns = 1e300, dense_ns = 1e300, dynamic_ns = 1e300;
+  for (int r = 0; r < repeats; ++r) {  // interleaved, so all see the same machine load
     fixed_ns = std::min(fixed_ns, hm::fusion::ekf_step_ns(iterations));
+    dense_ns = std::min(dense_ns, hm::fusion::ekf_step_ns_dense_baseline(iterations));
     dynamic_ns = std::min(dynamic_ns, hm::fusion::ekf_step_ns_dynamic_baseline(iterations));
   }
+  const double dense_ratio = dense_ns / fixed_ns;
   const double ratio = dynamic_ns / fixed_ns;
   std::printf("EKF step (predict + gyro + heading), best of %d x %d steps\n", repeats, iterations);
-  std::printf("  fixed-size Eigen 6x6     %10.1f ns\n", fixed_ns);
-  std::printf("  dynamic-size baseline    %10.1f ns   (%.2fx the fixed-size time)\n", dynamic_ns,
-              ratio);
+  std::printf("  fixed-size, structured   %10.1f ns\n", fixed_ns);
+  std::printf("  fixed-size, dense        %10.1f ns   (%.2fx)\n", dense_ns, dense_ratio);
+  std::printf("  dynamic-size, dense      %10.1f ns   (%.2fx)\n", dynamic_ns, ratio);
   if (!json_path.empty()) {
     std::FILE* f = std::fopen(json_path.c_str(), "w");
     if (f == nullptr) {
@@ -56,10 +60,11 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::fprintf(f,
-                 "{\n  \"ekf_step_ns\": %.3f,\n  \"ekf_step_ns_dynamic_baseline\": %.3f,\n"
+                 "{\n  \"ekf_step_ns\": %.3f,\n  \"ekf_step_ns_dense_baseline\": %.3f,\n"
+                 "  \"ekf_step_ns_dynamic_baseline\": %.3f,\n  \"ekf_dense_over_fixed\": %.4f,\n"
                  "  \"ekf_dynamic_over_fixed\": %.4f,\n  \"ekf_iterations\": %d,\n"
                  "  \"ekf_repeats\": %d\n}\n",
-                 fixed_ns, dynamic_ns, ratio, iterations, repeats);
+                 fixed_ns, dense_ns, dynamic_ns, dense_ratio, ratio, iterations, repeats);
     std::fclose(f);
   }
   return 0;

@@ -14,6 +14,19 @@ void bump(uint32_t& c) {
   if (c < std::numeric_limits<uint32_t>::max()) ++c;
 }
 
+/// P = (P + P^T) / 2 in place, element pair by element pair: the same values as the matrix
+/// expression (the diagonal is kept exactly) without its temporaries.
+template <typename M>
+void symmetrize(M& P) {
+  for (Eigen::Index j = 0; j < P.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < P.rows(); ++i) {
+      const double v = 0.5 * (P(i, j) + P(j, i));
+      P(i, j) = v;
+      P(j, i) = v;
+    }
+  }
+}
+
 bool finite_all(std::initializer_list<double> values) {
   for (double v : values) {
     if (!std::isfinite(v)) return false;
@@ -23,14 +36,14 @@ bool finite_all(std::initializer_list<double> values) {
 
 }  // namespace
 
-template <int N>
-BasicEkf<N>::BasicEkf(const EkfConfig& config)
+template <int N, bool D>
+BasicEkf<N, D>::BasicEkf(const EkfConfig& config)
     : config_(config), s_(Vec::Zero(kStateSize)), P_(Mat::Identity(kStateSize, kStateSize)) {
   P_(kBias, kBias) = 1e-4;
 }
 
-template <int N>
-void BasicEkf<N>::reset(double time_s, const Vec& s0, const Mat& P0) {
+template <int N, bool D>
+void BasicEkf<N, D>::reset(double time_s, const Vec& s0, const Mat& P0) {
   t_s_ = time_s;
   s_ = s0;
   s_(kTheta) = wrap_angle_rad(s_(kTheta));
@@ -39,25 +52,27 @@ void BasicEkf<N>::reset(double time_s, const Vec& s0, const Mat& P0) {
   counters_ = {};
 }
 
-template <int N>
-Outcome BasicEkf<N>::predict(double time_s, double ds_m, double dtheta_rad) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::predict(double time_s, double ds_m, double dtheta_rad) {
   const double dt_s = time_s - t_s_;
   if (!finite_all({time_s, ds_m, dtheta_rad}) || !(dt_s > 0.0)) return Outcome::Invalid;
   const OdomIncrement u{ds_m, dtheta_rad, dt_s};
   return propagate(time_s, u, odometry_dtheta_var_rad2(u.ds_m, u.dtheta_rad), 0.0);
 }
 
-template <int N>
-Outcome BasicEkf<N>::predict_relative(double time_s, double dx_m, double dy_m, double dtheta_rad) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::predict_relative(double time_s, double dx_m, double dy_m,
+                                         double dtheta_rad) {
   const double dt_s = time_s - t_s_;
   if (!finite_all({time_s, dx_m, dy_m, dtheta_rad}) || !(dt_s > 0.0)) return Outcome::Invalid;
   const OdomIncrement u = relative_increment(dx_m, dy_m, dtheta_rad, dt_s);
   return propagate(time_s, u, odometry_dtheta_var_rad2(u.ds_m, u.dtheta_rad), 0.0);
 }
 
-template <int N>
-Outcome BasicEkf<N>::predict_gyro(double time_s, double dx_m, double dy_m, double wheel_dtheta_rad,
-                                  double gyro_z_rad_s, double gyro_var_rad2_s2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::predict_gyro(double time_s, double dx_m, double dy_m,
+                                     double wheel_dtheta_rad, double gyro_z_rad_s,
+                                     double gyro_var_rad2_s2) {
   const double dt_s = time_s - t_s_;
   if (!finite_all({time_s, dx_m, dy_m, wheel_dtheta_rad, gyro_z_rad_s}) || !(dt_s > 0.0) ||
       !(gyro_var_rad2_s2 > 0.0))
@@ -69,42 +84,107 @@ Outcome BasicEkf<N>::predict_gyro(double time_s, double dx_m, double dy_m, doubl
   return propagate(time_s, u, gyro_var_rad2_s2 * dt_s * dt_s, -dt_s);
 }
 
-template <int N>
-double BasicEkf<N>::odometry_dtheta_var_rad2(double ds_m, double dtheta_rad) const {
+template <int N, bool D>
+double BasicEkf<N, D>::odometry_dtheta_var_rad2(double ds_m, double dtheta_rad) const {
   return config_.dtheta_var_floor_rad2 + config_.dtheta_var_per_m * std::fabs(ds_m) +
          config_.dtheta_var_per_rad * std::fabs(dtheta_rad);
 }
 
-template <int N>
-Outcome BasicEkf<N>::propagate(double time_s, const OdomIncrement& u, double dtheta_var_rad2,
-                               double dtheta_dbias_s) {
-  Mat F;
-  InputMat<N> G;
-  motion_jacobians<N>(s_, u, F, G);
-  // dtheta = (gyro - b) dt: the chain rule adds G's dtheta column, times -dt, to F's bias column.
-  if (dtheta_dbias_s != 0.0) F.col(kBias) += G.col(1) * dtheta_dbias_s;
+template <int N, bool D>
+Outcome BasicEkf<N, D>::propagate(double time_s, const OdomIncrement& u, double dtheta_var_rad2,
+                                  double dtheta_dbias_s) {
   const double ads = std::fabs(u.ds_m);
-  Eigen::Matrix2d U = Eigen::Matrix2d::Zero();
-  U(0, 0) =
+  const double ds_var_m2 =
       config_.ds_var_floor_m2 + config_.ds_var_per_m * ads + config_.ds_scale_var * u.ds_m * u.ds_m;
-  U(1, 1) = dtheta_var_rad2;
-  s_ = motion_model<N>(s_, u);
-  P_ = F * P_ * F.transpose() + G * U * G.transpose();
-  P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * u.dt_s;
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  if constexpr (D) {
+    Mat F;
+    InputMat<N> G;
+    motion_jacobians<N>(s_, u, F, G);
+    // dtheta = (gyro - b) dt: the chain rule adds G's dtheta column, times -dt, to F's bias
+    // column.
+    if (dtheta_dbias_s != 0.0) F.col(kBias) += G.col(1) * dtheta_dbias_s;
+    Eigen::Matrix2d U = Eigen::Matrix2d::Zero();
+    U(0, 0) = ds_var_m2;
+    U(1, 1) = dtheta_var_rad2;
+    s_ = motion_model<N>(s_, u);
+    P_ = F * P_ * F.transpose() + G * U * G.transpose();
+    P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * u.dt_s;
+    symmetrize(P_);
+  } else {
+    // The same F P F^T + G U G^T with F's structure spelled out. F = I except F(x, theta),
+    // F(y, theta), a bias column when the gyro is the heading input and zero v, omega diagonal:
+    // each row of F has at most three non-zeros, listed in `rows`. The lower triangle of
+    // F P F^T is summed over those terms and mirrored, so P stays exactly symmetric; G U G^T adds
+    // two rank-1 terms over the non-zeros of G's columns (U is diagonal).
+    const double mid_rad = s_(kTheta) + 0.5 * u.dtheta_rad;
+    const double c = std::cos(mid_rad);
+    const double sn = std::sin(mid_rad);
+    const double a = -u.ds_m * sn - u.lateral_m * c;  // F(x, theta)
+    const double b = u.ds_m * c - u.lateral_m * sn;   // F(y, theta)
+    const double inv_dt = 1.0 / u.dt_s;
+    const double d = dtheta_dbias_s;  // F(., bias) = G(., dtheta) * d
+    struct Row {
+      int n;
+      int k[3];
+      double f[3];
+    };
+    const Row rows[kStateSize] = {
+        {3, {kX, kTheta, kBias}, {1.0, a, 0.5 * a * d}},
+        {3, {kY, kTheta, kBias}, {1.0, b, 0.5 * b * d}},
+        {2, {kTheta, kBias, 0}, {1.0, d, 0.0}},
+        {0, {0, 0, 0}, {0.0, 0.0, 0.0}},
+        {1, {kBias, 0, 0}, {inv_dt * d, 0.0, 0.0}},
+        {1, {kBias, 0, 0}, {1.0, 0.0, 0.0}},
+    };
+    Mat FP;  // F P, row by row
+    for (int i = 0; i < kStateSize; ++i) {
+      FP.row(i).setZero();
+      for (int t = 0; t < rows[i].n; ++t) FP.row(i) += rows[i].f[t] * P_.row(rows[i].k[t]);
+    }
+    for (int j = 0; j < kStateSize; ++j) {
+      for (int i = j; i < kStateSize; ++i) {
+        double v = 0.0;
+        for (int t = 0; t < rows[j].n; ++t) v += FP(i, rows[j].k[t]) * rows[j].f[t];
+        P_(i, j) = v;
+      }
+    }
+    const int g0_k[3] = {kX, kY, kV};
+    const double g0_f[3] = {c, sn, inv_dt};
+    const int g1_k[4] = {kX, kY, kTheta, kOmega};
+    const double g1_f[4] = {0.5 * a, 0.5 * b, 1.0, inv_dt};
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) {
+        if (g0_k[p] >= g0_k[q]) P_(g0_k[p], g0_k[q]) += ds_var_m2 * (g0_f[p] * g0_f[q]);
+      }
+    }
+    for (int p = 0; p < 4; ++p) {
+      for (int q = 0; q < 4; ++q) {
+        if (g1_k[p] >= g1_k[q]) P_(g1_k[p], g1_k[q]) += dtheta_var_rad2 * (g1_f[p] * g1_f[q]);
+      }
+    }
+    P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * u.dt_s;
+    for (int j = 0; j < kStateSize; ++j) {
+      for (int i = j + 1; i < kStateSize; ++i) P_(j, i) = P_(i, j);
+    }
+    s_(kX) += u.ds_m * c - u.lateral_m * sn;
+    s_(kY) += u.ds_m * sn + u.lateral_m * c;
+    s_(kTheta) = wrap_angle_rad(s_(kTheta) + u.dtheta_rad);
+    s_(kV) = u.ds_m * inv_dt;
+    s_(kOmega) = u.dtheta_rad * inv_dt;
+  }
   t_s_ = time_s;
   return Outcome::Applied;
 }
 
-template <int N>
-Outcome BasicEkf<N>::predict_wheels(double time_s, double d_left_m, double d_right_m,
-                                    double track_m) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::predict_wheels(double time_s, double d_left_m, double d_right_m,
+                                       double track_m) {
   if (!(track_m > 0.0)) return Outcome::Invalid;
   return predict(time_s, 0.5 * (d_left_m + d_right_m), (d_right_m - d_left_m) / track_m);
 }
 
-template <int N>
-Outcome BasicEkf<N>::count(Meas kind, Outcome o) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::count(Meas kind, Outcome o) {
   MeasCounters& c = counters_[static_cast<size_t>(kind)];
   switch (o) {
     case Outcome::Applied:
@@ -126,8 +206,8 @@ Outcome BasicEkf<N>::count(Meas kind, Outcome o) {
   return o;
 }
 
-template <int N>
-bool BasicEkf<N>::lag_ok(Meas kind, double time_s, double& lag_s) {
+template <int N, bool D>
+bool BasicEkf<N, D>::lag_ok(Meas kind, double time_s, double& lag_s) {
   lag_s = t_s_ - time_s;
   if (std::fabs(lag_s) > config_.max_lag_s) {
     count(kind, Outcome::Stale);
@@ -136,11 +216,11 @@ bool BasicEkf<N>::lag_ok(Meas kind, double time_s, double& lag_s) {
   return true;
 }
 
-template <int N>
+template <int N, bool D>
 template <int M>
-Outcome BasicEkf<N>::fuse(Meas kind, const Eigen::Matrix<double, M, 1>& innovation,
-                          const Eigen::Matrix<double, M, N>& H,
-                          const Eigen::Matrix<double, M, M>& R, double gate_chi2) {
+Outcome BasicEkf<N, D>::fuse(Meas kind, const Eigen::Matrix<double, M, 1>& innovation,
+                             const Eigen::Matrix<double, M, N>& H,
+                             const Eigen::Matrix<double, M, M>& R, double gate_chi2) {
   using MM = Eigen::Matrix<double, M, M>;
   const Eigen::Matrix<double, N, M> PHt = P_ * H.transpose();
   const MM S = H * PHt + R;
@@ -154,22 +234,44 @@ Outcome BasicEkf<N>::fuse(Meas kind, const Eigen::Matrix<double, M, 1>& innovati
   s_(kTheta) = wrap_angle_rad(s_(kTheta));
   const Mat IKH = Mat::Identity(kStateSize, kStateSize) - K * H;
   P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  symmetrize(P_);
   return count(kind, Outcome::Applied);
 }
 
-template <int N>
-Outcome BasicEkf<N>::scalar_update(Meas kind, double innovation, const RowVec<N>& H, double var) {
-  constexpr int M = meas_dim<N>(1);
-  Eigen::Matrix<double, M, 1> y(1);
-  y(0) = innovation;
-  Eigen::Matrix<double, M, M> R(1, 1);
-  R(0, 0) = var;
-  return fuse<M>(kind, y, H, R, config_.gate_chi2_1dof);
+template <int N, bool D>
+Outcome BasicEkf<N, D>::scalar_update(Meas kind, double innovation, const RowVec<N>& H,
+                                      double var) {
+  if constexpr (D) {
+    constexpr int M = meas_dim<N>(1);
+    Eigen::Matrix<double, M, 1> y(1);
+    y(0) = innovation;
+    Eigen::Matrix<double, M, M> R(1, 1);
+    R(0, 0) = var;
+    return fuse<M>(kind, y, H, R, config_.gate_chi2_1dof);
+  } else {
+    // fuse() for one dimension. With b = P H^T and S = H b + R the Joseph form with the optimal
+    // gain K = b / S, (I - K H) P (I - K H)^T + K R K^T, is P - b b^T / S: computed so, every
+    // element pair (i, j), (j, i) takes the same rounding and P stays exactly symmetric. H has
+    // two to four non-zeros: b is gathered from those columns only.
+    Vec b = Vec::Zero();
+    for (int j = 0; j < kStateSize; ++j) {
+      if (H(j) != 0.0) b += H(j) * P_.col(j);
+    }
+    const double S = H.dot(b) + var;
+    const double nis = innovation * innovation / S;
+    if (!std::isfinite(nis)) return count(kind, Outcome::Invalid);
+    last_nis_ = nis;
+    if (nis > config_.gate_chi2_1dof) return count(kind, Outcome::Gated);
+    const double inv_s = 1.0 / S;
+    s_ += b * (innovation * inv_s);
+    s_(kTheta) = wrap_angle_rad(s_(kTheta));
+    P_.noalias() -= (b * b.transpose()) * inv_s;
+    return count(kind, Outcome::Applied);
+  }
 }
 
-template <int N>
-Outcome BasicEkf<N>::update_gyro(double time_s, double gyro_z_rad_s, double var_rad2_s2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::update_gyro(double time_s, double gyro_z_rad_s, double var_rad2_s2) {
   if (!finite_all({time_s, gyro_z_rad_s}) || !(var_rad2_s2 > 0.0))
     return count(Meas::Gyro, Outcome::Invalid);
   double lag_s = 0.0;
@@ -179,8 +281,8 @@ Outcome BasicEkf<N>::update_gyro(double time_s, double gyro_z_rad_s, double var_
   return scalar_update(Meas::Gyro, gyro_z_rad_s - h, H, var_rad2_s2);
 }
 
-template <int N>
-Outcome BasicEkf<N>::update_mag_heading(double time_s, double heading_rad, double var_rad2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::update_mag_heading(double time_s, double heading_rad, double var_rad2) {
   if (!config_.mag_enabled) return count(Meas::Mag, Outcome::Disabled);
   if (!finite_all({time_s, heading_rad}) || !(var_rad2 > 0.0))
     return count(Meas::Mag, Outcome::Invalid);
@@ -191,8 +293,8 @@ Outcome BasicEkf<N>::update_mag_heading(double time_s, double heading_rad, doubl
   return scalar_update(Meas::Mag, wrap_angle_rad(heading_rad - h), H, var_rad2);
 }
 
-template <int N>
-Outcome BasicEkf<N>::update_heading(double time_s, double heading_rad, double var_rad2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::update_heading(double time_s, double heading_rad, double var_rad2) {
   if (!finite_all({time_s, heading_rad}) || !(var_rad2 > 0.0))
     return count(Meas::Heading, Outcome::Invalid);
   double lag_s = 0.0;
@@ -202,9 +304,9 @@ Outcome BasicEkf<N>::update_heading(double time_s, double heading_rad, double va
   return scalar_update(Meas::Heading, wrap_angle_rad(heading_rad - h), H, var_rad2);
 }
 
-template <int N>
-Outcome BasicEkf<N>::update_landmark(double time_s, Axis axis, double coordinate_m,
-                                     double offset_x_m, double offset_y_m, double var_m2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::update_landmark(double time_s, Axis axis, double coordinate_m,
+                                        double offset_x_m, double offset_y_m, double var_m2) {
   if (!finite_all({time_s, coordinate_m, offset_x_m, offset_y_m}) || !(var_m2 > 0.0))
     return count(Meas::Landmark, Outcome::Invalid);
   double lag_s = 0.0;
@@ -214,9 +316,9 @@ Outcome BasicEkf<N>::update_landmark(double time_s, Axis axis, double coordinate
   return scalar_update(Meas::Landmark, coordinate_m - h, H, var_m2);
 }
 
-template <int N>
-Outcome BasicEkf<N>::update_pose(double time_s, double x_m, double y_m, double theta_rad,
-                                 double var_x_m2, double var_y_m2, double var_theta_rad2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::update_pose(double time_s, double x_m, double y_m, double theta_rad,
+                                    double var_x_m2, double var_y_m2, double var_theta_rad2) {
   if (!finite_all({time_s, x_m, y_m, theta_rad}) || !(var_x_m2 > 0.0) || !(var_y_m2 > 0.0) ||
       !(var_theta_rad2 > 0.0))
     return count(Meas::Pose, Outcome::Invalid);
@@ -234,9 +336,9 @@ Outcome BasicEkf<N>::update_pose(double time_s, double x_m, double y_m, double t
   return fuse<M>(Meas::Pose, y, H, R, config_.gate_chi2_3dof);
 }
 
-template <int N>
-Outcome BasicEkf<N>::update_pose_cov(double time_s, double x_m, double y_m, double theta_rad,
-                                     const Eigen::Matrix3d& cov, double gate_chi2) {
+template <int N, bool D>
+Outcome BasicEkf<N, D>::update_pose_cov(double time_s, double x_m, double y_m, double theta_rad,
+                                        const Eigen::Matrix3d& cov, double gate_chi2) {
   if (!finite_all({time_s, x_m, y_m, theta_rad}) || !cov.allFinite() || !(cov(0, 0) > 0.0) ||
       !(cov(1, 1) > 0.0) || !(cov(2, 2) > 0.0) || !(cov.determinant() > 0.0))
     return count(Meas::Pose, Outcome::Invalid);
@@ -259,6 +361,7 @@ double mag_heading_rad(double mag_x, double mag_y, double north_rad) {
 }
 
 template class BasicEkf<kStateSize>;
+template class BasicEkf<kStateSize, true>;
 template class BasicEkf<Eigen::Dynamic>;
 
 }  // namespace hm::fusion

@@ -54,10 +54,14 @@ struct MeasCounters {
   uint32_t invalid = 0;
 };
 
-/// The EKF, templated on the state dimension: use Ekf (fixed size 6). BasicEkf<Eigen::Dynamic>
-/// exists only as the benchmark baseline (same code with Eigen::MatrixXd storage).
-template <int N>
+/// The EKF, templated on the state dimension: use Ekf (fixed size 6, the structure of the motion
+/// and scalar measurement Jacobians spelled out). The dense variants are benchmark baselines and
+/// test references that run the same math with general matrix products: BasicEkf<6, true>
+/// (fixed-size Eigen) and BasicEkf<Eigen::Dynamic> (Eigen::MatrixXd storage).
+template <int N, bool kDense = (N == Eigen::Dynamic)>
 class BasicEkf {
+  static_assert(kDense || N == kStateSize, "the structured math is written for the 6-state filter");
+
  public:
   using Vec = StateVec<N>;
   using Mat = StateMat<N>;
