@@ -13,3 +13,20 @@ function(hm_avr_firmware tgt)
             ${HM_RAM_BYTES} ${HM_STACK_RESERVE_BYTES}
     VERBATIM)
 endfunction()
+
+# hm_avr_flash_target(tgt): the `flash` target, which writes tgt's .hex to the board with avrdude
+# (tools/flash.sh) over HM_PORT (this cache variable, else the HM_PORT environment variable when
+# the target runs).
+set(HM_PORT "" CACHE STRING "Serial port of the board for the flash target (else $HM_PORT)")
+function(hm_avr_flash_target tgt)
+  set(_port_args)
+  if(HM_PORT)
+    set(_port_args --port ${HM_PORT})
+  endif()
+  add_custom_target(flash
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tools/flash.sh --hex $<TARGET_FILE_DIR:${tgt}>/${tgt}.hex
+            --part ${HM_AVRDUDE_PART} --programmer ${HM_AVRDUDE_PROGRAMMER}
+            --baud ${HM_AVRDUDE_BAUD} ${_port_args}
+    DEPENDS ${tgt} USES_TERMINAL VERBATIM
+    COMMENT "Flashing ${tgt} onto the ${HM_MCU}")
+endfunction()

@@ -12,6 +12,8 @@ PKGS=(
   libceres-dev
   # AVR toolchain and emulator
   gcc-avr binutils-avr avr-libc simavr libsimavr-dev libelf-dev
+  # flashing a board (the avr presets' flash target, tools/flash.sh)
+  avrdude
   # Cortex-M determinism target
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   # host libraries

@@ -4,4 +4,8 @@ set(HM_F_CPU 16000000UL)
 set(HM_RAM_BYTES 8192)
 set(HM_STACK_RESERVE_BYTES 1024 CACHE STRING "Bytes of SRAM the build must leave free for the stack")
 set(HM_BOARD_DIR ${CMAKE_SOURCE_DIR}/mcu/boards/mega2560)
+# avrdude settings of the board's Arduino bootloader (stk500v2, "wiring"), for the flash target.
+set(HM_AVRDUDE_PART m2560)
+set(HM_AVRDUDE_PROGRAMMER wiring)
+set(HM_AVRDUDE_BAUD 115200)
 include(HmAvrCommon)

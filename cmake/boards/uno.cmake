@@ -4,6 +4,10 @@ set(HM_F_CPU 16000000UL)
 set(HM_RAM_BYTES 2048)
 set(HM_STACK_RESERVE_BYTES 512 CACHE STRING "Bytes of SRAM the build must leave free for the stack")
 set(HM_BOARD_DIR ${CMAKE_SOURCE_DIR}/mcu/boards/uno)
+# avrdude settings of the board's Arduino bootloader (optiboot, "arduino"), for the flash target.
+set(HM_AVRDUDE_PART m328p)
+set(HM_AVRDUDE_PROGRAMMER arduino)
+set(HM_AVRDUDE_BAUD 115200)
 include(HmAvrCommon)
 # With the on-board grid window the image does not fit the 32 KB flash as separately optimised
 # units (~35 KB): link-time optimisation and linker relaxation (rcall/rjmp for near calls) bring it
