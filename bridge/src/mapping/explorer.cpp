@@ -47,7 +47,6 @@ ViewGoal FrontierExplorer::plan(Cell robot, const Pose2& pose) {
     cp.soft_radius_cells = cp.blocked_radius_cells + cfg_.soft_band_m / res_m_;
     cp.soft_penalty = cfg_.soft_penalty;
     make_cost_grid(obst_view_, clearance_, cp, cost_);
-    unblock_passed();
     carve_escape(obst_view_, robot, static_cast<int32_t>(std::ceil(0.4 / res_m_)), cost_);
     g = search_->evaluate(frontiers_, sight_, cost_, mem_, robot, pose.theta_rad, res_m_, keep);
     if (g.valid) {

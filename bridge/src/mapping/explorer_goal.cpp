@@ -1,14 +1,12 @@
 /// @file
 /// The frontier explorer's goals: which frontier a goal belongs to, arrival at a viewpoint, the
-/// waypoints sent (lined up with a narrow passage first, passage.hpp) and the recovery commands
-/// (see explorer.hpp).
+/// waypoints sent and the recovery commands (see explorer.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 #include "hm/bridge/mapping/explorer.hpp"
-#include "hm/bridge/mapping/passage.hpp"
 
 namespace hm::mapping {
 
@@ -111,22 +109,7 @@ void FrontierExplorer::note_arrival(const Pose2& pose) {
 
 ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
   const std::vector<Cell> path = search_->field().path_to(g.viewpoint);
-  std::vector<Cell> wps;
-  PassageParams pp;
-  pp.narrow_width_cells = cfg_.passage_width_m / res_m_;
-  pp.stage_cells = cfg_.passage_stage_m / res_m_;
-  pp.aligned_cells = std::max(1.0, cfg_.passage_aligned_m / res_m_);
-  const PassageStage st = find_passage_stage(obst_view_, clearance_, cost_.grid, path, pp);
-  if (st.valid && cfg_.max_waypoints >= 3) {
-    // Line up with the passage first, then go through it head-on.
-    wps.push_back(st.stage);
-    wps.push_back(path[st.narrow_index]);
-    const std::vector<Cell> rest(path.begin() + long(st.narrow_index), path.end());
-    for (const Cell& c : simplify_costed(cost_, rest, cfg_.max_waypoints - 2)) wps.push_back(c);
-    ++summary_.passage_stages;
-  } else {
-    wps = simplify_costed(cost_, path, cfg_.max_waypoints);
-  }
+  const std::vector<Cell> wps = simplify_costed(cost_, path, cfg_.max_waypoints);
   ExploreStep s;
   for (const Cell& c : wps) {
     s.waypoints.push_back(map_centre(c));

@@ -1,8 +1,8 @@
 /// @file
 /// What the frontier explorer reads from the map each step: the robot's footprint cleared, the
-/// frontiers updated, the obstacles for planning and sight (log-odds Occupied, the firmware's
-/// confident HIMM hits, minus the robot's own track), the clearance and the looks from where the
-/// robot stands (see explorer.hpp).
+/// frontiers updated, the obstacles for planning and sight (log-odds Occupied and the firmware's
+/// confident HIMM hits), the clearance and the looks from where the robot stands (see
+/// explorer.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -91,17 +91,6 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
       }
     }
   }
-  // Where the robot's centre has been is free, whatever the sonar's smear made of it since: a
-  // door it came through must not close behind it.
-  passed_.align(view_);
-  if (has_last_pose_) {
-    mark_passed(map.cell_of(last_pose_.x_m, last_pose_.y_m), robot);
-  }
-  last_pose_ = pose;
-  has_last_pose_ = true;
-  for (size_t i = 0; i < n; ++i) {
-    if (passed_.at(int64_t(i)) != 0) obstacles_[i] = static_cast<uint8_t>(CellClass::Free);
-  }
   obst_view_ = view_;
   obst_view_.cells = obstacles_.data();
   clearance_field(obst_view_, clearance_);
@@ -109,53 +98,6 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
                static_cast<int32_t>(std::floor(cfg_.sight_unknown_m / res_m_ + 1e-9)));
   mark_looked(sight_, look_fan_, robot, pose.theta_rad, cfg_.ring,
               static_cast<int32_t>(std::lround(cfg_.look_unknown_m / res_m_)), mem_.looked);
-}
-
-void FrontierExplorer::mark_passed(Cell from, Cell to) {
-  // Every cell the straight segment between two consecutive robot cells touches (supercover).
-  int32_t x = from.x;
-  int32_t y = from.y;
-  const int32_t dx = std::abs(to.x - from.x);
-  const int32_t dy = std::abs(to.y - from.y);
-  if (std::max(dx, dy) > 20) return;  // a jump of the fused pose, not a drive
-  const int32_t sx = to.x > from.x ? 1 : -1;
-  const int32_t sy = to.y > from.y ? 1 : -1;
-  auto mark = [&](int32_t cx, int32_t cy) {
-    const Cell c{cx, cy};
-    if (view_.contains(c)) passed_.at(view_.index_of(c)) = 1;
-  };
-  mark(x, y);
-  for (int32_t ix = 0, iy = 0; ix < dx || iy < dy;) {
-    const int64_t lhs = int64_t(1 + 2 * ix) * dy;
-    const int64_t rhs = int64_t(1 + 2 * iy) * dx;
-    if (lhs == rhs) {
-      mark(x + sx, y);
-      mark(x, y + sy);
-      x += sx;
-      y += sy;
-      ++ix;
-      ++iy;
-    } else if (lhs < rhs) {
-      x += sx;
-      ++ix;
-    } else {
-      y += sy;
-      ++iy;
-    }
-    mark(x, y);
-  }
-}
-
-void FrontierExplorer::unblock_passed() {
-  // The robot's own track is passable at the band's highest penalty: open space is preferred, but
-  // a way it has driven is never lost.
-  const size_t n = cost_.grid.blocked.size();
-  for (size_t i = 0; i < n; ++i) {
-    if (passed_.at(int64_t(i)) != 0 && cost_.grid.blocked[i] != 0) {
-      cost_.grid.blocked[i] = 0;
-      cost_.penalty[i] = std::max<uint8_t>(cost_.penalty[i], cfg_.soft_penalty);
-    }
-  }
 }
 
 }  // namespace hm::mapping

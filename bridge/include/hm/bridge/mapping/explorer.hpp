@@ -53,10 +53,9 @@ struct ExplorationSummary {
   uint32_t sweeps = 0;  ///< turns in place (recoveries and the sweeps before "done")
   uint32_t back_offs = 0;
   uint32_t goals_given_up = 0;
-  uint32_t narrow_plans = 0;    ///< plans whose goal needed the narrower inflation margin
-  uint32_t wide_plans = 0;      ///< plans made with the wider margin after a back-off
-  uint32_t approaches = 0;      ///< goals that were a no-viewpoint frontier's nearest place
-  uint32_t passage_stages = 0;  ///< plans that lined the robot up with a narrow passage first
+  uint32_t narrow_plans = 0;  ///< plans whose goal needed the narrower inflation margin
+  uint32_t wide_plans = 0;    ///< plans made with the wider margin after a back-off
+  uint32_t approaches = 0;    ///< goals that were a no-viewpoint frontier's nearest place
 };
 
 /// The summary as JSON: {"done", "reason", "plans", "sweeps", ..., "left": {state: count},
@@ -103,17 +102,11 @@ struct FrontierExplorerConfig {
                                        ///< sliver (a wall's unresolved surface), not worth a look
   double size_weight = 0.5;            ///< score = path - size_weight * open length (capped) + turn
   double size_bonus_cap_m = 2.0;
-  double turn_cost_m_per_rad = 0.1;  ///< cruise speed / turn rate of the thesis robot, rounded up
-  double hysteresis_m = 0.5;         ///< another goal must score this much better to replace one
-  uint8_t max_tries = 2;             ///< a frontier is given up after this many failed goals
-  SonarRing ring;                    ///< which directions a look covers
-  std::size_t max_waypoints = 8;     ///< waypoints per plan
-  /// Passages narrower than this (obstacle centre to centre) are entered head-on from a staging
-  /// point (passage.hpp): the firmware's VFH blocks about 15 deg either side of a certain cell,
-  /// so a 0.6 m door is open from 0.4 m straight in front (37 deg to each jamb), not at a slant.
-  double passage_width_m = 0.9;
-  double passage_stage_m = 0.2;       ///< the staging point's distance before the narrowest cell
-  double passage_aligned_m = 0.1;     ///< a robot this close to the axis is lined up already
+  double turn_cost_m_per_rad = 0.1;   ///< cruise speed / turn rate of the thesis robot, rounded up
+  double hysteresis_m = 0.5;          ///< another goal must score this much better to replace one
+  uint8_t max_tries = 2;              ///< a frontier is given up after this many failed goals
+  SonarRing ring;                     ///< which directions a look covers
+  std::size_t max_waypoints = 8;      ///< waypoints per plan
   int32_t stall_plans = 10;           ///< plans without progress before a recovery
   double min_gain_m2 = 0.1;           ///< area newly known that counts as progress
   double sweep_turn_rad = 1.0471976;  ///< 60 deg per sweep: more than the 45 deg between sonar
@@ -164,8 +157,6 @@ class FrontierExplorer : public Explorer {
   double distance_cells(Cell robot, int32_t frontier) const;
   int64_t goal_id(const ViewGoal& g);
   void mark_approached(Cell at, double radius_m);
-  void mark_passed(Cell from, Cell to);
-  void unblock_passed();
   double p_hysteresis_cells() const { return cfg_.hysteresis_m / res_m_; }
   int32_t frontier_at(Cell c) const;
   ExploreStep goal_step(const ViewGoal& g, const Pose2& pose);
@@ -190,9 +181,6 @@ class FrontierExplorer : public Explorer {
   std::vector<uint8_t> clearance_;
   CostGrid cost_;
   CellLayer<uint8_t> ever_known_{0};
-  CellLayer<uint8_t> passed_{0};  ///< 1 where the robot's centre has been
-  Pose2 last_pose_{};
-  bool has_last_pose_ = false;
   int64_t known_cells_ = 0;  ///< cells ever known: grows only, so map flicker is no progress
   ProgressWatch watch_;
   Recovery recovery_;
