@@ -22,8 +22,8 @@ import sys
 
 sys.dont_write_bytecode = True  # the regeneration test runs this in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from worldgen.indoor import (apartment, corridor_loop_large, long_lab,  # noqa: E402
-                             narrow_passages, rooms_doors)
+from worldgen.indoor import (apartment, corridor_loop_large, door_rooms,  # noqa: E402
+                             long_lab, narrow_passages, rooms_doors)
 from worldgen.raster import FREE, WALL_M, Raster, check_world  # noqa: E402
 from worldgen.shapes import angled_walls, cave, clutter_legs, maze, round_room  # noqa: E402
 
@@ -100,7 +100,9 @@ WORLDS = {"thesis_room": thesis_room, "lab_arena": lab_arena, "corridor_loop": c
           "rooms_doors": rooms_doors, "apartment": apartment,
           "corridor_loop_large": corridor_loop_large, "clutter_legs": clutter_legs,
           "round_room": round_room, "maze": maze, "narrow_passages": narrow_passages,
-          "angled_walls": angled_walls, "cave": cave, "long_lab": long_lab}
+          "angled_walls": angled_walls, "cave": cave, "long_lab": long_lab,
+          # Issue 15: a small world with a 0.6 m door for the exploration test.
+          "door_rooms": door_rooms}
 
 
 def main():

@@ -122,8 +122,8 @@ TEST(GenWorlds, EveryWorldHasAClearStartInsideClosedWalls) {
     EXPECT_EQ(w.count(-1), 0u) << name;
   }
   const std::set<std::string> want{
-      "angled_walls",        "apartment",  "cave",       "clutter_legs", "corridor_loop",
-      "corridor_loop_large", "lab_arena",  "long_lab",   "maze",         "narrow_passages",
-      "rooms_doors",         "round_room", "thesis_room"};
+      "angled_walls",        "apartment",   "cave",       "clutter_legs", "corridor_loop",
+      "corridor_loop_large", "door_rooms",  "lab_arena",  "long_lab",     "maze",
+      "narrow_passages",     "rooms_doors", "round_room", "thesis_room"};
   EXPECT_EQ(names, want);
 }

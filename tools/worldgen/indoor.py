@@ -32,6 +32,17 @@ def rooms_doors():
             (), ())
 
 
+def door_rooms():
+    """5 x 2.4 m: two rooms joined by one 0.6 m door off the start's line of sight (the test world
+    of exploration through doors)."""
+    r = _floor(5.0, 2.4)
+    o = T
+    r.wall_y(o, o + 2.4, o + 2.5, [(o + 0.6, 0.6)])
+    start = (o + 1.0, o + 1.6, 0.0)
+    return (r, start, "HandyMap door_rooms: 5 x 2.4 m, two rooms joined by a 0.6 m door (2 cm)",
+            (), ())
+
+
 def apartment():
     """10 x 8 m: living room, kitchen, hallway, two bedrooms, bathroom; 0.7-0.9 m doors, furniture."""
     r = _floor(10.0, 8.0)
