@@ -62,7 +62,7 @@ TEST(GenWorlds, RegeneratingGivesIdenticalBytes) {
     EXPECT_TRUE(slurp(e.path()) == slurp(committed)) << committed << " differs from the script";
     ++files;
   }
-  EXPECT_EQ(files, 26);  // 13 worlds, a PGM and a YAML each
+  EXPECT_EQ(files, 28);  // 14 worlds, a PGM and a YAML each
   fs::remove_all(tmp);
 }
 
