@@ -11,16 +11,12 @@ if(TARGET handymap-sim)
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/fusion_noise_free)
   set_tests_properties(sim.fusion_noise_free PROPERTIES LABELS sim TIMEOUT 120)
   # Issue 15: exploration through a 0.6 m door must not end "done" with the second room unknown
-  # (coverage >= 0.95, done, 0 collisions; about 25 s in the Debug build). It fails on main
-  # (f853de4: done at 501 s, coverage 0.673) and still fails here: the planner sends the robot to
-  # the door, the firmware's VFH (smoothing +-5 sectors of 5 deg) sees no free valley through a
-  # 0.6 m gap from further than about 0.5 m and turns the robot away. Disabled (ctest lists it as
-  # not run), so that the test command stays green, until that is fixed; by hand:
-  # bash tests/sim/explore_doors_check.sh build/host/bin/handymap-sim . /tmp/explore_doors
+  # (coverage >= 0.95, done, 0 collisions; about 25 s in the Debug build). It failed before the
+  # firmware's VFH smoothing went from l = 5 to l = 2 (done at 501 s, coverage 0.673).
   add_test(NAME sim.explore_doors
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/explore_doors_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/explore_doors)
-  set_tests_properties(sim.explore_doors PROPERTIES LABELS "sim;explore" TIMEOUT 180 DISABLED TRUE)
+  set_tests_properties(sim.explore_doors PROPERTIES LABELS "sim;explore" TIMEOUT 180)
   if(TARGET handymap-bridge)
     add_test(NAME sim.runner_pty_bridge
              COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/runner_pty_check.sh $<TARGET_FILE:handymap-sim>

@@ -30,10 +30,13 @@
 #define HM_CFG_GRID_CEILING 14
 #define HM_CFG_GRID_DECAY_TICKS 0
 #define HM_CFG_GRID_GRO 0
-/// VFH: 72 sectors of 5 deg over a circular region of radius 16 cells (0.8 m), l = 5.
+/// VFH: 72 sectors of 5 deg over a circular region of radius 16 cells (0.8 m), l = 2. The smoothing
+/// spreads each cell over +-l sectors: with l = 5 (+-25 deg) the two jambs of a 0.6 m door filled
+/// every sector through it from further than about 0.5 m, so the robot was turned away from doors
+/// it was sent through (issue 15); with l = 2 (+-10 deg) the door is open from 0.8 m head-on.
 #define HM_CFG_VFH_SECTORS 72
 #define HM_CFG_VFH_RADIUS_CELLS 16
-#define HM_CFG_VFH_SMOOTH_L 5
+#define HM_CFG_VFH_SMOOTH_L 2
 
 // --- Robot geometry: the thesis robot (host_sim/robots/thesis.yaml) ---
 // 42 mm wheels, 150 mm between the wheel contact points, quadrature encoders with 48 counts per

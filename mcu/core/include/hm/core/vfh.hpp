@@ -47,10 +47,11 @@ struct VfhParams {
   uint8_t h_m_shift;    ///< speed falls to 0 when the density ahead reaches 2^h_m_shift (0..15)
 };
 
-/// Defaults. Scale (mega2560 values): one certain cell (count 14) 0.5 m away adds ~1800 to its
-/// sector, ~11000 to its smoothed sector and ~1800 five sectors away; so tau_high = 4000 blocks
-/// about +-3 sectors around a lone certain cell and tau_low = 2000 frees a sector only with
-/// nothing certain within +-5. Boards with other a, b, l set HM_CFG_VFH_TAU_LOW/HIGH.
+/// Defaults. Scale (mega2560 values, l = 2): one certain cell (count 14) 0.5 m away adds ~1800 to
+/// its sector, ~5400 to its smoothed sector, ~3600 one sector away and ~1800 two away; so
+/// tau_high = 4000 blocks its own sector (a wall, several cells per sector, a few more) and
+/// tau_low = 2000 frees a sector only with nothing certain within +-1. Boards with other a, b, l
+/// set HM_CFG_VFH_TAU_LOW/HIGH.
 constexpr VfhParams kDefaultVfhParams = {HM_CFG_VFH_TAU_LOW,
                                          HM_CFG_VFH_TAU_HIGH,
                                          static_cast<uint8_t>(kVfhSectors / 4),
