@@ -149,6 +149,7 @@ class FrontierExplorer : public Explorer {
   std::size_t unreachable_count() const;
 
  private:
+  static constexpr double kHeadingTolRad = 0.35;  ///< 20 deg: facing a target / a sweep finished
   void prepare(GlobalMap& map, const Pose2& pose);
   void note_arrival(const Pose2& pose);
   ViewGoal plan(Cell robot, const Pose2& pose);
