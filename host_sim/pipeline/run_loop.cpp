@@ -59,14 +59,14 @@ double wall_now_s() {
 }
 
 TrajectorySample sample_trajectory(const FirmwareTarget& target,
-                                   const std::function<bool(Pose2&)>& estimate) {
+                                   const std::function<bool(Pose2&, double&)>& estimate) {
   TrajectorySample s;
   s.t_s = target.now_s();
   if (const SimRobot* rb = target.robot()) {
     s.true_world = rb->body.pose();
     s.true_map = target.frame().to_map(s.true_world);
   }
-  if (estimate) s.has_estimate = estimate(s.estimate);
+  if (estimate) s.has_estimate = estimate(s.estimate, s.estimate_stamp_s);
   s.firmware = target.firmware_pose();
   return s;
 }

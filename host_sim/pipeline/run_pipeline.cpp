@@ -226,9 +226,10 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
   LoopHooks hooks;
   double done_at_s = -1.0;
   if (core != nullptr) {
-    hooks.estimate = [core](Pose2& p) {
+    hooks.estimate = [core](Pose2& p, double& stamp_s) {
       if (core->trajectory().empty()) return false;
       p = core->fused_pose();
+      stamp_s = core->fused_time_s();
       return true;
     };
     if (!plan.replay) {

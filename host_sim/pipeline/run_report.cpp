@@ -31,6 +31,52 @@ double ratio(double num, double den) {
   return den > 0.0 ? num / den : 0.0;
 }
 
+/// The true map pose at t_s, interpolated between the samples around it (heading along the
+/// shorter turn); false when t_s is outside the samples.
+bool true_pose_at(const std::vector<TrajectorySample>& samples, double t_s, Pose2& out) {
+  auto it = std::lower_bound(samples.begin(), samples.end(), t_s,
+                             [](const TrajectorySample& a, double v) { return a.t_s < v; });
+  if (it == samples.end() || (it == samples.begin() && it->t_s > t_s)) return false;
+  if (it->t_s == t_s || it == samples.begin()) {
+    out = it->true_map;
+    return true;
+  }
+  const TrajectorySample& a = *std::prev(it);
+  const TrajectorySample& b = *it;
+  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
+  out.x_m = a.true_map.x_m + f * (b.true_map.x_m - a.true_map.x_m);
+  out.y_m = a.true_map.y_m + f * (b.true_map.y_m - a.true_map.y_m);
+  out.theta_rad = geo::wrap_rad(a.true_map.theta_rad +
+                                f * geo::wrap_rad(b.true_map.theta_rad - a.true_map.theta_rad));
+  return true;
+}
+
+/// The same errors with each estimate scored against the truth of its own time (the fused pose
+/// is the last Telemetry's, up to a Telemetry period and the link latency old: a robot turning at
+/// 3 rad/s has turned 20-40 deg since). ate_at_stamp_rms_m, heading_at_stamp_rms_deg and
+/// heading_at_stamp_max_deg separate the estimator's error from that latency.
+void add_error_at_stamp(const std::vector<TrajectorySample>& samples, nlohmann::ordered_json& rep) {
+  double sum_pos_m2 = 0.0, sum_head_rad2 = 0.0, max_head_rad = 0.0;
+  size_t n = 0;
+  for (const TrajectorySample& s : samples) {
+    Pose2 truth;
+    if (!s.has_estimate || s.estimate_stamp_s < 0.0 ||
+        !true_pose_at(samples, s.estimate_stamp_s, truth))
+      continue;
+    const double e_m = geo::distance_m(s.estimate, truth);
+    const double h_rad = std::fabs(geo::wrap_rad(s.estimate.theta_rad - truth.theta_rad));
+    sum_pos_m2 += e_m * e_m;
+    sum_head_rad2 += h_rad * h_rad;
+    max_head_rad = std::max(max_head_rad, h_rad);
+    ++n;
+  }
+  if (n == 0) return;
+  const double inv_n = 1.0 / static_cast<double>(n);
+  rep["ate_at_stamp_rms_m"] = std::sqrt(sum_pos_m2 * inv_n);
+  rep["heading_at_stamp_rms_deg"] = std::sqrt(sum_head_rad2 * inv_n) * geo::kRadToDeg;
+  rep["heading_at_stamp_max_deg"] = max_head_rad * geo::kRadToDeg;
+}
+
 /// Absolute trajectory error of the estimate against the truth over the samples that have both
 /// (every 0.1 simulated s): RMS and largest position error (m) and heading error (deg).
 void add_trajectory_error(const std::vector<TrajectorySample>& samples,
@@ -52,6 +98,7 @@ void add_trajectory_error(const std::vector<TrajectorySample>& samples,
   }
   if (n == 0) return;
   const double inv_n = 1.0 / static_cast<double>(n);
+  add_error_at_stamp(samples, rep);
   rep["ate_rms_m"] = std::sqrt(sum_pos_m2 * inv_n);
   rep["max_estimate_error_m"] = max_pos_m;
   rep["max_estimate_error_at_s"] = max_at_s;
@@ -277,6 +324,7 @@ std::string progress_line(const RunOutcome& o, double busy_wall_s) {
 // - The trajectory error (ate_rms_m, max_estimate_error_m, heading_rms_deg, heading_max_deg) is
 //   the causal estimate's: the fused pose the bridge held at each sample, not a trajectory
 //   smoothed afterwards by loop closure, so it says what the robot knew while it drove. No
-//   alignment is fitted: the map frame is the firmware's start frame in both.
+//   alignment is fitted: the map frame is the firmware's start frame in both. The *_at_stamp
+//   variants score each estimate against the truth of its own time instead (the latency out).
 // - coverage ... walls_as_free score the bridge's log-odds layer (map.pgm); counts_layer holds the
 //   same scores for the firmware's HIMM counts layer (counts.pgm, classes in global_map.hpp).

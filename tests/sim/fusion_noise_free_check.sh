@@ -28,5 +28,12 @@ for name, r in (("pose corrections off", p0), ("pose corrections on", p2)):
         print("FAIL: fused error exceeds the odometry's by more than 1 cm"); fail = True
     if abs(bias) > 1e-6:
         print("FAIL: a zero gyro bias was estimated as %.2e rad/s" % bias); fail = True
+    # Over the whole run, each estimate against the truth of its own time: perfect inputs give a
+    # heading error at the encoder quantum, not the 20-40 deg of the Telemetry latency.
+    head = r.get("heading_at_stamp_max_deg")
+    print("  trajectory at the estimates' stamps: rms %.4f m, heading max %s deg"
+          % (r.get("ate_at_stamp_rms_m", float("nan")), head))
+    if head is None or head > 1.0:
+        print("FAIL: heading error at the estimates' stamps above 1 deg (or missing)"); fail = True
 sys.exit(1 if fail else 0)
 PY

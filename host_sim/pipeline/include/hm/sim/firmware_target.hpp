@@ -50,6 +50,7 @@ struct TrajectorySample {
   Pose2 true_world;
   Pose2 estimate;
   bool has_estimate = false;
+  double estimate_stamp_s = -1.0;  ///< simulated time the estimate is of (-1: unknown)
   Pose2 firmware;
 };
 

@@ -22,8 +22,8 @@ struct LoopOptions {
 
 /// What the loop calls (each may be empty).
 struct LoopHooks {
-  std::function<bool(Pose2& estimate)>
-      estimate;  ///< the peer's estimate for a trajectory sample (false: none)
+  std::function<bool(Pose2& estimate, double& stamp_s)>
+      estimate;  ///< the peer's estimate for a trajectory sample and its time, s (false: none)
   std::function<bool(double now_s)> done;  ///< after a step: true ends the run (Done)
   std::function<void(double now_s, double busy_wall_s)> progress;  ///< every progress_period_s
   std::function<void()> after_step;  ///< after each step that did not end the run
@@ -53,6 +53,6 @@ double wall_now_s();
 
 /// The sample @p target gives now, with @p estimate (may be empty) asked for the peer's estimate.
 TrajectorySample sample_trajectory(const FirmwareTarget& target,
-                                   const std::function<bool(Pose2&)>& estimate);
+                                   const std::function<bool(Pose2&, double&)>& estimate);
 
 }  // namespace hm::sim
