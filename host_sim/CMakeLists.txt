@@ -21,7 +21,9 @@ if(HM_SIM_WORLD_SOURCES)
   target_include_directories(hm_sim_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/world/include)
   target_link_libraries(hm_sim_world PUBLIC hm_geometry PNG::PNG yaml-cpp)
   target_compile_definitions(hm_sim_world PRIVATE
-    HM_SIM_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
+    HM_SIM_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots"
+    HM_SIM_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds"
+    HM_SIM_SHARED_WORLDS_DIR="${CMAKE_SOURCE_DIR}/../shared/worlds")
   hm_host_target(hm_sim_world)
 
   file(GLOB HM_SIM_PLANT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plant/*.cpp)

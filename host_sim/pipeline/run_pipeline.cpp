@@ -130,12 +130,20 @@ void print_failure(const RunPlan& p, const FirmwareTarget& t, StopReason why, st
 
 }  // namespace
 
-int load_world_checked(const std::string& path, const std::string& program,
+int load_world_checked(const std::string& arg, const std::string& program,
                        std::optional<World>& world, std::FILE* err) {
+  const std::string path = resolve_world_path(arg);
   try {
     world = load_world(path);
   } catch (const SimError& e) {
     std::fprintf(err, "%s: %s\n", program.c_str(), e.what());
+    if (path == arg && arg.find(".yaml") == std::string::npos) {
+      std::string names;
+      for (const std::string& n : suite_world_names()) names += (names.empty() ? "" : ", ") + n;
+      std::fprintf(err,
+                   "%s: --world takes a map_server YAML path, a suite world (%s) or shared/NAME\n",
+                   program.c_str(), names.c_str());
+    }
     return kExitRuntime;
   }
   if (!world->start()) {

@@ -22,6 +22,14 @@ expect 2 "--world is required" --max-sim-s 1
 expect 2 "handyboard.*cannot run on this firmware.*servo" --world "$world" --robot handyboard
 expect 2 "unknown robot preset" --world "$world" --robot rover
 expect 1 "nope\.yaml" --world "$tmp/nope.yaml"
+expect 1 "--world takes a map_server YAML path, a suite world \(.*door_rooms.*\) or shared/NAME" --world nosuchworld
+# A suite world by name (and a ../shared one as shared/NAME when ../shared exists) runs.
+"$sim" --world lab_arena --max-sim-s 2 >"$tmp/out.txt" 2>"$tmp/err.txt" ||
+  { echo "FAIL: --world lab_arena (a suite name)"; cat "$tmp/err.txt"; fail=1; }
+if [ -f "$src/../shared/worlds/thesis_room.yaml" ]; then
+  "$sim" --world shared/thesis_room --max-sim-s 2 >"$tmp/out.txt" 2>"$tmp/err.txt" ||
+    { echo "FAIL: --world shared/thesis_room"; cat "$tmp/err.txt"; fail=1; }
+fi
 printf 'image: missing.pgm\nresolution: 0.01\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n' >"$tmp/bad.yaml"
 expect 1 "bad\.yaml|missing\.pgm" --world "$tmp/bad.yaml"
 # A short run of the main job's command line writes every output and prints report + preview.

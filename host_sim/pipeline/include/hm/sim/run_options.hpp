@@ -22,7 +22,8 @@ struct RunOptionHandles {
 inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
   RunOptionHandles h;
   h.world = app.add_option("--world", s.world_path,
-                           "world map (ROS map_server YAML with a 'start' pose)");
+                           "world map: a ROS map_server YAML with a 'start' pose, a world of "
+                           "host_sim/worlds by name (thesis_room) or shared/NAME");
   app.add_option("--robot", s.robot,
                  "robot preset (thesis, thesis_ideal, handyboard) or a robot YAML file")
       ->capture_default_str();

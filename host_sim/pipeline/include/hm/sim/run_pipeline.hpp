@@ -74,9 +74,10 @@ struct RunPlan {
 int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& target, std::FILE* out,
                  std::FILE* err);
 
-/// Loads @p path into @p world, checking it has a start pose. Returns kExitOk, or kExitRuntime
-/// after printing "<program>: <why>" to @p err.
-int load_world_checked(const std::string& path, const std::string& program,
+/// Loads the world @p arg names (a path, a suite world name or shared/NAME: resolve_world_path)
+/// into @p world, checking it has a start pose. Returns kExitOk, or kExitRuntime after printing
+/// "<program>: <why>" to @p err (for a name that is no world, also the names that are).
+int load_world_checked(const std::string& arg, const std::string& program,
                        std::optional<World>& world, std::FILE* err);
 
 }  // namespace hm::sim

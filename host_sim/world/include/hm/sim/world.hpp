@@ -118,6 +118,7 @@ class World {
 
  private:
   friend World load_world(const std::string& yaml_path);
+
   void rebuild_solid();
 
   int width_ = 0;
@@ -145,6 +146,15 @@ class World {
 /// missing key, bad value, truncated image, size mismatch, unsupported format, start pose outside
 /// the map or inside a wall).
 World load_world(const std::string& yaml_path);
+
+/// The world file a command-line argument names: an existing path as it is; otherwise a bare
+/// name NAME for host_sim/worlds/NAME.yaml and shared/NAME for ../shared/worlds/NAME.yaml (the
+/// names tools/quality uses). Returns @p arg unchanged when nothing matches, so that the loader's
+/// "cannot open file" names what the user typed.
+std::string resolve_world_path(const std::string& arg);
+
+/// The names resolve_world_path() knows in host_sim/worlds, sorted, for error messages.
+std::vector<std::string> suite_world_names();
 
 /// A decoded image: row 0 is the TOP row; samples on the 0..255 scale (16-bit data is rescaled).
 struct Image {
