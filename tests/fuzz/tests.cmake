@@ -54,7 +54,9 @@ if(TARGET hm_sim_world)
   file(GLOB _world_hdr CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host_sim/world/include/hm/sim/*.hpp
        ${CMAKE_SOURCE_DIR}/bridge/include/hm/bridge/geometry/*.hpp)
   set(_world_args -I${CMAKE_SOURCE_DIR}/host_sim/world/include -I${CMAKE_SOURCE_DIR}/bridge/include
-                  -DHM_SIM_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/host_sim/robots" -lyaml-cpp -lpng)
+                  -DHM_SIM_ROBOTS_DIR="${CMAKE_SOURCE_DIR}/host_sim/robots"
+                  -DHM_SIM_WORLDS_DIR="${CMAKE_SOURCE_DIR}/host_sim/worlds"
+                  -DHM_SIM_SHARED_WORLDS_DIR="${CMAKE_SOURCE_DIR}/../shared/worlds" -lyaml-cpp -lpng)
   hm_fuzz_target(world SOURCES ${_world_src} DEPENDS ${_world_hdr} ARGS ${_world_args})
   hm_fuzz_target(robot SOURCES ${_world_src} DEPENDS ${_world_hdr} ARGS ${_world_args})
 endif()
