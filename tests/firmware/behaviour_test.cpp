@@ -220,6 +220,32 @@ TEST(Behaviours, CollisionRightSideTurnsLeftAndIgnoresRearAndFar) {
   EXPECT_EQ(rear.winner(), BehaviourId::Manual);
 }
 
+TEST(Behaviours, CollisionWithSomethingCloseBehindTurnsInsteadOfBackingOff) {
+  // A hit ahead with a wall as close behind (a corner): backing off would touch it; the round
+  // robot turns in place at once. A wall coming close behind while backing cuts the back-off.
+  Rig r;
+  r.range_mm[0] = 100;
+  r.range_mm[5] = 120;  // 135 deg right, inside the rear sector (the bumper arc turned round)
+  MotorCmd m = r.step(DriveMode::Manual, 0);
+  EXPECT_EQ(r.winner(), BehaviourId::Collision);
+  EXPECT_EQ(r.st.phase, hm::CollisionPhase::Turning);
+  EXPECT_EQ(m.left_duty, -m.right_duty);
+  EXPECT_NE(m.left_duty, 0);
+
+  Rig b;
+  b.range_mm[0] = 100;
+  m = b.step(DriveMode::Manual, 0);
+  EXPECT_EQ(m.left_duty, -b.cfg.back_duty);  // nothing behind: backs off
+  b.range_mm[4] = 140;                       // straight behind, closer than collide_mm
+  m = b.step(DriveMode::Manual, 100);
+  EXPECT_EQ(b.st.phase, hm::CollisionPhase::Turning);
+  EXPECT_EQ(m.left_duty, -m.right_duty);
+  b.range_mm[4] = 150;  // at the threshold behind: not blocked, another hit backs off again
+  b.step(DriveMode::Manual, 100u + b.cfg.turn_ms);
+  m = b.step(DriveMode::Manual, 200u + b.cfg.turn_ms);
+  EXPECT_EQ(m.left_duty, -b.cfg.back_duty);
+}
+
 TEST(Behaviours, CollisionTimingSurvivesClockWrap) {
   Rig r;
   r.range_mm[0] = 10;

@@ -13,10 +13,19 @@ if(TARGET handymap-sim)
   # Issue 15: exploration through a 0.6 m door must not end "done" with the second room unknown
   # (coverage >= 0.95, done, 0 collisions; about 25 s in the Debug build). It failed before the
   # firmware's VFH smoothing went from l = 5 to l = 2 (done at 501 s, coverage 0.673).
-  add_test(NAME sim.explore_doors
-           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/explore_doors_check.sh $<TARGET_FILE:handymap-sim>
-                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/explore_doors)
-  set_tests_properties(sim.explore_doors PROPERTIES LABELS "sim;explore" TIMEOUT 180)
+  # Exploration that finishes (issue 15): a 0.6 m door (thesis robot; seed 3 leaves the door's
+  # jambs smeared shut and needs a probe), a corridor loop longer than the sonar sees down and an
+  # apartment (noise-free robot, so that only the explorer and the model are judged).
+  foreach(c "doors door_rooms thesis 600 1" "doors_seed3 door_rooms thesis 600 3"
+            "corridor_loop corridor_loop thesis_ideal 900 1" "apartment apartment thesis_ideal 1800 1")
+    separate_arguments(a UNIX_COMMAND "${c}")
+    list(GET a 0 name)
+    list(SUBLIST a 1 4 args)
+    add_test(NAME sim.explore_${name}
+             COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/explore_check.sh $<TARGET_FILE:handymap-sim>
+                     ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/explore_${name} ${args})
+    set_tests_properties(sim.explore_${name} PROPERTIES LABELS "sim;explore" TIMEOUT 180)
+  endforeach()
   if(TARGET handymap-bridge)
     add_test(NAME sim.runner_pty_bridge
              COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/runner_pty_check.sh $<TARGET_FILE:handymap-sim>

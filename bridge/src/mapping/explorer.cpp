@@ -41,17 +41,24 @@ ViewGoal FrontierExplorer::plan(Cell robot, const Pose2& pose) {
   if (cfg_.narrow_margin_cells < cfg_.margin_cells) margins.push_back(cfg_.narrow_margin_cells);
   const KeepGoal keep = keep_goal();
   ViewGoal g;
+  // Frontiers looked at as closely as is useful and still deep are stood on, once sonar readings
+  // have come in (a silent ring looked at nothing; see the notes at the end).
+  const bool visits = sensing_;
   for (size_t m = 0; m < margins.size(); ++m) {
     CostParams cp;
     cp.blocked_radius_cells = radius_cells + margins[m];
     cp.soft_radius_cells = cp.blocked_radius_cells + cfg_.soft_band_m / res_m_;
     cp.soft_penalty = cfg_.soft_penalty;
     make_cost_grid(obst_view_, clearance_, cp, cost_);
+    open_trodden();
     carve_escape(obst_view_, robot, static_cast<int32_t>(std::ceil(0.4 / res_m_)), cost_);
-    g = search_->evaluate(frontiers_, sight_, cost_, mem_, robot, pose.theta_rad, res_m_, keep);
+    g = search_->evaluate(frontiers_, sight_, cost_, mem_, robot, pose.theta_rad, res_m_, keep,
+                          visits);
     if (g.valid) {
       summary_.wide_plans += margins[m] > cfg_.margin_cells ? 1u : 0u;
       summary_.narrow_plans += margins[m] < cfg_.margin_cells ? 1u : 0u;
+      summary_.visits += g.visit && g.frontier != last_visit_frontier_ ? 1u : 0u;
+      last_visit_frontier_ = g.visit ? g.frontier : -1;
       fruitless_approaches_ = 0;  // a viewpoint again: the approaches, if any, were worth it
       approach_done_ = false;
       return g;
@@ -67,7 +74,8 @@ ViewGoal FrontierExplorer::plan(Cell robot, const Pose2& pose) {
     return ViewGoal{};
   }
   const int32_t keep_f = has_goal_ && goal_approach_ ? frontier_at(goal_target_) : -1;
-  g = search_->approach(cost_, mem_, res_m_, keep_f, p_hysteresis_cells());
+  g = search_->approach(cost_, mem_, res_m_, keep_f, p_hysteresis_cells(),
+                        [this](Cell from, Cell to) { return probe_passable(from, to); });
   if (g.valid && g.frontier != keep_f) {
     ++summary_.approaches;
   }
@@ -104,6 +112,9 @@ bool FrontierExplorer::escalate(const ViewGoal& g, const Pose2& pose) {
     mark_approached(g.viewpoint_cell, cfg_.approach_radius_m);
     approach_done_ = true;
   }
+  if (g.probe) {
+    mark_disc(g.target, cfg_.probe_radius_m, mem_.probed);
+  }
   return false;
 }
 
@@ -114,6 +125,9 @@ ExploreStep FrontierExplorer::step(GlobalMap& map, const Pose2& pose) {
   note_arrival(pose);
   trail_.push(Point2{pose.x_m, pose.y_m});
   mark_approached(robot, cfg_.passed_radius_m);
+  mark_disc(robot, cfg_.visit_radius_m, mem_.stood);
+  mark_disc(robot, cfg_.robot_radius_m - 0.5 * res_m_, swept_);
+  tread(robot);
   RecoveryCommand rc;
   if (recovery_.step(pose, cfg_.reach_m, kHeadingTolRad, rc)) {
     return recovery_step(rc);
@@ -172,3 +186,25 @@ ExploreStep FrontierExplorer::step(GlobalMap& map, const Pose2& pose) {
 // Recovery escalates on consecutive stalls of the same window: sweep (turn in place: the eight
 // sonars' 15 deg free cones leave gaps a 45 deg turn fills), back off along the trail, give up.
 // Real progress resets the escalation.
+// Visits. A look is geometry (the cell lay in a cone within range), not proof that the sonar
+// resolved what lies beyond: down a corridor longer than the sonar's range every beam along it
+// returns no echo, which clears only a thin band (sonar_model.cpp), and beams along its walls
+// meet them at grazing incidence and are lost too. Such a frontier is looked at from 0.4 m and
+// stays unknown; the old rule called it done and ended exploration with half a corridor loop
+// unseen. A frontier cell looked at as closely as is useful that is still deep becomes a goal to
+// stand on (Yamauchi's original frontier goal), in the open only (beyond the penalty band: along
+// a wall it is a sliver the sonar met at a slant), and the robot drives visit_overshoot_m on
+// into the unknown: its footprint is cleared as it goes (prepare()), the side sonars meet the
+// corridor walls head-on, and the firmware's avoidance sees what the map does not hold yet. The
+// stood layer (radius below the cleared footprint) keeps it from standing twice on one cell, so
+// it creeps on as long as the creeping uncovers new frontier and stops when it does not. Without
+// any sonar reading (a silent ring) there are no visits: nothing was looked at.
+// Probes. A Blocked frontier is in sight through a gap that the inflated grid closes (a 0.6 m
+// door whose jambs the cone smeared inward). Once its nearest reachable place has been reached,
+// the robot may try the gap itself, if it is at least the robot's width plus a cell each side
+// clear of Occupied cells all along (probe_passable()): it drives from that place to the
+// frontier cell and the firmware's VFH finds the real door. A probe that arrives or is given up
+// marks probe_radius_m around its target as probed.
+// Swept and trodden cells. Cells under the robot's body at any step are never obstacles for
+// planning or sight, and the line its centre drove is never blocked on the cost grid: the robot
+// was there and fitted, so a door it came through stays open however its jambs were smeared in.

@@ -39,12 +39,15 @@ int32_t FrontierExplorer::frontier_at(Cell c) const {
 void FrontierExplorer::mark_approached(Cell at, double radius_m) {
   // Frontiers whose nearest reachable place is this close to where the robot went were looked at
   // from there too.
+  mark_disc(at, radius_m, mem_.approached);
+}
+
+void FrontierExplorer::mark_disc(Cell at, double radius_m, CellLayer<uint8_t>& layer) {
   const int32_t r = static_cast<int32_t>(std::ceil(radius_m / res_m_));
   for (int32_t dy = -r; dy <= r; ++dy) {
     for (int32_t dx = -r; dx <= r; ++dx) {
       const Cell c{at.x + dx, at.y + dy};
-      if (dx * dx + dy * dy <= r * r && view_.contains(c))
-        mem_.approached.at(view_.index_of(c)) = 1;
+      if (dx * dx + dy * dy <= r * r && view_.contains(c)) layer.at(view_.index_of(c)) = 1;
     }
   }
 }
@@ -96,6 +99,9 @@ void FrontierExplorer::note_arrival(const Pose2& pose) {
   if (goal_approach_) {
     mark_approached(goal_viewpoint_, cfg_.approach_radius_m);
     approach_done_ = true;
+  }
+  if (goal_probe_) {
+    mark_disc(goal_target_, cfg_.probe_radius_m, mem_.probed);
   } else if (view_.contains(goal_target_)) {
     // Looked at from here, whatever the rays from the robot's cell say.
     const double d = std::hypot(double(goal_target_.x - goal_viewpoint_.x),
@@ -109,7 +115,8 @@ void FrontierExplorer::note_arrival(const Pose2& pose) {
 
 ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
   const std::vector<Cell> path = search_->field().path_to(g.viewpoint);
-  const std::vector<Cell> wps = simplify_costed(cost_, path, cfg_.max_waypoints);
+  const std::vector<Cell> wps = simplify_costed(
+      cost_, path, cfg_.max_waypoints - (g.probe && cfg_.max_waypoints > 1 ? 1 : 0));
   ExploreStep s;
   for (const Cell& c : wps) {
     s.waypoints.push_back(map_centre(c));
@@ -117,10 +124,16 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
   if (s.waypoints.empty()) {
     s.waypoints.push_back(map_centre(g.viewpoint_cell));
   }
+  if (g.visit) {
+    overshoot(pose, s.waypoints);
+  }
+  if (g.probe) {
+    s.waypoints.push_back(map_centre(g.target));
+  }
   s.waypoint = s.waypoints.front();
   const Point2 v = map_centre(g.viewpoint_cell);
   const Point2 t = map_centre(g.target);
-  if (g.target != g.viewpoint_cell) {
+  if (g.target != g.viewpoint_cell && !g.probe) {
     // Turn on arrival only as far as needed to put the nearest sonar axis on the target (at most
     // half the sonar spacing): a full turn to face it with the front sonar costs time and, on the
     // thesis robot, heading error.
@@ -136,18 +149,84 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
   }
   has_goal_ = true;
   goal_approach_ = g.approach;
+  goal_probe_ = g.probe;
   goal_target_ = g.target;
-  goal_viewpoint_ = g.viewpoint_cell;
+  goal_viewpoint_ = g.probe ? g.target : g.viewpoint_cell;
   goal_heading_rad_ = s.has_final_heading ? s.final_heading_rad : pose.theta_rad;
   const FrontierEval& ev = search_->evals()[size_t(g.frontier)];
   s.reason =
-      std::string(g.approach ? "approaching frontier of " : "frontier of ") +
+      std::string(g.probe      ? "probing towards frontier of "
+                  : g.approach ? "approaching frontier of "
+                  : g.visit    ? "standing on frontier of "
+                               : "frontier of ") +
       std::to_string(frontiers_[size_t(g.frontier)].cells.size()) + " cells, path " +
       fmt_m(g.path_m) + (g.approach ? " (no viewpoint)" : "") +
       (ev.looked_from_cells >= 0.0 ? ", seen from " + fmt_m(ev.looked_from_cells * res_m_) : "");
   summary_.done = false;
   summary_.reason = s.reason;
   return s;
+}
+
+bool FrontierExplorer::probe_passable(Cell from, Cell to) const {
+  // Along the segment, the width between Occupied cells across it (Unknown passes) must hold the
+  // robot with a cell to spare on each side.
+  const Point2 a = map_centre(from);
+  const Point2 b = map_centre(to);
+  const double len = geo::distance_m(a, b);
+  if (len < 1e-6) return true;
+  const double ux = (b.x_m - a.x_m) / len;
+  const double uy = (b.y_m - a.y_m) / len;
+  const double need_m = 2.0 * (cfg_.robot_radius_m + res_m_);
+  const double step = 0.5 * res_m_;
+  auto occupied = [&](double x, double y) {
+    const Cell c{static_cast<int32_t>(std::floor(x / res_m_)),
+                 static_cast<int32_t>(std::floor(y / res_m_))};
+    return obst_view_.at(c) == CellClass::Occupied;
+  };
+  for (double d = 0.0; d <= len; d += step) {
+    const double px = a.x_m + d * ux;
+    const double py = a.y_m + d * uy;
+    double width = 0.0;
+    for (const double side : {1.0, -1.0}) {
+      double e = 0.0;
+      while (e < need_m && !occupied(px - side * e * uy, py + side * e * ux)) e += step;
+      width += e;
+    }
+    if (width < need_m) return false;
+  }
+  return true;
+}
+
+void FrontierExplorer::overshoot(const Pose2& pose, std::vector<Point2>& wps) const {
+  // A visit drives through the frontier cell into the unknown beyond, as far as nothing mapped
+  // occupied lies on the way: the sonars gave nothing there, so only the robot's own footprint
+  // (and the firmware's avoidance, which sees what the map does not yet hold) can clear it.
+  const Point2 end = wps.back();
+  const Point2 from = wps.size() >= 2 ? wps[wps.size() - 2] : Point2{pose.x_m, pose.y_m};
+  const double len = geo::distance_m(from, end);
+  if (len < 1e-6) return;
+  const double ux = (end.x_m - from.x_m) / len;
+  const double uy = (end.y_m - from.y_m) / len;
+  const double step = 0.5 * res_m_;
+  const double clear = cfg_.robot_radius_m + res_m_;
+  double reach = 0.0;
+  for (double d = step; d <= cfg_.visit_overshoot_m + 1e-9; d += step) {
+    // The robot's disc at the new end must hold no Occupied cell.
+    const Point2 p{end.x_m + d * ux, end.y_m + d * uy};
+    const int32_t r = static_cast<int32_t>(std::ceil(clear / res_m_));
+    const Cell pc{static_cast<int32_t>(std::floor(p.x_m / res_m_)),
+                  static_cast<int32_t>(std::floor(p.y_m / res_m_))};
+    bool hit = false;
+    for (int32_t dy = -r; dy <= r && !hit; ++dy) {
+      for (int32_t dx = -r; dx <= r && !hit; ++dx) {
+        const Cell c{pc.x + dx, pc.y + dy};
+        hit = dx * dx + dy * dy <= r * r && obst_view_.at(c) == CellClass::Occupied;
+      }
+    }
+    if (hit) break;
+    reach = d;
+  }
+  wps.back() = Point2{end.x_m + reach * ux, end.y_m + reach * uy};
 }
 
 ExploreStep FrontierExplorer::recovery_step(const RecoveryCommand& rc) {

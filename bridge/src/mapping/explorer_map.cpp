@@ -62,7 +62,11 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
   mem_.looked.align(view_);
   mem_.tries.align(view_);
   mem_.approached.align(view_);
+  mem_.stood.align(view_);
+  mem_.probed.align(view_);
   ever_known_.align(view_);
+  swept_.align(view_);
+  trodden_.align(view_);
   const size_t n = size_t(view_.width) * size_t(view_.height);
   for (size_t i = 0; i < n; ++i) {
     if (view_.cells[i] != static_cast<uint8_t>(CellClass::Unknown) &&
@@ -91,6 +95,14 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
       }
     }
   }
+  sensing_ = map.sonar_readings() > 0;
+  // Where the robot's body has been there is nothing to plan round: a door it came through
+  // stays open for planning however the sonar smeared its jambs into it.
+  for (size_t i = 0; i < n; ++i) {
+    if (swept_.at(int64_t(i)) != 0 && obstacles_[i] == static_cast<uint8_t>(CellClass::Occupied)) {
+      obstacles_[i] = static_cast<uint8_t>(CellClass::Free);
+    }
+  }
   obst_view_ = view_;
   obst_view_.cells = obstacles_.data();
   clearance_field(obst_view_, clearance_);
@@ -98,6 +110,32 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
                static_cast<int32_t>(std::floor(cfg_.sight_unknown_m / res_m_ + 1e-9)));
   mark_looked(sight_, look_fan_, robot, pose.theta_rad, cfg_.ring,
               static_cast<int32_t>(std::lround(cfg_.look_unknown_m / res_m_)), mem_.looked);
+}
+
+void FrontierExplorer::tread(Cell robot) {
+  const Cell a = has_last_robot_ ? last_robot_ : robot;
+  has_last_robot_ = true;
+  last_robot_ = robot;
+  const int32_t dx = robot.x - a.x;
+  const int32_t dy = robot.y - a.y;
+  const int32_t n = std::max(std::abs(dx), std::abs(dy));
+  if (double(n) * res_m_ > 1.0) return;
+  for (int32_t k = 0; k <= n; ++k) {
+    const Cell c{a.x + (n > 0 ? static_cast<int32_t>(std::lround(double(dx) * k / n)) : 0),
+                 a.y + (n > 0 ? static_cast<int32_t>(std::lround(double(dy) * k / n)) : 0)};
+    if (view_.contains(c)) trodden_.at(view_.index_of(c)) = 1;
+  }
+}
+
+void FrontierExplorer::open_trodden() {
+  PlannerGrid& pg = cost_.grid;
+  const size_t n = pg.blocked.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (trodden_.at(int64_t(i)) != 0 && pg.blocked[i] != 0) {
+      pg.blocked[i] = 0;
+      cost_.penalty[i] = std::max(cost_.penalty[i], cfg_.soft_penalty);
+    }
+  }
 }
 
 }  // namespace hm::mapping

@@ -64,6 +64,7 @@ nlohmann::ordered_json summary_json(const ExplorationSummary& s) {
   j["narrow_plans"] = s.narrow_plans;
   j["wide_plans"] = s.wide_plans;
   j["approaches"] = s.approaches;
+  j["visits"] = s.visits;
   nlohmann::ordered_json left = nlohmann::ordered_json::object();
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const FrontierReport& f : s.frontiers) {

@@ -140,6 +140,7 @@ void GlobalMap::integrate_sonar(const SonarReading& reading) {
   if (reading.echo && reading.range_m < p.min_range_m) {
     return;
   }
+  ++sonar_readings_;
   if (!sonar_table_ || sonar_table_->half_angle_rad() != beta) {
     sonar_table_.emplace(p, beta, 0.5 * res);
   }

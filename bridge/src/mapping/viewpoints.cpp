@@ -101,7 +101,7 @@ void ViewpointSearch::cast(SightGrid& sight, const CostGrid& cost, int32_t sampl
 
 void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid& sight,
                               const CostGrid& cost, const ViewMemory& mem, double res_m,
-                              const KeepGoal& keep) {
+                              const KeepGoal& keep, bool visits) {
   const ClassGridView& g = sight.grid();
   const size_t n_cells = cost.grid.blocked.size();
   if (head_.size() != n_cells) {
@@ -115,6 +115,7 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
   evals_.assign(frontiers.size(), FrontierEval{});
   bonus_m_.assign(frontiers.size(), 0.0);
   has_sight_.assign(frontiers.size(), 0);
+  visit_.assign(frontiers.size(), 0);
   std::vector<Cell> chosen;
   for (size_t f = 0; f < frontiers.size(); ++f) {
     const std::vector<Cell>& cells = frontiers[f].cells;
@@ -128,6 +129,7 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
     std::vector<uint8_t> tries;
     tries.reserve(cells.size());
     open_.clear();
+    visit_cells_.clear();
     for (const Cell& c : cells) {
       const int64_t i = g.index_of(c);
       const uint8_t l = mem.looked.at(i);
@@ -137,6 +139,11 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
       if (d && !exhausted(l)) {
         ++open;
         open_.push_back(c);
+      } else if (d && visits && mem.stood.at(i) == 0 && mem.tries.at(i) < p_.max_tries &&
+                 cost.grid.blocked[size_t(i)] == 0 && cost.penalty[size_t(i)] == 0) {
+        // In the open only (beyond the penalty band): a cell along a wall is a sliver the
+        // sonar meets at a slant, and standing there means touching what is not mapped yet.
+        visit_cells_.push_back(c);
       }
       tries.push_back(mem.tries.at(i));
       if (l != 255 && (ev.looked_from_cells < 0.0 || l < ev.looked_from_cells)) {
@@ -153,20 +160,26 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
       ev.state = FrontierState::Shallow;
       continue;
     }
-    if (open == 0) {
+    if (open == 0 && visit_cells_.empty()) {
       ev.state = FrontierState::LookedAt;
       continue;
     }
     ev.state = FrontierState::NoViewpoint;
-    bonus_m_[f] = std::min(p_.size_bonus_cap_m, p_.size_weight * double(open) * res_m);
-    // Samples: open cells at least `spacing` apart (Chebyshev), the kept goal's target first.
+    // Looked at, still deep (visits): stand on it, the viewpoint being the cell itself (need 0).
+    const bool visit = open == 0;
+    visit_[f] = visit ? 1 : 0;
+    const std::vector<Cell>& from = visit ? visit_cells_ : open_;
+    if (!visit) {
+      bonus_m_[f] = std::min(p_.size_bonus_cap_m, p_.size_weight * double(open) * res_m);
+    }
+    // Samples: cells at least `spacing` apart (Chebyshev), the kept goal's target first.
     const double spacing = std::max(p_.sample_spacing_cells, double(cells.size()) / p_.max_samples);
     chosen.clear();
-    if (int32_t(f) == keep.frontier && !exhausted(mem.looked.get(keep.target)) &&
+    if (!visit && int32_t(f) == keep.frontier && !exhausted(mem.looked.get(keep.target)) &&
         g.at(keep.target) == CellClass::Free && unknown_beyond(g, keep.target)) {
       chosen.push_back(keep.target);
     }
-    for (const Cell& c : open_) {
+    for (const Cell& c : from) {
       if (int32_t(chosen.size()) >= p_.max_samples) break;
       bool far = true;
       for (const Cell& q : chosen) {
@@ -176,8 +189,9 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
     }
     for (const Cell& c : chosen) {
       const uint8_t l = mem.looked.get(c);
-      const double need =
-          l == 255 ? p_.view_range_cells : std::min(p_.view_range_cells, p_.shrink * double(l));
+      const double need = visit      ? 0.0
+                          : l == 255 ? p_.view_range_cells
+                                     : std::min(p_.view_range_cells, p_.shrink * double(l));
       samples_.push_back(Sample{c, int32_t(f), need});
       cast(sight, cost, int32_t(samples_.size() - 1));
     }
@@ -186,8 +200,9 @@ void ViewpointSearch::collect(const std::vector<Frontier>& frontiers, SightGrid&
 
 ViewGoal ViewpointSearch::evaluate(const std::vector<Frontier>& frontiers, SightGrid& sight,
                                    const CostGrid& cost, const ViewMemory& mem, Cell robot,
-                                   double heading_rad, double res_m, const KeepGoal& keep) {
-  collect(frontiers, sight, cost, mem, res_m, keep);
+                                   double heading_rad, double res_m, const KeepGoal& keep,
+                                   bool visits) {
+  collect(frontiers, sight, cost, mem, res_m, keep, visits);
   double max_bonus = 0.0;
   size_t waiting = 0;  // frontiers with candidate viewpoints not reached yet
   std::vector<uint8_t> has_entry(frontiers.size(), 0);
@@ -244,7 +259,9 @@ ViewGoal ViewpointSearch::evaluate(const std::vector<Frontier>& frontiers, Sight
   for (size_t f = 0; f < evals_.size(); ++f) {
     FrontierEval& ev = evals_[f];
     if (ev.state != FrontierState::NoViewpoint) continue;
-    if (has_entry[f] != 0) {
+    if (visit_[f] != 0 && has_entry[f] == 0) {
+      ev.state = FrontierState::LookedAt;  // nowhere in the open to stand on it
+    } else if (has_entry[f] != 0) {
       ev.state = stopped ? FrontierState::Unevaluated : FrontierState::Blocked;
     } else if (has_sight_[f] != 0) {
       ev.state = FrontierState::Blocked;
@@ -284,75 +301,13 @@ ViewGoal ViewpointSearch::choose(const CostGrid& cost, double res_m, double best
   }
   const PlannerGrid& pg = cost.grid;
   goal.valid = true;
+  goal.visit = visit_[size_t(f)] != 0;
   goal.frontier = f;
   goal.viewpoint = vp;
   goal.viewpoint_cell =
       Cell{pg.origin_x + int32_t(vp % pg.width), pg.origin_y + int32_t(vp / pg.width)};
   goal.target = target;
   goal.path_m = ev.path_m;
-  return goal;
-}
-
-ViewGoal ViewpointSearch::approach(const CostGrid& cost, const ViewMemory& mem, double res_m,
-                                   int32_t keep, double hysteresis_cells) {
-  field_.finish();
-  const PlannerGrid& pg = cost.grid;
-  ViewGoal goal;
-  ViewGoal kept;
-  uint32_t best_cost = kUnreached;
-  uint32_t kept_cost = kUnreached;
-  for (size_t si = 0; si < samples_.size(); ++si) {
-    const Sample& s = samples_[si];
-    FrontierEval& ev = evals_[size_t(s.frontier)];
-    if (ev.state != FrontierState::Blocked && ev.state != FrontierState::NoViewpoint) {
-      continue;
-    }
-    const int32_t sx = s.cell.x - pg.origin_x;
-    const int32_t sy = s.cell.y - pg.origin_y;
-    // Nearest reachable cell: the first one along each ray, whatever lies between.
-    double near = kInf;
-    int64_t near_i = -1;
-    for (int32_t k = 0; k < fan_.ray_count(); ++k) {
-      for (const RayStep* st = fan_.begin(k); st != fan_.end(k); ++st) {
-        if (st->dist_cells >= near || st->dist_cells > p_.view_range_cells) break;
-        const int32_t x = sx + st->dx;
-        const int32_t y = sy + st->dy;
-        if (x < 0 || y < 0 || x >= pg.width || y >= pg.height) break;
-        const int64_t i = int64_t(y) * pg.width + x;
-        if (field_.cost(i) != kUnreached) {
-          near = st->dist_cells;
-          near_i = i;
-          break;
-        }
-      }
-    }
-    if (near_i < 0) continue;
-    if (mem.approached.at(near_i) != 0) {
-      ev.approached = true;  // the robot has been there (or tried to go there) already
-      continue;
-    }
-    const uint32_t c = field_.cost(near_i);
-    ViewGoal g;
-    g.valid = true;
-    g.approach = true;
-    g.frontier = s.frontier;
-    g.viewpoint = near_i;
-    g.viewpoint_cell =
-        Cell{pg.origin_x + int32_t(near_i % pg.width), pg.origin_y + int32_t(near_i / pg.width)};
-    g.target = s.cell;
-    g.path_m = double(c) * res_m / kStepCost;
-    if (c < best_cost) {
-      best_cost = c;
-      goal = g;
-    }
-    if (s.frontier == keep && c < kept_cost) {
-      kept_cost = c;
-      kept = g;
-    }
-  }
-  if (kept.valid && double(kept_cost) <= double(best_cost) + hysteresis_cells * kStepCost) {
-    return kept;
-  }
   return goal;
 }
 
@@ -370,18 +325,18 @@ ViewGoal ViewpointSearch::approach(const CostGrid& cost, const ViewMemory& mem, 
 // viewpoints. A frontier that stays a frontier after being looked at (a wall the beam meets at
 // grazing incidence, a hole in a mapped wall, a specular corner) must not hold the robot: a
 // viewpoint is useful only when it is closer than shrink * the closest look so far, so each cell
-// gets a handful of ever closer looks (view range 1 m, shrink 0.5, minimum 0.25 m: at most three)
-// and is then done with. Looks are recorded from where the robot actually was (mark_looked), not
-// from where it was sent.
-// Shallow frontiers. Most frontier cells of a sonar map are not at the edge of unexplored space
-// but at a sliver of Unknown one or two cells thick between the free floor and a wall (the beam
-// meets walls at a slant and leaves their surface unresolved) or around speckle. A cell counts as a
-// frontier worth looking at only with at least min_depth_cells Unknown cells in a row beyond it
-// along one of the eight grid directions; a frontier with none is left as shallow.
-// Early stop. Scores are path - bonus + turn with bonus <= max_bonus and turn >= 0, so a candidate
-// settled at path p scores at least p - max_bonus; once that exceeds the best score plus the
-// hysteresis margin nothing later can win or be kept, and the search stops. When no frontier has a
-// useful reachable viewpoint the field is complete, which the approach step and "done" rely on.
-// Hysteresis. The kept goal's frontier wins unless another scores hysteresis_m better, and within
-// it the kept viewpoint wins unless it costs half that more: two nearly equal goals do not make
-// the robot swing between them as their scores trade places by a cell.
+// gets a handful of ever closer looks and is then done with, except for one visit (the robot
+// stands on it, explorer.cpp's notes say why). Looks are recorded from where the robot actually was
+// (mark_looked), not from where it was sent. Shallow frontiers. Most frontier cells of a sonar map
+// are not at the edge of unexplored space but at a sliver of Unknown one or two cells thick between
+// the free floor and a wall (the beam meets walls at a slant and leaves their surface unresolved)
+// or around speckle. A cell counts as a frontier worth looking at only with at least
+// min_depth_cells Unknown cells in a row beyond it along one of the eight grid directions; a
+// frontier with none is left as shallow. Early stop. Scores are path - bonus + turn with bonus <=
+// max_bonus and turn >= 0, so a candidate settled at path p scores at least p - max_bonus; once
+// that exceeds the best score plus the hysteresis margin nothing later can win or be kept, and the
+// search stops. When no frontier has a useful reachable viewpoint the field is complete, which the
+// approach step and "done" rely on. Hysteresis. The kept goal's frontier wins unless another scores
+// hysteresis_m better, and within it the kept viewpoint wins unless it costs half that more: two
+// nearly equal goals do not make the robot swing between them as their scores trade places by a
+// cell.

@@ -15,8 +15,20 @@ bool in_arc(int16_t bearing_bam, uint16_t half_arc_bam) {
   return abs32(bearing_bam) <= static_cast<int32_t>(half_arc_bam);
 }
 
+// True when a sonar in the rear sector (the bumper sector turned round) reads closer than
+// collide_mm: backing off would run into it.
+bool rear_blocked(const BehaviourConfig& cfg, const BehaviourInputs& in) {
+  const int32_t rear_from_bam = 32768 - static_cast<int32_t>(cfg.collide_arc_bam);
+  for (uint8_t i = 0; i < in.sonar_count; ++i) {
+    if (abs32(in.bearing_bam[i]) >= rear_from_bam && in.range_mm[i] < cfg.collide_mm) return true;
+  }
+  return false;
+}
+
 // Collision reaction: a front reading closer than collide_mm starts back-off, then a turn in
-// place away from the side of the closest hit. Hits during the manoeuvre are ignored.
+// place away from the side of the closest hit. Hits during the manoeuvre are ignored. The back-off
+// is skipped or cut short when something is as close behind (the robot is round: the turn in
+// place touches nothing the back-off would not).
 void collision_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t now_ms,
                     BehaviourState& st, bool* enabled, MotorCmd* out) {
   if (st.phase == CollisionPhase::Idle) {
@@ -37,7 +49,8 @@ void collision_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint3
     st.phase = CollisionPhase::Backing;
     st.phase_start_ms = now_ms;
   }
-  if (st.phase == CollisionPhase::Backing && now_ms - st.phase_start_ms >= cfg.back_ms) {
+  if (st.phase == CollisionPhase::Backing &&
+      (now_ms - st.phase_start_ms >= cfg.back_ms || rear_blocked(cfg, in))) {
     st.phase = CollisionPhase::Turning;
     st.phase_start_ms = now_ms;
   }

@@ -56,6 +56,7 @@ struct ExplorationSummary {
   uint32_t narrow_plans = 0;  ///< plans whose goal needed the narrower inflation margin
   uint32_t wide_plans = 0;    ///< plans made with the wider margin after a back-off
   uint32_t approaches = 0;    ///< goals that were a no-viewpoint frontier's nearest place
+  uint32_t visits = 0;        ///< goals that stood on a looked-at frontier still unknown beyond
 };
 
 /// The summary as JSON: {"done", "reason", "plans", "sweeps", ..., "left": {state: count},
@@ -121,6 +122,10 @@ struct FrontierExplorerConfig {
                                     ///< obstacle, which the firmware keeps away from) within this
   double approach_radius_m = 1.0;   ///< places this close to one approached count as approached
   double passed_radius_m = 0.5;     ///< and so do places this close to where the robot has been
+  double visit_radius_m = 0.05;     ///< frontier cells this close to the robot's centre were
+                                    ///< stood on (less than its cleared footprint)
+  double visit_overshoot_m = 0.3;   ///< a visit drives this far beyond the frontier cell
+  double probe_radius_m = 0.5;      ///< frontier cells this close to a probe's target are done with
   int32_t max_fruitless_approaches =
       3;  ///< approaches stop after this many in a row led to no
           ///< viewpoint (the obstacle was a wall, not a smeared door)
@@ -157,6 +162,19 @@ class FrontierExplorer : public Explorer {
   double distance_cells(Cell robot, int32_t frontier) const;
   int64_t goal_id(const ViewGoal& g);
   void mark_approached(Cell at, double radius_m);
+  /// Moves the last of wps (a visit's frontier cell) up to visit_overshoot_m further along the
+  /// last leg, stopping where the robot's disc would hold an Occupied cell.
+  void overshoot(const Pose2& pose, std::vector<Point2>& wps) const;
+  /// True when the segment between the centres of from and to is at least the robot's width plus
+  /// a cell on each side clear of Occupied cells (obst_view_) all along: a probe may try it.
+  bool probe_passable(Cell from, Cell to) const;
+  /// Marks trodden_ on the line from the last step's robot cell to robot (not across a jump of
+  /// more than a metre: a pose correction, not a drive).
+  void tread(Cell robot);
+  /// Unblocks the trodden cells in cost_ (with the soft penalty): the robot fitted there.
+  void open_trodden();
+  /// Sets layer to 1 on the cells within radius_m of at.
+  void mark_disc(Cell at, double radius_m, CellLayer<uint8_t>& layer);
   double p_hysteresis_cells() const { return cfg_.hysteresis_m / res_m_; }
   int32_t frontier_at(Cell c) const;
   ExploreStep goal_step(const ViewGoal& g, const Pose2& pose);
@@ -181,12 +199,17 @@ class FrontierExplorer : public Explorer {
   std::vector<uint8_t> clearance_;
   CostGrid cost_;
   CellLayer<uint8_t> ever_known_{0};
+  CellLayer<uint8_t> swept_{0};    ///< 1 under the robot's body at some step: never an obstacle
+  CellLayer<uint8_t> trodden_{0};  ///< 1 on the line the robot's centre drove: never blocked
+  Cell last_robot_{};
+  bool has_last_robot_ = false;
   int64_t known_cells_ = 0;  ///< cells ever known: grows only, so map flicker is no progress
   ProgressWatch watch_;
   Recovery recovery_;
   PoseTrail trail_;
   bool has_goal_ = false;
   bool goal_approach_ = false;
+  bool goal_probe_ = false;
   Cell goal_target_{};
   Cell goal_viewpoint_{};
   double goal_heading_rad_ = 0.0;
@@ -196,6 +219,9 @@ class FrontierExplorer : public Explorer {
   int32_t final_sweeps_done_ = 0;
   int64_t final_sweep_known_ = 0;  ///< known_cells_ when the last final sweep started
   int32_t fruitless_approaches_ = 0;
+  int32_t last_visit_frontier_ = -1;
+  bool sensing_ = false;  ///< the map has had sonar readings (visits need them, see plan())  ///<
+                          ///< frontier of the last plan's visit goal (-1: none)
   bool approach_done_ = false;  ///< an approach ended; the next plan judges whether it paid
   struct RecentGoal {
     int64_t id;

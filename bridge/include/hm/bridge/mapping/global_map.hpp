@@ -69,6 +69,8 @@ class GlobalMap {
   int32_t height() const { return height_; }
   /// Changes whenever the allocation changes (consumers holding local indices must rebuild).
   uint64_t geometry_version() const { return geometry_version_; }
+  /// Sonar readings integrated so far (echoes and no-echoes; refused ones not counted).
+  uint64_t sonar_readings() const { return sonar_readings_; }
   /// Smallest rectangle holding every cell observed in either layer; false when none is.
   bool observed_bounds(Cell& lo, Cell& hi) const;
 
@@ -188,6 +190,7 @@ class GlobalMap {
   int32_t width_ = 0;
   int32_t height_ = 0;
   uint64_t geometry_version_ = 0;
+  uint64_t sonar_readings_ = 0;
   std::vector<uint8_t> counts_;   ///< 4-bit codes
   std::vector<float> logodds_;    ///< clamped log-odds
   std::vector<uint8_t> classes_;  ///< CellClass derived from logodds_

@@ -7,6 +7,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,9 @@ struct FrontierEval {
 struct ViewGoal {
   bool valid = false;
   bool approach = false;   ///< true: no viewpoint, going to the nearest reachable cell
+  bool visit = false;      ///< true: standing on a looked-at frontier cell (viewpoint = target)
+  bool probe = false;      ///< an approach to a Blocked frontier: go on from the viewpoint to the
+                           ///< target through the gap the sight grid sees (firmware avoidance)
   int32_t frontier = -1;   ///< index into the evaluated frontier list
   int64_t viewpoint = -1;  ///< local index on the cost grid
   Cell viewpoint_cell{};
@@ -89,6 +93,8 @@ struct ViewMemory {
   CellLayer<uint8_t> tries{0};       ///< how often a goal on this cell was given up
   CellLayer<uint8_t> approached{0};  ///< 1 near places the robot went to (or gave up going to)
                                      ///< for frontiers without a viewpoint
+  CellLayer<uint8_t> stood{0};       ///< 1 where the robot's centre has been (visit radius)
+  CellLayer<uint8_t> probed{0};      ///< 1 near frontier cells a probe went for
 };
 
 /// Ranks frontiers by their cheapest useful viewpoint. Keeps scratch buffers between calls.
@@ -103,17 +109,21 @@ class ViewpointSearch {
   /// the current goal: another frontier must score hysteresis_m better to replace it, and its
   /// viewpoint is kept while it costs at most half that more than the frontier's cheapest. Fills
   /// evals() and returns the goal (invalid when no frontier has a reachable useful viewpoint; the
-  /// distance field is then complete).
+  /// distance field is then complete). With visits, a frontier looked at as closely as is useful
+  /// that is still deep gets its cells not yet in mem.stood as goals to stand on (the robot's
+  /// sonars resolve what a look from further away left unknown); unreached, it stays LookedAt.
   ViewGoal evaluate(const std::vector<Frontier>& frontiers, SightGrid& sight, const CostGrid& cost,
                     const ViewMemory& mem, Cell robot, double heading_rad, double res_m,
-                    const KeepGoal& keep);
+                    const KeepGoal& keep, bool visits = false);
   /// After an evaluate() without a goal (same cost grid): the Blocked or NoViewpoint frontier whose
   /// nearest reachable cell (straight-line, within view range) is cheapest to reach, among those
   /// whose nearest cell is not marked in mem.approached; frontier keep (-1: none) wins unless
-  /// another is hysteresis_cells cheaper. Invalid when there is none. Completes the distance field
-  /// first.
+  /// another is hysteresis_cells cheaper. A Blocked frontier whose nearest cell was approached
+  /// already is still a candidate as a probe (ViewGoal::probe) when its sample is not in
+  /// mem.probed and probe_ok(nearest cell, sample) holds. Invalid when there is none. Completes the
+  /// distance field first.
   ViewGoal approach(const CostGrid& cost, const ViewMemory& mem, double res_m, int32_t keep,
-                    double hysteresis_cells);
+                    double hysteresis_cells, const std::function<bool(Cell, Cell)>& probe_ok);
   /// Outcome per frontier of the last evaluate() (same order as its frontiers).
   const std::vector<FrontierEval>& evals() const { return evals_; }
   /// The distance field of the last evaluate() or approach() (settled as far as it went).
@@ -134,7 +144,7 @@ class ViewpointSearch {
     int32_t next;
   };
   void collect(const std::vector<Frontier>& frontiers, SightGrid& sight, const CostGrid& cost,
-               const ViewMemory& mem, double res_m, const KeepGoal& keep);
+               const ViewMemory& mem, double res_m, const KeepGoal& keep, bool visits);
   void cast(SightGrid& sight, const CostGrid& cost, int32_t sample);
   void add_entry(int64_t cell, int32_t sample);
   bool unknown_beyond(const ClassGridView& g, Cell c) const;
@@ -152,6 +162,8 @@ class ViewpointSearch {
   std::vector<double> bonus_m_;
   std::vector<uint8_t> has_sight_;
   std::vector<Cell> open_;
+  std::vector<Cell> visit_cells_;
+  std::vector<uint8_t> visit_;  ///< per frontier: sampled for standing on (evaluate with visits)
 };
 
 }  // namespace hm::mapping

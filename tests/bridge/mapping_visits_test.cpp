@@ -1,0 +1,188 @@
+// The frontier explorer's visits, probes and trodden doors (explorer.cpp's notes): a corridor the
+// sonar cannot see down is driven into, a door whose gap the map holds as unknown is tried, and a
+// door the robot came through stays open when the sonar later smears its jambs shut.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+
+#include "hm/bridge/mapping/explorer.hpp"
+#include "hm/bridge/mapping/global_map.hpp"
+
+namespace hm::mapping {
+namespace {
+
+constexpr double kCellM = 0.05;  // GlobalMap's default resolution
+
+using CellPainter = std::function<CellClass(double x_m, double y_m)>;
+
+GlobalMap painted(double x0, double y0, double x1, double y1, const CellPainter& f) {
+  GlobalMap map;
+  for (int32_t y = int32_t(std::floor(y0 / kCellM)); y < int32_t(std::ceil(y1 / kCellM)); ++y) {
+    for (int32_t x = int32_t(std::floor(x0 / kCellM)); x < int32_t(std::ceil(x1 / kCellM)); ++x) {
+      const CellClass k = f((x + 0.5) * kCellM, (y + 0.5) * kCellM);
+      if (k != CellClass::Unknown) map.add_logodds(Cell{x, y}, k == CellClass::Free ? -3.0 : 3.0);
+    }
+  }
+  return map;
+}
+
+// One no-echo reading pointing back into known free space: the ring is alive, and the map's
+// classes do not change.
+void ring_alive(GlobalMap& map, const Pose2& p) {
+  SonarReading r;
+  r.x_m = p.x_m;
+  r.y_m = p.y_m;
+  r.theta_rad = p.theta_rad + 3.14159265;
+  r.echo = false;
+  r.half_angle_rad = 0.26;
+  map.integrate_sonar(r);
+}
+
+// What driving from a to b down the corridor does to the map: the footprint and the side sonars,
+// which meet the corridor walls head-on, clear its cross-section (the explorer itself clears only
+// where the robot stands at each step).
+void drive(GlobalMap& map, const Point2& a, const Point2& b) {
+  const int32_t x0 = int32_t(std::floor((std::min(a.x_m, b.x_m) - 0.1) / kCellM));
+  const int32_t x1 = int32_t(std::floor((std::max(a.x_m, b.x_m) + 0.1) / kCellM));
+  for (int32_t cx = x0; cx <= x1; ++cx) {
+    for (int32_t cy = 0; cy < int32_t(1.2 / kCellM + 0.5); ++cy) {
+      const Cell c{cx, cy};
+      if (map.cell_class(c) != CellClass::Occupied) {
+        map.add_logodds(c, map.config().logodds_min - map.logodds(c));
+      }
+    }
+  }
+}
+
+// A 1.2 m wide corridor along x, closed at x = 0, known free up to x = 2 and unknown beyond
+// (longer than the sonar's range: nothing down it echoes, so a look leaves it unknown).
+GlobalMap long_corridor() {
+  return painted(-0.2, -0.2, 8.0, 1.4, [](double x, double y) {
+    if (x < 0.0 || y < 0.0 || y >= 1.2) return CellClass::Occupied;
+    return x < 2.0 ? CellClass::Free : CellClass::Unknown;
+  });
+}
+
+TEST(FrontierVisits, ACorridorTheSonarCannotSeeDownIsDrivenInto) {
+  GlobalMap map = long_corridor();
+  ring_alive(map, Pose2{1.0, 0.6, 0.0});
+  FrontierExplorer ex;
+  Pose2 pose{1.75, 0.6, 0.0};
+  bool stood = false;
+  for (int step = 0; step < 80 && pose.x_m < 4.0; ++step) {
+    const ExploreStep s = ex.step(map, pose);
+    ASSERT_FALSE(s.done) << "done at x = " << pose.x_m << ": " << s.reason;
+    if (s.reason.find("standing on") != std::string::npos) {
+      stood = true;
+      // Driven through the frontier cell into the unknown beyond it, not stopped on it.
+      const Point2& end = s.waypoints.back();
+      EXPECT_EQ(map.cell_class(map.cell_of(end.x_m, end.y_m)), CellClass::Unknown)
+          << s.reason << ", from x = " << pose.x_m << " to " << end.x_m;
+      EXPECT_GT(end.x_m, pose.x_m) << s.reason;
+    }
+    const Point2 to = s.waypoints.back();
+    drive(map, Point2{pose.x_m, pose.y_m}, to);
+    pose = Pose2{to.x_m, to.y_m, std::atan2(to.y_m - pose.y_m, to.x_m - pose.x_m)};
+  }
+  EXPECT_TRUE(stood);
+  EXPECT_GE(pose.x_m, 4.0) << "crept only to " << pose.x_m;
+  EXPECT_GT(ex.summary()->visits, 0u);
+}
+
+TEST(FrontierVisits, NoVisitWithoutASonarReading) {
+  // The same corridor with a silent ring: the frontier was in the cones' geometry but nothing was
+  // looked at, so the explorer does not creep blind; it finishes with the frontier named.
+  GlobalMap map = long_corridor();
+  FrontierExplorer ex;
+  Pose2 pose{1.75, 0.6, 0.0};
+  ExploreStep s;
+  for (int step = 0; step < 200 && !s.done; ++step) {
+    s = ex.step(map, pose);
+    EXPECT_EQ(s.reason.find("standing on"), std::string::npos) << s.reason;
+    for (const Point2& w : s.waypoints) EXPECT_LT(w.x_m, 2.0) << s.reason;
+    if (s.done) break;
+    pose = Pose2{s.waypoints.back().x_m, s.waypoints.back().y_m,
+                 s.has_final_heading ? s.final_heading_rad : pose.theta_rad};
+  }
+  EXPECT_TRUE(s.done) << s.reason;
+  EXPECT_EQ(ex.summary()->visits, 0u);
+}
+
+// Room A (y in [0, 2)) and room B (y in [2.1, 2.9), x in [0.5, 3.5)) known free, unknown beyond,
+// the wall between them at y in [2.0, 2.1) with a gap of door_m centred on x = 2 that the map
+// holds as unknown (the sonar looked through it, and its cone never resolved the jambs).
+GlobalMap unknown_door(double door_m) {
+  return painted(-0.2, -0.2, 4.2, 3.8, [door_m](double x, double y) {
+    if (x < 0.0 || x >= 4.0 || y < 0.0) return CellClass::Occupied;
+    if (y < 2.0) return CellClass::Free;
+    if (y < 2.1) return std::abs(x - 2.0) < door_m / 2 ? CellClass::Unknown : CellClass::Occupied;
+    return x >= 0.5 && x < 3.5 && y < 2.9 ? CellClass::Free : CellClass::Unknown;
+  });
+}
+
+struct ProbeCase {
+  double door_m;
+  bool probes;
+};
+
+class ProbeTest : public ::testing::TestWithParam<ProbeCase> {};
+
+TEST_P(ProbeTest, ADoorSeenButNotMappedIsTriedWhenTheRobotFits) {
+  const ProbeCase c = GetParam();
+  GlobalMap map = unknown_door(c.door_m);
+  FrontierExplorer ex;
+  Pose2 pose{2.0, 0.6, 1.5708};
+  bool probed = false;
+  bool crossed = false;
+  ExploreStep s;
+  for (int step = 0; step < 200 && !s.done && !crossed; ++step) {
+    s = ex.step(map, pose);
+    if (s.done) break;
+    probed = probed || s.reason.find("probing") != std::string::npos;
+    for (const Point2& w : s.waypoints) crossed = crossed || w.y_m > 2.1;
+    pose = Pose2{s.waypoints.back().x_m, s.waypoints.back().y_m,
+                 s.has_final_heading ? s.final_heading_rad : pose.theta_rad};
+  }
+  EXPECT_EQ(probed, c.probes) << s.reason;
+  EXPECT_EQ(crossed, c.probes) << s.reason;
+}
+
+INSTANTIATE_TEST_SUITE_P(Doors, ProbeTest,
+                         ::testing::Values(ProbeCase{0.6, true},  // a door, unresolved
+                                           ProbeCase{0.25,
+                                                     false}),  // narrower than robot + 2 cells
+                         [](const ::testing::TestParamInfo<ProbeCase>& i) {
+                           return "door_" + std::to_string(int(i.param.door_m * 100)) + "cm";
+                         });
+
+TEST(FrontierVisits, ADoorTheRobotCameThroughStaysOpenWhenItsJambsAreSmearedShut) {
+  // Room A's floor strip y in [0.3, 0.6) is unknown: a frontier behind the robot once it is in B.
+  GlobalMap map = painted(-0.2, -0.2, 4.2, 3.8, [](double x, double y) {
+    if (x < 0.0 || x >= 4.0 || y < 0.0 || y >= 3.6) return CellClass::Occupied;
+    if (y < 0.6 && x < 1.0) return CellClass::Unknown;
+    if (y >= 2.0 && y < 2.1) return std::abs(x - 2.0) < 0.3 ? CellClass::Free : CellClass::Occupied;
+    return CellClass::Free;
+  });
+  ring_alive(map, Pose2{2.0, 1.0, 1.5708});
+  FrontierExplorer ex;
+  for (double y = 1.0; y <= 3.0 + 1e-9; y += 0.1) ex.step(map, Pose2{2.0, y, 1.5708});
+  // The sonar now maps the whole door gap occupied (a cone's smear from both jambs).
+  for (int32_t cx = int32_t(std::floor(1.7 / kCellM)); cx < int32_t(std::ceil(2.3 / kCellM));
+       ++cx) {
+    for (int32_t cy = int32_t(std::floor(2.0 / kCellM)); cy < int32_t(std::ceil(2.1 / kCellM));
+         ++cy) {
+      map.add_logodds(Cell{cx, cy}, 6.0);
+    }
+  }
+  const ExploreStep s = ex.step(map, Pose2{2.0, 3.0, -1.5708});
+  ASSERT_FALSE(s.done) << s.reason;
+  bool back_through = false;
+  for (const Point2& w : s.waypoints) back_through = back_through || w.y_m < 2.0;
+  EXPECT_TRUE(back_through) << s.reason;
+  EXPECT_EQ(s.reason.find("probing"), std::string::npos) << s.reason;
+}
+
+}  // namespace
+}  // namespace hm::mapping
