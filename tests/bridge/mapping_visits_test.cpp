@@ -113,17 +113,22 @@ TEST(FrontierVisits, NoVisitWithoutASonarReading) {
 // Room A (y in [0, 2)) and room B (y in [2.1, 2.9), x in [0.5, 3.5)) known free, unknown beyond,
 // the wall between them at y in [2.0, 2.1) with a gap of door_m centred on x = 2 that the map
 // holds as unknown (the sonar looked through it, and its cone never resolved the jambs).
-GlobalMap unknown_door(double door_m) {
-  return painted(-0.2, -0.2, 4.2, 3.8, [door_m](double x, double y) {
+// phantom_cells Occupied cells side by side (along x, from x = 1.95) sit in the middle of the gap.
+GlobalMap unknown_door(double door_m, int phantom_cells) {
+  return painted(-0.2, -0.2, 4.2, 3.8, [door_m, phantom_cells](double x, double y) {
     if (x < 0.0 || x >= 4.0 || y < 0.0) return CellClass::Occupied;
     if (y < 2.0) return CellClass::Free;
-    if (y < 2.1) return std::abs(x - 2.0) < door_m / 2 ? CellClass::Unknown : CellClass::Occupied;
+    if (y < 2.1) {
+      if (x >= 2.0 - kCellM && x < 2.0 + (phantom_cells - 1) * kCellM) return CellClass::Occupied;
+      return std::abs(x - 2.0) < door_m / 2 ? CellClass::Unknown : CellClass::Occupied;
+    }
     return x >= 0.5 && x < 3.5 && y < 2.9 ? CellClass::Free : CellClass::Unknown;
   });
 }
 
 struct ProbeCase {
   double door_m;
+  int phantom_cells;
   bool probes;
 };
 
@@ -131,7 +136,7 @@ class ProbeTest : public ::testing::TestWithParam<ProbeCase> {};
 
 TEST_P(ProbeTest, ADoorSeenButNotMappedIsTriedWhenTheRobotFits) {
   const ProbeCase c = GetParam();
-  GlobalMap map = unknown_door(c.door_m);
+  GlobalMap map = unknown_door(c.door_m, c.phantom_cells);
   FrontierExplorer ex;
   Pose2 pose{2.0, 0.6, 1.5708};
   bool probed = false;
@@ -149,13 +154,16 @@ TEST_P(ProbeTest, ADoorSeenButNotMappedIsTriedWhenTheRobotFits) {
   EXPECT_EQ(crossed, c.probes) << s.reason;
 }
 
-INSTANTIATE_TEST_SUITE_P(Doors, ProbeTest,
-                         ::testing::Values(ProbeCase{0.6, true},  // a door, unresolved
-                                           ProbeCase{0.25,
-                                                     false}),  // narrower than robot + 2 cells
-                         [](const ::testing::TestParamInfo<ProbeCase>& i) {
-                           return "door_" + std::to_string(int(i.param.door_m * 100)) + "cm";
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Doors, ProbeTest,
+    ::testing::Values(ProbeCase{0.6, 0, true},    // a door, unresolved
+                      ProbeCase{0.25, 0, false},  // narrower than robot + 2 cells
+                      ProbeCase{0.6, 1, true},    // one lone phantom cell in the gap
+                      ProbeCase{0.6, 2, false}),  // two side by side: 0.25 m left each side
+    [](const ::testing::TestParamInfo<ProbeCase>& i) {
+      return "door_" + std::to_string(int(i.param.door_m * 100)) + "cm_" +
+             std::to_string(i.param.phantom_cells) + "_phantom";
+    });
 
 TEST(FrontierVisits, ADoorTheRobotCameThroughStaysOpenWhenItsJambsAreSmearedShut) {
   // Room A's floor strip y in [0.3, 0.6) is unknown: a frontier behind the robot once it is in B.

@@ -168,8 +168,10 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
 }
 
 bool FrontierExplorer::probe_passable(Cell from, Cell to) const {
-  // Along the segment, the width between Occupied cells across it (Unknown passes) must hold the
-  // robot with a cell to spare on each side.
+  // At every point of the segment, every chord through it between Occupied cells (Unknown
+  // passes) must hold the robot with a cell to spare on each side. The shortest chord is the
+  // gap's width whatever the segment's angle: across a corridor, along the wall in a doorway (a
+  // chord across the segment alone leaves a thin wall crossed obliquely through its gap).
   const Point2 a = map_centre(from);
   const Point2 b = map_centre(to);
   const double len = geo::distance_m(a, b);
@@ -178,21 +180,39 @@ bool FrontierExplorer::probe_passable(Cell from, Cell to) const {
   const double uy = (b.y_m - a.y_m) / len;
   const double need_m = 2.0 * (cfg_.robot_radius_m + res_m_);
   const double step = 0.5 * res_m_;
+  // A lone Occupied cell (no Occupied 8-neighbour) does not narrow the gap: in a doorway seen
+  // through sonar noise it is most often a phantom, and if it is real (a table leg) the
+  // firmware's avoidance meets it and the probe is given up like any other.
   auto occupied = [&](double x, double y) {
     const Cell c{static_cast<int32_t>(std::floor(x / res_m_)),
                  static_cast<int32_t>(std::floor(y / res_m_))};
-    return obst_view_.at(c) == CellClass::Occupied;
+    if (obst_view_.at(c) != CellClass::Occupied) return false;
+    for (int32_t dy = -1; dy <= 1; ++dy) {
+      for (int32_t dx = -1; dx <= 1; ++dx) {
+        if ((dx != 0 || dy != 0) &&
+            obst_view_.at(Cell{c.x + dx, c.y + dy}) == CellClass::Occupied) {
+          return true;
+        }
+      }
+    }
+    return false;
   };
+  constexpr int kChords = 8;  // every 22.5 degrees
   for (double d = 0.0; d <= len; d += step) {
     const double px = a.x_m + d * ux;
     const double py = a.y_m + d * uy;
-    double width = 0.0;
-    for (const double side : {1.0, -1.0}) {
-      double e = 0.0;
-      while (e < need_m && !occupied(px - side * e * uy, py + side * e * ux)) e += step;
-      width += e;
+    for (int k = 0; k < kChords; ++k) {
+      const double ang = geo::kPi * k / kChords;
+      const double cx = std::cos(ang);
+      const double cy = std::sin(ang);
+      double width = 0.0;
+      for (const double side : {1.0, -1.0}) {
+        double e = 0.0;
+        while (width + e < need_m && !occupied(px + side * e * cx, py + side * e * cy)) e += step;
+        width += e;
+      }
+      if (width < need_m) return false;
     }
-    if (width < need_m) return false;
   }
   return true;
 }
