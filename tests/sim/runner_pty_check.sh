@@ -25,12 +25,13 @@ if [ "$fail" != 0 ]; then echo "--- sim"; cat "$tmp/sim.err"; echo "--- bridge";
 
 # The same over a faulty line (1e-2 of the bytes dropped, flipped, duplicated or inserted, both
 # ways): the real bridge must link, keep decoding (CRC errors and resyncs counted, valid frames
-# still arriving) and exit cleanly.
-"$sim" --world "$src/host_sim/worlds/lab_arena.yaml" --pty --pty-link "$link" --max-sim-s 8 \
+# still arriving) and exit cleanly. It gets twice the clean line's time: under ASan on a loaded
+# 2-core machine the handshake through 1e-2 faults once took longer than 4 s (not linked).
+"$sim" --world "$src/host_sim/worlds/lab_arena.yaml" --pty --pty-link "$link" --max-sim-s 12 \
   --link-faults 1e-2 --progress-s 0 --out "$tmp/simf" >"$tmp/simf.out" 2>"$tmp/simf.err" &
 sim_pid=$!
 for _ in $(seq 50); do [ -L "$link" ] && break; sleep 0.1; done
-"$bridge" --port "$link" --max-s 4 --out "$tmp/bridgef" --explore none >"$tmp/bridgef.out" 2>"$tmp/bridgef.err"
+"$bridge" --port "$link" --max-s 8 --out "$tmp/bridgef" --explore none >"$tmp/bridgef.out" 2>"$tmp/bridgef.err"
 brc=$?
 wait "$sim_pid"; src_rc=$?
 [ "$brc" = 0 ] || { echo "FAIL: faulty line: bridge exit $brc"; fail=1; }
