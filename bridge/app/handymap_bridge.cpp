@@ -29,6 +29,8 @@
 #include "hm/bridge/live/http_access.hpp"
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/live/report_html.hpp"
+#include "hm/bridge/mapping/export.hpp"
+#include "hm/bridge/mapping/range_log.hpp"
 
 namespace {
 
@@ -84,6 +86,55 @@ struct ImuFeed {
   }
 };
 
+/// --replay-log: a recorded range log (docs/log-format.md) through the sonar model into a map,
+/// exported with a report to out_dir. Returns the program's exit code (2 bad log, 5 export).
+int replay_log(const std::string& path, const std::string& out_dir, double cell_mm) {
+  hm::mapping::RangeLog log;
+  std::string error;
+  if (!hm::mapping::read_range_log(path, log, error)) {
+    log_line("--replay-log: " + error);
+    return 2;
+  }
+  hm::mapping::GlobalMap map(hm::mapping::range_log_map_config(log, cell_mm / 1000.0));
+  log_line("replaying " + std::to_string(log.rows.size()) + " rows of " +
+           std::to_string(log.mounts.size()) + " sonars from " + path);
+  const hm::mapping::RangeLogReplayStats st = hm::mapping::replay_range_log(log, map);
+  nlohmann::ordered_json rep;
+  rep["mode"] = "replay-log";
+  rep["log"] = path;
+  rep["source"] = log.source;
+  rep["frame"] = "the first pose of the log (REP-105 style: map origin = start pose)";
+  rep["cell_mm"] = cell_mm;
+  rep["sonars"] = log.mounts.size();
+  rep["rows"] = st.rows;
+  rep["duration_s"] = log.rows.empty() ? 0.0 : log.rows.back().t_s - log.rows.front().t_s;
+  rep["path_m"] = st.path_m;
+  rep["readings"] = st.readings;
+  rep["echoes"] = st.echoes;
+  rep["no_echoes"] = st.no_echoes;
+  rep["too_short"] = st.too_short;
+  rep["range_limits_m"] = {log.min_range_m, log.max_range_m};
+  int64_t known = 0, occupied = 0;
+  const hm::mapping::ClassGridView v = map.class_view();
+  for (size_t i = 0; i < size_t(v.width) * size_t(v.height); ++i) {
+    known += v.cells[i] != static_cast<uint8_t>(hm::mapping::CellClass::Unknown) ? 1 : 0;
+    occupied += v.cells[i] == static_cast<uint8_t>(hm::mapping::CellClass::Occupied) ? 1 : 0;
+  }
+  rep["known_cells"] = known;
+  rep["occupied_cells"] = occupied;
+  hm::mapping::IoResult r = hm::mapping::export_run(
+      map, out_dir, {hm::mapping::estimated_trajectory(st.trajectory)}, nullptr, rep);
+  if (r.ok) r = hm::live::write_report_html(out_dir, rep);
+  if (!r.ok) {
+    log_line("export: " + r.error);
+    return 5;
+  }
+  log_line("replayed " + std::to_string(st.readings) + " readings (" + std::to_string(st.echoes) +
+           " echoes), " + std::to_string(known) + " cells known; map and report in " + out_dir +
+           "/");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,6 +155,7 @@ int main(int argc, char** argv) {
   std::string http_bind = hm::live::kDefaultBindAddress;
   std::string http_token;
   double http_linger_s = 0.0;
+  std::string replay_log_path;
   app.add_flag("--list-ports", list_ports, "list serial ports with descriptions and exit");
   app.add_option("--port", port, "serial port, e.g. /dev/ttyACM0 (or the simulator's pty link)");
   app.add_option("--baud", baud, "baud rate (8N1)")->capture_default_str();
@@ -143,7 +195,19 @@ int main(int argc, char** argv) {
                  "keep serving the final map this many s after the run (negative = until Ctrl-C)")
       ->needs(http)
       ->capture_default_str();
+  app.add_option("--replay-log", replay_log_path,
+                 "map a recorded range log (docs/log-format.md) without a board: writes the map "
+                 "and report to --out")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
+
+  if (!replay_log_path.empty()) {
+    if (!port.empty()) {
+      log_line("--replay-log and --port exclude each other");
+      return 2;
+    }
+    return replay_log(replay_log_path, out_dir, cell_mm);
+  }
 
   if (list_ports) {
     std::string error;

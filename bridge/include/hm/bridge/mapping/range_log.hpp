@@ -1,0 +1,57 @@
+/// @file
+/// Recorded range logs (docs/log-format.md): a robot's poses and one range per sonar per row, as
+/// the importers in tools/ write them from third-party data, turned into a map by the bridge's
+/// sonar model (handymap-bridge --replay-log). Poses come from the log (exact or estimated by
+/// the recording system); the map is built in the frame of the first pose (REP-105 style).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hm/bridge/mapping/global_map.hpp"
+#include "hm/bridge/mapping/sonar_model.hpp"
+
+namespace hm::mapping {
+
+/// One row: the time, the robot's pose in the log's frame, and one range per sonar.
+struct RangeLogRow {
+  double t_s = 0.0;
+  Pose2 pose;
+  std::vector<double> range_m;  ///< per sonar, metres; NaN = no echo
+};
+
+/// A parsed log.
+struct RangeLog {
+  std::string source;              ///< "# source" header text (may be empty)
+  std::vector<SonarMount> mounts;  ///< robot frame, in column order
+  double min_range_m = 0.02;       ///< readings shorter than this are ignored
+  double max_range_m = 4.0;        ///< readings longer than this count as no echo
+  std::vector<RangeLogRow> rows;   ///< in time order
+};
+
+/// Reads path into out. Returns false with error set to "PATH:LINE: what" on the first problem
+/// (no "# handymap-log 1" first line, a bad header, no sonar, a column count or a number that is
+/// wrong, a time going backwards); out is then left empty.
+bool read_range_log(const std::string& path, RangeLog& out, std::string& error);
+
+/// What replay_range_log did.
+struct RangeLogReplayStats {
+  size_t rows = 0;
+  size_t readings = 0;  ///< integrated (echoes and no-echoes)
+  size_t echoes = 0;
+  size_t no_echoes = 0;            ///< NaN or beyond max_range_m
+  size_t too_short = 0;            ///< below min_range_m, ignored
+  double path_m = 0.0;             ///< distance between consecutive poses
+  std::vector<Point2> trajectory;  ///< the poses in the map frame (first pose = origin)
+};
+
+/// The map configuration for log: resolution_m (> 0) cells, the log's range limits, the default
+/// sonar model otherwise.
+MapConfig range_log_map_config(const RangeLog& log, double resolution_m);
+
+/// Integrates every reading of log into map (made with range_log_map_config) at its row's pose,
+/// expressed relative to the first row's pose, with each sonar's mount and cone.
+RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map);
+
+}  // namespace hm::mapping

@@ -1,0 +1,190 @@
+/// @file
+/// Range logs: reader and replay (format in docs/log-format.md).
+#include "hm/bridge/mapping/range_log.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace hm::mapping {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream in(s);
+  while (std::getline(in, cur, sep)) out.push_back(cur);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+std::string trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  const size_t b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
+}
+
+/// A finite number from all of text; false on anything else.
+bool parse_number(const std::string& text, double& v) {
+  const std::string t = trim(text);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtod(t.c_str(), &end);
+  return errno == 0 && end == t.c_str() + t.size() && std::isfinite(v);
+}
+
+}  // namespace
+
+bool read_range_log(const std::string& path, RangeLog& out, std::string& error) {
+  out = RangeLog{};
+  std::ifstream in(path);
+  if (!in) {
+    error = path + ": cannot open";
+    return false;
+  }
+  RangeLog log;
+  auto fail = [&](size_t line, const std::string& what) {
+    error = path + ":" + std::to_string(line) + ": " + what;
+    return false;
+  };
+  std::string line;
+  size_t n = 0;
+  bool have_columns = false;
+  while (std::getline(in, line)) {
+    ++n;
+    line = trim(line);
+    if (n == 1) {
+      if (line != "# handymap-log 1")
+        return fail(n,
+                    "not a HandyMap range log (first line "
+                    "must be '# handymap-log 1')");
+      continue;
+    }
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      std::istringstream h(line.substr(1));
+      std::string key;
+      h >> key;
+      if (key == "source") {
+        std::getline(h, log.source);
+        log.source = trim(log.source);
+      } else if (key == "sonar") {
+        std::string rest;
+        std::getline(h, rest);
+        std::istringstream f(rest);
+        double x = 0, y = 0, yaw_deg = 0, cone_deg = 0;
+        std::string extra;
+        if (!(f >> x >> y >> yaw_deg >> cone_deg) || (f >> extra) || !(cone_deg > 0.0) ||
+            !(cone_deg < 180.0)) {
+          return fail(n, "sonar line needs: x_m y_m yaw_deg cone_full_deg (0 < cone < 180)");
+        }
+        if (have_columns) return fail(n, "sonar lines must come before the column line");
+        SonarMount m;
+        m.x_m = x;
+        m.y_m = y;
+        m.theta_rad = yaw_deg * geo::kDegToRad;
+        m.half_angle_rad = 0.5 * cone_deg * geo::kDegToRad;
+        log.mounts.push_back(m);
+      } else if (key == "range") {
+        double lo = 0, hi = 0;
+        std::string extra;
+        if (!(h >> lo >> hi) || (h >> extra) || !(lo >= 0.0) || !(hi > lo)) {
+          return fail(n, "range line needs: min_m max_m (0 <= min < max)");
+        }
+        log.min_range_m = lo;
+        log.max_range_m = hi;
+      }  // other comments are kept out of the data
+      continue;
+    }
+    if (!have_columns) {
+      // The column line: t_s,x_m,y_m,theta_rad,r0_m,...
+      const std::vector<std::string> cols = split(line, ',');
+      if (log.mounts.empty()) return fail(n, "no '# sonar' line before the columns");
+      if (cols.size() != 4 + log.mounts.size() || trim(cols[0]) != "t_s" ||
+          trim(cols[1]) != "x_m" || trim(cols[2]) != "y_m" || trim(cols[3]) != "theta_rad") {
+        return fail(n, "column line must be t_s,x_m,y_m,theta_rad and one r<i>_m per sonar (" +
+                           std::to_string(log.mounts.size()) + ")");
+      }
+      have_columns = true;
+      continue;
+    }
+    const std::vector<std::string> cells = split(line, ',');
+    if (cells.size() != 4 + log.mounts.size()) {
+      return fail(n, "expected " + std::to_string(4 + log.mounts.size()) + " fields, got " +
+                         std::to_string(cells.size()));
+    }
+    RangeLogRow row;
+    double v[4];
+    for (int i = 0; i < 4; ++i) {
+      if (!parse_number(cells[size_t(i)], v[i])) {
+        return fail(n, "field " + std::to_string(i + 1) + " ('" + trim(cells[size_t(i)]) +
+                           "') is not a number");
+      }
+    }
+    row.t_s = v[0];
+    row.pose = Pose2{v[1], v[2], v[3]};
+    if (!log.rows.empty() && row.t_s < log.rows.back().t_s) {
+      return fail(n, "time goes backwards");
+    }
+    for (size_t s = 0; s < log.mounts.size(); ++s) {
+      const std::string t = trim(cells[4 + s]);
+      double r = kNaN;
+      if (!t.empty() && t != "nan" && (!parse_number(t, r) || r < 0.0)) {
+        return fail(n, "range of sonar " + std::to_string(s) + " ('" + t +
+                           "') is not a number >= 0, 'nan' or empty (no echo)");
+      }
+      row.range_m.push_back(r);
+    }
+    log.rows.push_back(std::move(row));
+  }
+  if (n == 0) return fail(1, "empty file");
+  if (!have_columns) return fail(n, "no column line");
+  out = std::move(log);
+  return true;
+}
+
+MapConfig range_log_map_config(const RangeLog& log, double resolution_m) {
+  MapConfig cfg;
+  cfg.resolution_m = resolution_m;
+  cfg.sonar.min_range_m = log.min_range_m;
+  cfg.sonar.max_range_m = log.max_range_m;
+  return cfg;
+}
+
+RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map) {
+  RangeLogReplayStats st;
+  if (log.rows.empty()) return st;
+  const Pose2 origin = log.rows.front().pose;
+  Pose2 prev;
+  for (size_t k = 0; k < log.rows.size(); ++k) {
+    const RangeLogRow& row = log.rows[k];
+    const Pose2 pose = geo::relative(origin, row.pose);
+    if (k > 0) st.path_m += std::hypot(pose.x_m - prev.x_m, pose.y_m - prev.y_m);
+    prev = pose;
+    st.trajectory.push_back(Point2{pose.x_m, pose.y_m});
+    ++st.rows;
+    for (size_t s = 0; s < log.mounts.size(); ++s) {
+      const double r = row.range_m[s];
+      const bool echo = std::isfinite(r) && r <= log.max_range_m;
+      if (echo && r < log.min_range_m) {
+        ++st.too_short;
+        continue;
+      }
+      map.integrate_sonar(make_reading(pose, log.mounts[s], echo ? r : 0.0, echo));
+      ++st.readings;
+      st.echoes += echo ? 1 : 0;
+      st.no_echoes += echo ? 0 : 1;
+    }
+  }
+  return st;
+}
+
+}  // namespace hm::mapping
