@@ -58,6 +58,8 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
   std::string line;
   size_t n = 0;
   bool have_columns = false;
+  size_t fields = 0;               // per data row
+  std::vector<size_t> swept_cols;  // sonar index of each pan column
   while (std::getline(in, line)) {
     ++n;
     line = trim(line);
@@ -81,11 +83,16 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
         std::getline(h, rest);
         std::istringstream f(rest);
         double x = 0, y = 0, yaw_deg = 0, cone_deg = 0;
+        std::string flag;
         std::string extra;
-        if (!(f >> x >> y >> yaw_deg >> cone_deg) || (f >> extra) || !(cone_deg > 0.0) ||
-            !(cone_deg < 180.0)) {
-          return fail(n, "sonar line needs: x_m y_m yaw_deg cone_full_deg (0 < cone < 180)");
+        const bool ok = bool(f >> x >> y >> yaw_deg >> cone_deg);
+        if (ok && (f >> flag) && flag != "swept") flag = "?";
+        if (!ok || flag == "?" || (f >> extra) || !(cone_deg > 0.0) || !(cone_deg < 180.0)) {
+          return fail(n,
+                      "sonar line needs: x_m y_m yaw_deg cone_full_deg [swept] (0 < cone < "
+                      "180)");
         }
+        log.swept.push_back(flag == "swept");
         if (have_columns) return fail(n, "sonar lines must come before the column line");
         SonarMount m;
         m.x_m = x;
@@ -108,18 +115,29 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
       // The column line: t_s,x_m,y_m,theta_rad,r0_m,...
       const std::vector<std::string> cols = split(line, ',');
       if (log.mounts.empty()) return fail(n, "no '# sonar' line before the columns");
-      if (cols.size() != 4 + log.mounts.size() || trim(cols[0]) != "t_s" ||
-          trim(cols[1]) != "x_m" || trim(cols[2]) != "y_m" || trim(cols[3]) != "theta_rad") {
-        return fail(n, "column line must be t_s,x_m,y_m,theta_rad and one r<i>_m per sonar (" +
-                           std::to_string(log.mounts.size()) + ")");
+      for (size_t s = 0; s < log.mounts.size(); ++s) {
+        if (log.swept[s]) swept_cols.push_back(s);
+      }
+      fields = 4 + log.mounts.size() + swept_cols.size();
+      bool names_ok = cols.size() == fields && trim(cols[0]) == "t_s" && trim(cols[1]) == "x_m" &&
+                      trim(cols[2]) == "y_m" && trim(cols[3]) == "theta_rad";
+      for (size_t k = 0; names_ok && k < swept_cols.size(); ++k) {
+        names_ok =
+            trim(cols[4 + log.mounts.size() + k]) == "pan" + std::to_string(swept_cols[k]) + "_deg";
+      }
+      if (!names_ok) {
+        return fail(n, "column line must be t_s,x_m,y_m,theta_rad, one r<i>_m per sonar (" +
+                           std::to_string(log.mounts.size()) +
+                           ") and one pan<i>_deg per swept sonar (" +
+                           std::to_string(swept_cols.size()) + ")");
       }
       have_columns = true;
       continue;
     }
     const std::vector<std::string> cells = split(line, ',');
-    if (cells.size() != 4 + log.mounts.size()) {
-      return fail(n, "expected " + std::to_string(4 + log.mounts.size()) + " fields, got " +
-                         std::to_string(cells.size()));
+    if (cells.size() != fields) {
+      return fail(
+          n, "expected " + std::to_string(fields) + " fields, got " + std::to_string(cells.size()));
     }
     RangeLogRow row;
     double v[4];
@@ -142,6 +160,15 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
                            "') is not a number >= 0, 'nan' or empty (no echo)");
       }
       row.range_m.push_back(r);
+    }
+    for (size_t k = 0; k < swept_cols.size(); ++k) {
+      const size_t c = 4 + log.mounts.size() + k;
+      double pan = 0.0;
+      if (!parse_number(cells[c], pan)) {
+        return fail(n, "pan of sonar " + std::to_string(swept_cols[k]) + " ('" + trim(cells[c]) +
+                           "') is not a number");
+      }
+      row.pan_rad.push_back(pan * geo::kDegToRad);
     }
     log.rows.push_back(std::move(row));
   }
@@ -171,14 +198,17 @@ RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map) {
     prev = pose;
     st.trajectory.push_back(Point2{pose.x_m, pose.y_m});
     ++st.rows;
+    size_t pan_k = 0;
     for (size_t s = 0; s < log.mounts.size(); ++s) {
+      SonarMount mount = log.mounts[s];
+      if (log.swept[s]) mount.theta_rad += row.pan_rad[pan_k++];
       const double r = row.range_m[s];
       const bool echo = std::isfinite(r) && r <= log.max_range_m;
       if (echo && r < log.min_range_m) {
         ++st.too_short;
         continue;
       }
-      map.integrate_sonar(make_reading(pose, log.mounts[s], echo ? r : 0.0, echo));
+      map.integrate_sonar(make_reading(pose, mount, echo ? r : 0.0, echo));
       ++st.readings;
       st.echoes += echo ? 1 : 0;
       st.no_echoes += echo ? 0 : 1;

@@ -19,12 +19,14 @@ struct RangeLogRow {
   double t_s = 0.0;
   Pose2 pose;
   std::vector<double> range_m;  ///< per sonar, metres; NaN = no echo
+  std::vector<double> pan_rad;  ///< per swept sonar (in sonar order), radians CCW of its mount
 };
 
 /// A parsed log.
 struct RangeLog {
   std::string source;              ///< "# source" header text (may be empty)
   std::vector<SonarMount> mounts;  ///< robot frame, in column order
+  std::vector<bool> swept;         ///< per sonar: its bearing adds the row's pan angle
   double min_range_m = 0.02;       ///< readings shorter than this are ignored
   double max_range_m = 4.0;        ///< readings longer than this count as no echo
   std::vector<RangeLogRow> rows;   ///< in time order
