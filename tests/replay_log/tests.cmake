@@ -16,3 +16,11 @@ if(TARGET handymap-bridge)
   set_tests_properties(replay_log.gopigo3 PROPERTIES LABELS "bridge;no-asan" TIMEOUT 120
                                                      SKIP_RETURN_CODE 77)
 endif()
+if(TARGET handymap-bridge)
+  add_test(NAME replay_log.bigwheelbot
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/bigwheelbot_check.sh
+                   $<TARGET_FILE:handymap-bridge> ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_SOURCE_DIR}/../shared ${CMAKE_BINARY_DIR}/test-tmp/replay_log_bwb)
+  set_tests_properties(replay_log.bigwheelbot PROPERTIES LABELS "bridge;no-asan" TIMEOUT 180
+                                                         SKIP_RETURN_CODE 77)
+endif()
