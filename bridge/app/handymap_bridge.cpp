@@ -99,29 +99,7 @@ int replay_log(const std::string& path, const std::string& out_dir, double cell_
   log_line("replaying " + std::to_string(log.rows.size()) + " rows of " +
            std::to_string(log.mounts.size()) + " sonars from " + path);
   const hm::mapping::RangeLogReplayStats st = hm::mapping::replay_range_log(log, map);
-  nlohmann::ordered_json rep;
-  rep["mode"] = "replay-log";
-  rep["log"] = path;
-  rep["source"] = log.source;
-  rep["frame"] = "the first pose of the log (REP-105 style: map origin = start pose)";
-  rep["cell_mm"] = cell_mm;
-  rep["sonars"] = log.mounts.size();
-  rep["rows"] = st.rows;
-  rep["duration_s"] = log.rows.empty() ? 0.0 : log.rows.back().t_s - log.rows.front().t_s;
-  rep["path_m"] = st.path_m;
-  rep["readings"] = st.readings;
-  rep["echoes"] = st.echoes;
-  rep["no_echoes"] = st.no_echoes;
-  rep["too_short"] = st.too_short;
-  rep["range_limits_m"] = {log.min_range_m, log.max_range_m};
-  int64_t known = 0, occupied = 0;
-  const hm::mapping::ClassGridView v = map.class_view();
-  for (size_t i = 0; i < size_t(v.width) * size_t(v.height); ++i) {
-    known += v.cells[i] != static_cast<uint8_t>(hm::mapping::CellClass::Unknown) ? 1 : 0;
-    occupied += v.cells[i] == static_cast<uint8_t>(hm::mapping::CellClass::Occupied) ? 1 : 0;
-  }
-  rep["known_cells"] = known;
-  rep["occupied_cells"] = occupied;
+  const nlohmann::ordered_json rep = hm::mapping::range_log_report(path, log, st, map);
   hm::mapping::IoResult r = hm::mapping::export_run(
       map, out_dir, {hm::mapping::estimated_trajectory(st.trajectory)}, nullptr, rep);
   if (r.ok) r = hm::live::write_report_html(out_dir, rep);
@@ -130,7 +108,7 @@ int replay_log(const std::string& path, const std::string& out_dir, double cell_
     return 5;
   }
   log_line("replayed " + std::to_string(st.readings) + " readings (" + std::to_string(st.echoes) +
-           " echoes), " + std::to_string(known) + " cells known; map and report in " + out_dir +
+           " echoes), " + rep["known_cells"].dump() + " cells known; map and report in " + out_dir +
            "/");
   return 0;
 }

@@ -134,6 +134,13 @@ TEST(RangeLog, ReplayMapsInTheFirstPosesFrameAndCountsReadings) {
   EXPECT_EQ(map.cell_class(map.cell_of(0.5, 0.0)), CellClass::Free);
   EXPECT_GT(map.logodds(map.cell_of(1.02, 0.0)), 0.0);
   EXPECT_EQ(map.cell_class(map.cell_of(0.0, 1.0)), CellClass::Unknown);  // nothing seen at +y
+  const auto rep = range_log_report(path, log, st, map);
+  EXPECT_EQ(rep["rows"], 5);
+  EXPECT_EQ(rep["readings"], 4);
+  EXPECT_DOUBLE_EQ(rep["cell_mm"].get<double>(), 50.0);
+  // Three echoes leave the wall cells short of Occupied; the cells before it are Free.
+  EXPECT_GT(rep["known_cells"].get<int64_t>(), 10);
+  EXPECT_EQ(rep["occupied_cells"].get<int64_t>(), 0);
 }
 
 }  // namespace

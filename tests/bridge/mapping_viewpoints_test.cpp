@@ -10,25 +10,12 @@
 #include <string>
 
 #include "hm/bridge/mapping/explorer.hpp"
+#include "painted_map.hpp"
 
 namespace hm::mapping {
 namespace {
 
 constexpr double kRes = 0.05;
-
-// Fills map cells whose centre lies in [x0, x1) x [y0, y1) (m) with class k (Unknown: untouched).
-using Painter = std::function<CellClass(double x_m, double y_m)>;
-
-GlobalMap paint(double x0, double y0, double x1, double y1, const Painter& f) {
-  GlobalMap map;
-  for (int32_t y = int32_t(std::floor(y0 / kRes)); y < int32_t(std::ceil(y1 / kRes)); ++y) {
-    for (int32_t x = int32_t(std::floor(x0 / kRes)); x < int32_t(std::ceil(x1 / kRes)); ++x) {
-      const CellClass k = f((x + 0.5) * kRes, (y + 0.5) * kRes);
-      if (k != CellClass::Unknown) map.add_logodds(Cell{x, y}, k == CellClass::Free ? -3.0 : 3.0);
-    }
-  }
-  return map;
-}
 
 bool in(double v, double lo, double hi) {
   return v >= lo && v < hi;
@@ -59,7 +46,7 @@ class DoorTest : public ::testing::TestWithParam<DoorCase> {};
 
 TEST_P(DoorTest, ViewpointBehindDoor) {
   const DoorCase c = GetParam();
-  GlobalMap map = paint(-0.2, -0.2, 4.2, 3.6, [&](double x, double y) {
+  GlobalMap map = test::painted_map(-0.2, -0.2, 4.2, 3.6, [&](double x, double y) {
     if (x < 0.0 || x >= 4.0 || y < 0.0) return CellClass::Occupied;
     if (y < 2.0) return CellClass::Free;
     if (y < 2.1) return std::abs(x - 2.0) < c.door_m / 2 ? CellClass::Free : CellClass::Occupied;
@@ -101,7 +88,7 @@ INSTANTIATE_TEST_SUITE_P(Mapping, DoorTest,
 // A closed, fully known room [0, 3) x [0, 2) whose top wall has a one-cell leak at x = 1.5; behind
 // it a little fan of free cells (as a stray beam leaves it) with unknown beyond.
 GlobalMap leak_room() {
-  return paint(-0.2, -0.2, 3.2, 3.0, [](double x, double y) {
+  return test::painted_map(-0.2, -0.2, 3.2, 3.0, [](double x, double y) {
     if (x < 0.0 || x >= 3.0 || y < 0.0) return CellClass::Occupied;
     if (y < 2.0) return CellClass::Free;
     if (y < 2.1) return in(x, 1.5, 1.55) ? CellClass::Free : CellClass::Occupied;
@@ -146,7 +133,7 @@ TEST(FrontierExplorer, LeakedFrontierIsNoGoalButIsApproachedBeforeDone) {
 
 // A corridor [0, 8) x [0, 0.8) known free over [x_known0, x_known1), unknown beyond both ends.
 GlobalMap corridor(double x_known0, double x_known1) {
-  return paint(-0.2, -0.2, 8.2, 1.0, [&](double x, double y) {
+  return test::painted_map(-0.2, -0.2, 8.2, 1.0, [&](double x, double y) {
     if (y < 0.0 || y >= 0.8) return CellClass::Occupied;
     return in(x, x_known0, x_known1) ? CellClass::Free : CellClass::Unknown;
   });

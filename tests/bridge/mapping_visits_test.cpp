@@ -9,24 +9,12 @@
 
 #include "hm/bridge/mapping/explorer.hpp"
 #include "hm/bridge/mapping/global_map.hpp"
+#include "painted_map.hpp"
 
 namespace hm::mapping {
 namespace {
 
 constexpr double kCellM = 0.05;  // GlobalMap's default resolution
-
-using CellPainter = std::function<CellClass(double x_m, double y_m)>;
-
-GlobalMap painted(double x0, double y0, double x1, double y1, const CellPainter& f) {
-  GlobalMap map;
-  for (int32_t y = int32_t(std::floor(y0 / kCellM)); y < int32_t(std::ceil(y1 / kCellM)); ++y) {
-    for (int32_t x = int32_t(std::floor(x0 / kCellM)); x < int32_t(std::ceil(x1 / kCellM)); ++x) {
-      const CellClass k = f((x + 0.5) * kCellM, (y + 0.5) * kCellM);
-      if (k != CellClass::Unknown) map.add_logodds(Cell{x, y}, k == CellClass::Free ? -3.0 : 3.0);
-    }
-  }
-  return map;
-}
 
 // One no-echo reading pointing back into known free space: the ring is alive, and the map's
 // classes do not change.
@@ -59,7 +47,7 @@ void drive(GlobalMap& map, const Point2& a, const Point2& b) {
 // A 1.2 m wide corridor along x, closed at x = 0, known free up to x = 2 and unknown beyond
 // (longer than the sonar's range: nothing down it echoes, so a look leaves it unknown).
 GlobalMap long_corridor() {
-  return painted(-0.2, -0.2, 8.0, 1.4, [](double x, double y) {
+  return test::painted_map(-0.2, -0.2, 8.0, 1.4, [](double x, double y) {
     if (x < 0.0 || y < 0.0 || y >= 1.2) return CellClass::Occupied;
     return x < 2.0 ? CellClass::Free : CellClass::Unknown;
   });
@@ -115,7 +103,7 @@ TEST(FrontierVisits, NoVisitWithoutASonarReading) {
 // holds as unknown (the sonar looked through it, and its cone never resolved the jambs).
 // phantom_cells Occupied cells side by side (along x, from x = 1.95) sit in the middle of the gap.
 GlobalMap unknown_door(double door_m, int phantom_cells) {
-  return painted(-0.2, -0.2, 4.2, 3.8, [door_m, phantom_cells](double x, double y) {
+  return test::painted_map(-0.2, -0.2, 4.2, 3.8, [door_m, phantom_cells](double x, double y) {
     if (x < 0.0 || x >= 4.0 || y < 0.0) return CellClass::Occupied;
     if (y < 2.0) return CellClass::Free;
     if (y < 2.1) {
@@ -167,7 +155,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(FrontierVisits, ADoorTheRobotCameThroughStaysOpenWhenItsJambsAreSmearedShut) {
   // Room A's floor strip y in [0.3, 0.6) is unknown: a frontier behind the robot once it is in B.
-  GlobalMap map = painted(-0.2, -0.2, 4.2, 3.8, [](double x, double y) {
+  GlobalMap map = test::painted_map(-0.2, -0.2, 4.2, 3.8, [](double x, double y) {
     if (x < 0.0 || x >= 4.0 || y < 0.0 || y >= 3.6) return CellClass::Occupied;
     if (y < 0.6 && x < 1.0) return CellClass::Unknown;
     if (y >= 2.0 && y < 2.1) return std::abs(x - 2.0) < 0.3 ? CellClass::Free : CellClass::Occupied;

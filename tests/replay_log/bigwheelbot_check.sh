@@ -5,14 +5,7 @@
 # independently there), and each map must hold free space along the path and echoes off it.
 # Usage: bigwheelbot_check.sh BRIDGE SOURCE_DIR SHARED_DIR TMP_DIR
 set -u
-bridge=$1 src=$2 shared=$3 tmp=$4
-data="$shared/cases/external/bigwheelbot-sonar-imu-odom"
-if [ ! -f "$data/PROVENANCE.md" ]; then
-  echo "SKIP: $data not present"
-  exit 77
-fi
-rm -rf "$tmp" && mkdir -p "$tmp"
-fail=0
+. "$(dirname "$0")/common.sh" "$@" bigwheelbot-sonar-imu-odom PROVENANCE.md
 # run rows path_m end_x end_y (PROVENANCE.md, "Sanity numbers")
 while read -r run rows path ex ey; do
   name=$(basename "$run")

@@ -6,15 +6,7 @@
 # which the pan angle's sign decides (the wrong sign scatters the walls; it is checked to).
 # Usage: gopigo3_check.sh BRIDGE SOURCE_DIR SHARED_DIR TMP_DIR
 set -u
-bridge=$1 src=$2 shared=$3 tmp=$4
-data="$shared/cases/external/gopigo3-carl-tof-imu-odom"
-if [ ! -f "$data/gpg3_config.json" ]; then
-  echo "SKIP: $data not present"
-  exit 77
-fi
-rm -rf "$tmp" && mkdir -p "$tmp"
-fail=0
-check() { if [ "$2" = 0 ]; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
+. "$(dirname "$0")/common.sh" "$@" gopigo3-carl-tof-imu-odom gpg3_config.json
 
 python3 "$src/tools/import-log" gopigo3 "$data" "$tmp/gopigo3.csv"
 check "import-log gopigo3" $?

@@ -5,15 +5,7 @@
 # the file and line and leave no output.
 # Usage: udacity_check.sh BRIDGE SOURCE_DIR SHARED_DIR TMP_DIR
 set -u
-bridge=$1 src=$2 shared=$3 tmp=$4
-data="$shared/cases/external/udacity-8sonar-poses"
-if [ ! -f "$data/measurement.txt" ]; then
-  echo "SKIP: $data not present"
-  exit 77
-fi
-rm -rf "$tmp" && mkdir -p "$tmp"
-fail=0
-check() { if [ "$2" = 0 ]; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
+. "$(dirname "$0")/common.sh" "$@" udacity-8sonar-poses measurement.txt
 
 python3 "$src/tools/import-log" udacity "$data" "$tmp/udacity.csv"
 check "import-log udacity" $?

@@ -217,4 +217,33 @@ RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map) {
   return st;
 }
 
+nlohmann::ordered_json range_log_report(const std::string& path, const RangeLog& log,
+                                        const RangeLogReplayStats& st, const GlobalMap& map) {
+  nlohmann::ordered_json rep;
+  rep["mode"] = "replay-log";
+  rep["log"] = path;
+  rep["source"] = log.source;
+  rep["frame"] = "the first pose of the log (REP-105 style: map origin = start pose)";
+  rep["cell_mm"] = std::round(map.resolution_m() * 1e6) / 1e3;  // whole micrometres
+  rep["sonars"] = log.mounts.size();
+  rep["rows"] = st.rows;
+  rep["duration_s"] = log.rows.empty() ? 0.0 : log.rows.back().t_s - log.rows.front().t_s;
+  rep["path_m"] = st.path_m;
+  rep["readings"] = st.readings;
+  rep["echoes"] = st.echoes;
+  rep["no_echoes"] = st.no_echoes;
+  rep["too_short"] = st.too_short;
+  rep["range_limits_m"] = {log.min_range_m, log.max_range_m};
+  int64_t known = 0;
+  int64_t occupied = 0;
+  const ClassGridView v = map.class_view();
+  for (size_t i = 0; i < size_t(v.width) * size_t(v.height); ++i) {
+    known += v.cells[i] != static_cast<uint8_t>(CellClass::Unknown) ? 1 : 0;
+    occupied += v.cells[i] == static_cast<uint8_t>(CellClass::Occupied) ? 1 : 0;
+  }
+  rep["known_cells"] = known;
+  rep["occupied_cells"] = occupied;
+  return rep;
+}
+
 }  // namespace hm::mapping

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "hm/bridge/mapping/global_map.hpp"
 #include "hm/bridge/mapping/sonar_model.hpp"
 
@@ -55,5 +57,10 @@ MapConfig range_log_map_config(const RangeLog& log, double resolution_m);
 /// Integrates every reading of log into map (made with range_log_map_config) at its row's pose,
 /// expressed relative to the first row's pose, with each sonar's mount and cone.
 RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map);
+
+/// report.json of a replay: the log (path, source, frame, sonars, rows, duration, range limits),
+/// what the replay did (st) and the map's resolution, known and occupied cells.
+nlohmann::ordered_json range_log_report(const std::string& path, const RangeLog& log,
+                                        const RangeLogReplayStats& st, const GlobalMap& map);
 
 }  // namespace hm::mapping
