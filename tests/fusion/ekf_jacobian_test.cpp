@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
+#include <vector>
 
 namespace hm::fusion {
 namespace {
@@ -54,6 +58,38 @@ TEST(EkfModel, WrapAngleHandTable) {
                         {7.0, 7.0 - 2.0 * kPi},
                         {-20.0, -20.0 + 6.0 * kPi}};
   for (const Case& c : cases) EXPECT_NEAR(wrap_angle_rad(c.in), c.out, 1e-12) << c.in;
+}
+
+// wrap_rad skips fmod when a + pi is within one turn of zero: the result must be the full
+// formula's to the bit, in that range, at its edges and far outside it.
+TEST(EkfModel, WrapAngleFastPathIsTheFmodFormulaToTheBit) {
+  const auto reference = [](double a) {
+    double r = std::fmod(a + kPi, 2.0 * kPi);
+    if (r < 0.0) r += 2.0 * kPi;
+    return r - kPi;
+  };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<double> inputs = {0.0,
+                                -0.0,
+                                kPi,
+                                -kPi,
+                                3.0 * kPi,
+                                -3.0 * kPi,
+                                1e-300,
+                                -1e-300,
+                                std::nextafter(kPi, 0.0),
+                                std::nextafter(-3.0 * kPi, 0.0),
+                                1e300,
+                                -1e300};
+  for (int i = 0; i < 200000; ++i) inputs.push_back(unit(rng) * std::pow(10.0, 4.0 * unit(rng)));
+  for (double a : inputs) {
+    const double got = wrap_angle_rad(a);
+    const double want = reference(a);
+    EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << a << " -> " << got << " vs " << want;
+  }
+  EXPECT_TRUE(std::isnan(wrap_angle_rad(std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isnan(wrap_angle_rad(std::numeric_limits<double>::quiet_NaN())));
 }
 
 TEST(EkfModel, MotionModelHandComputed) {

@@ -16,8 +16,11 @@ inline constexpr double kRadPerBam = 2.0 * kPi / 65536.0;  ///< one binary-angle
 
 /// Wraps an angle (rad, any finite value) into [-pi, pi). Returns NaN for a non-finite input.
 inline double wrap_rad(double a_rad) {
-  double r = std::fmod(a_rad + kPi, 2.0 * kPi);
-  if (r < 0.0) r += 2.0 * kPi;
+  double r = a_rad + kPi;
+  // fmod is exact and returns r itself for |r| < 2 pi: the common case skips the library call
+  // with the same result to the bit.
+  if (!(std::fabs(r) < kTwoPi)) r = std::fmod(r, kTwoPi);
+  if (r < 0.0) r += kTwoPi;
   return r - kPi;
 }
 
