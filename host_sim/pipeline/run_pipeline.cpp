@@ -250,7 +250,8 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
     if (live) hooks.after_step = [&] { publish_live(false); };
   }
   hooks.progress = [&](double, double busy_s) {
-    std::fprintf(err, "%s\n", progress_line(o, busy_s).c_str());
+    const double c = probe && core != nullptr ? probe->coverage(core->map()) : std::nan("");
+    std::fprintf(err, "%s\n", progress_line(o, busy_s, c).c_str());
   };
   result = run_loop(target, lo, hooks);
   if (stop_is_failure(result.reason)) {

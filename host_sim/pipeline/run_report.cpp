@@ -290,7 +290,7 @@ void print_run_summary(const RunOutcome& o, const nlohmann::ordered_json& full, 
   std::fflush(out);
 }
 
-std::string progress_line(const RunOutcome& o, double busy_wall_s) {
+std::string progress_line(const RunOutcome& o, double busy_wall_s, double coverage) {
   const FirmwareTarget& t = o.target;
   const SimRobot* rb = t.robot();
   const double d =
@@ -301,10 +301,11 @@ std::string progress_line(const RunOutcome& o, double busy_wall_s) {
                         speed_text(ratio(t.now_s(), busy_wall_s)).c_str(), d,
                         t.progress_note(busy_wall_s).c_str());
   if (o.core != nullptr && o.truth != nullptr) {
-    const mapping::AccuracyResult a =
-        mapping::score_map(o.core->map(), *o.truth, mapping::Point2{0.0, 0.0});
+    if (std::isnan(coverage)) {
+      coverage = mapping::score_map(o.core->map(), *o.truth, mapping::Point2{0.0, 0.0}).coverage;
+    }
     n += std::snprintf(buf + n, sizeof(buf) - static_cast<size_t>(n), ", coverage %5.1f %%",
-                       a.coverage * 100.0);
+                       coverage * 100.0);
   }
   if (o.core != nullptr && o.core->explorer() != nullptr) {
     const auto* fe = dynamic_cast<const mapping::FrontierExplorer*>(o.core->explorer());

@@ -37,7 +37,7 @@ double LightSensor::lux(const World& world, const Pose2& robot) const {
     const double cos_off = (ax * dx + ay * dy) / std::sqrt(d2);
     if (cos_off < cos_fov) continue;
     const double horiz = std::hypot(dx, dy);
-    const RayHit h = world.raycast(p.x_m, p.y_m, std::atan2(dy, dx), horiz);
+    const RayHit h = world.raycast(p.x_m, p.y_m, std::atan2(dy, dx), horiz, 1, false);
     if (h.hit && h.range_m < horiz) continue;  // a wall is in the way
     e += l.intensity_cd * cos_off / d2;
   }

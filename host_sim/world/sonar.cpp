@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace hm {
 namespace sim {
@@ -29,23 +30,35 @@ bool SonarModel::geometric_echo(const World& world, const Pose2& sensor, double&
   const int n = std::max(1, config_.rays);
   const double half = 0.5 * config_.cone_full_deg * kDegToRad;
   const double critical = config_.critical_angle_deg * kDegToRad;
-  bool found = false;
+  // The echo is the nearest hit (the first ray of equal ones) whose incidence is within the
+  // critical angle. The rays are traced without normals, then the normals are estimated nearest
+  // first until one passes: the same answer as estimating all, for one or two normals a ping.
+  struct Candidate {
+    double range_m;
+    double ang;
+  };
+  thread_local std::vector<Candidate> hits;  // per thread: no allocation after the first ping
+  hits.clear();
   for (int k = 0; k < n; ++k) {
     const double off = n == 1 ? 0.0 : -half + 2.0 * half * k / (n - 1);
     const double ang = sensor.theta_rad + off;
     const RayHit h = world.raycast(sensor.x_m, sensor.y_m, ang, config_.max_range_m,
-                                   config_.normal_window_cells);
-    if (!h.hit) continue;
-    const double c = -(std::cos(ang) * h.normal_x + std::sin(ang) * h.normal_y);
-    const double inc = std::acos(std::clamp(c, -1.0, 1.0));
-    if (inc > critical) continue;
-    if (!found || h.range_m < range_m) {
-      range_m = h.range_m;
-      incidence_rad = inc;
-      found = true;
-    }
+                                   config_.normal_window_cells, false);
+    if (h.hit) hits.push_back(Candidate{h.range_m, ang});
   }
-  return found;
+  std::stable_sort(hits.begin(), hits.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.range_m < b.range_m; });
+  for (const Candidate& c : hits) {
+    const RayHit h = world.raycast(sensor.x_m, sensor.y_m, c.ang, config_.max_range_m,
+                                   config_.normal_window_cells);
+    const double cs = -(std::cos(c.ang) * h.normal_x + std::sin(c.ang) * h.normal_y);
+    const double inc = std::acos(std::clamp(cs, -1.0, 1.0));
+    if (inc > critical) continue;
+    range_m = h.range_m;
+    incidence_rad = inc;
+    return true;
+  }
+  return false;
 }
 
 SonarReading SonarModel::ping(const World& world, const Pose2& sensor) {

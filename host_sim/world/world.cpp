@@ -150,7 +150,7 @@ bool World::disc_free(double x_m, double y_m, double radius_m) const {
 }
 
 RayHit World::raycast(double x_m, double y_m, double theta_rad, double max_range_m,
-                      int normal_window_cells) const {
+                      int normal_window_cells, bool with_normal) const {
   RayHit out;
   double mx, my;
   world_to_map(x_m, y_m, mx, my);
@@ -191,6 +191,7 @@ RayHit World::raycast(double x_m, double y_m, double theta_rad, double max_range
   out.range_m = t * resolution_m_;
   out.ix = ix;
   out.iy = iy;
+  if (!with_normal) return out;
   // Normal: over a disc of normal_window_cells around the hit point, cells the ray's side can
   // reach pull along +offset, all others (walls and whatever lies behind them) along -offset
   // (see the notes at the end).
@@ -198,8 +199,11 @@ RayHit World::raycast(double x_m, double y_m, double theta_rad, double max_range
   const int k = std::max(1, normal_window_cells);
   const int side = 2 * k + 1;
   const int bx = static_cast<int>(std::floor(hx)) - k, by = static_cast<int>(std::floor(hy)) - k;
-  std::vector<uint8_t> reach(static_cast<size_t>(side * side), 0);
-  std::vector<int> queue;
+  // Scratch kept per thread: a sweep casts thousands of rays, none of which allocates.
+  thread_local std::vector<uint8_t> reach;
+  thread_local std::vector<int> queue;
+  reach.assign(static_cast<size_t>(side * side), 0);
+  queue.clear();
   const int ex = ix + static_cast<int>(face_x) - bx, ey = iy + static_cast<int>(face_y) - by;
   if (ex >= 0 && ey >= 0 && ex < side && ey < side && !is_solid(ex + bx, ey + by)) {
     reach[static_cast<size_t>(ey * side + ex)] = 1;

@@ -60,6 +60,60 @@ TEST(ClearanceField, WithinChamferErrorOfEuclidean) {
   }
 }
 
+// The chamfer passes as the plain per-cell recurrence (the neighbour terms cell by cell, in scan
+// order), for the byte-for-byte check of the blocked implementation.
+std::vector<uint8_t> chamfer_reference(const std::vector<uint8_t>& cells, int32_t w, int32_t h) {
+  std::vector<uint8_t> d(cells.size(), 255);
+  for (size_t i = 0; i < cells.size(); ++i) d[i] = cells[i] == kO ? 0 : 255;
+  auto at = [&](int32_t x, int32_t y) -> uint8_t& { return d[size_t(y * w + x)]; };
+  auto sat = [](uint8_t a, uint32_t b) { return uint8_t(std::min<uint32_t>(255u, a + b)); };
+  for (int32_t y = 0; y < h; ++y) {
+    for (int32_t x = 0; x < w; ++x) {
+      uint8_t v = at(x, y);
+      if (x > 0) v = std::min(v, sat(at(x - 1, y), kStepCost));
+      if (y > 0) {
+        v = std::min(v, sat(at(x, y - 1), kStepCost));
+        if (x > 0) v = std::min(v, sat(at(x - 1, y - 1), kDiagCost));
+        if (x + 1 < w) v = std::min(v, sat(at(x + 1, y - 1), kDiagCost));
+      }
+      at(x, y) = v;
+    }
+  }
+  for (int32_t y = h - 1; y >= 0; --y) {
+    for (int32_t x = w - 1; x >= 0; --x) {
+      uint8_t v = at(x, y);
+      if (x + 1 < w) v = std::min(v, sat(at(x + 1, y), kStepCost));
+      if (y + 1 < h) {
+        v = std::min(v, sat(at(x, y + 1), kStepCost));
+        if (x > 0) v = std::min(v, sat(at(x - 1, y + 1), kDiagCost));
+        if (x + 1 < w) v = std::min(v, sat(at(x + 1, y + 1), kDiagCost));
+      }
+      at(x, y) = v;
+    }
+  }
+  return d;
+}
+
+TEST(ClearanceField, EqualsThePerCellRecurrenceToTheByte) {
+  std::mt19937 rng(5);
+  // Widths around the 16-cell blocks (0, 1, 2 interior cells, one block, a block and a rest, many
+  // blocks) and obstacle densities from one cell to a crowd; far rows and columns saturate.
+  for (int32_t w : {1, 2, 3, 17, 18, 19, 33, 70, 130}) {
+    for (int32_t h : {1, 2, 9, 64}) {
+      for (uint32_t per : {2u, 30u, 400u}) {
+        std::vector<uint8_t> cells(size_t(w * h), kF);
+        for (auto& c : cells) c = rng() % per == 0 ? kO : kF;
+        cells[size_t(rng() % cells.size())] = kO;
+        std::vector<uint8_t> got;
+        clearance_field(ClassGridView{cells.data(), w, h, 0, 0}, got);
+        // The implementation passes over the obstacles' bounding box grown by 255 units; cells
+        // beyond it are 255 in both.
+        EXPECT_EQ(got, chamfer_reference(cells, w, h)) << w << " x " << h << ", 1 in " << per;
+      }
+    }
+  }
+}
+
 // Reference: array Dijkstra with the same integer costs and move rules.
 std::vector<uint32_t> reference(const CostGrid& g, Cell start) {
   const PlannerGrid& p = g.grid;

@@ -20,6 +20,36 @@ inline uint8_t sat_add(uint8_t a, uint32_t b) {
   return static_cast<uint8_t>(std::min<uint32_t>(255u, a + b));
 }
 
+/// One block of relax_from_row: dst[i] = min(dst[i], src[i + 1] + kStepCost, src[i] + kDiagCost,
+/// src[i + 2] + kDiagCost) for i < kBlock (src points one cell before dst's column).
+constexpr size_t kBlock = 16;
+inline void relax_block(uint8_t* __restrict dst, const uint8_t* __restrict src) {
+  for (size_t i = 0; i < kBlock; ++i) {
+    const uint32_t straight = std::min<uint32_t>(255u, uint32_t(src[i + 1]) + kStepCost);
+    const uint32_t diag =
+        std::min<uint32_t>(255u, uint32_t(std::min(src[i], src[i + 2])) + kDiagCost);
+    dst[i] = static_cast<uint8_t>(std::min<uint32_t>(dst[i], std::min(straight, diag)));
+  }
+}
+
+/// row[i] = min(row[i], nb[i] + kStepCost, nb[i -/+ 1] + kDiagCost) for i in [0, n), the diagonal
+/// terms only where the neighbour exists (0 < i, i < n - 1). row and nb are distinct rows.
+void relax_from_row(uint8_t* row, const uint8_t* nb, size_t n) {
+  if (n == 0) return;
+  row[0] = std::min(row[0], sat_add(nb[0], kStepCost));
+  if (n > 1) row[0] = std::min(row[0], sat_add(nb[1], kDiagCost));
+  if (n < 2) return;
+  // Interior cells 1 .. n - 2 have both diagonals: whole blocks, then the rest one by one.
+  size_t i = 1;
+  for (; i + kBlock <= n - 1; i += kBlock) relax_block(row + i, nb + i - 1);
+  for (; i + 1 < n; ++i) {
+    row[i] = std::min(row[i], sat_add(nb[i], kStepCost));
+    row[i] = std::min(row[i], sat_add(std::min(nb[i - 1], nb[i + 1]), kDiagCost));
+  }
+  row[n - 1] = std::min(row[n - 1], sat_add(nb[n - 1], kStepCost));
+  row[n - 1] = std::min(row[n - 1], sat_add(nb[n - 2], kDiagCost));
+}
+
 inline uint32_t units(double cells) {
   return static_cast<uint32_t>(std::lround(cells * kStepCost));
 }
@@ -56,35 +86,22 @@ void clearance_field(const ClassGridView& grid, std::vector<uint8_t>& out) {
   y0 = std::max(0, y0 - reach);
   x1 = std::min(w - 1, x1 + reach);
   y1 = std::min(h - 1, y1 + reach);
-  // Forward pass: west, south-west, south, south-east neighbours (already final for this pass).
+  // Forward pass: south-west, south, south-east (the row below, final for this pass), then west
+  // (this row, left to right). Backward pass: north-west, north, north-east, then east. The
+  // neighbour row's three terms are taken over the whole row first, in blocks the compiler turns
+  // into vector code, then the in-row term as a scan: min is exact, so this is the per-cell
+  // recurrence's result to the byte.
+  const size_t n = size_t(x1 - x0 + 1);
   for (int32_t y = y0; y <= y1; ++y) {
-    uint8_t* row = out.data() + int64_t(y) * w;
-    const uint8_t* below = y > y0 ? row - w : nullptr;
-    for (int32_t x = x0; x <= x1; ++x) {
-      uint8_t d = row[x];
-      if (x > x0) d = std::min(d, sat_add(row[x - 1], kStepCost));
-      if (below != nullptr) {
-        d = std::min(d, sat_add(below[x], kStepCost));
-        if (x > x0) d = std::min(d, sat_add(below[x - 1], kDiagCost));
-        if (x < x1) d = std::min(d, sat_add(below[x + 1], kDiagCost));
-      }
-      row[x] = d;
-    }
+    uint8_t* row = out.data() + int64_t(y) * w + x0;
+    if (y > y0) relax_from_row(row, row - w, n);
+    for (size_t i = 1; i < n; ++i) row[i] = std::min(row[i], sat_add(row[i - 1], kStepCost));
   }
-  // Backward pass: east, north-east, north, north-west.
   for (int32_t y = y1; y >= y0; --y) {
-    uint8_t* row = out.data() + int64_t(y) * w;
-    const uint8_t* above = y < y1 ? row + w : nullptr;
-    for (int32_t x = x1; x >= x0; --x) {
-      uint8_t d = row[x];
-      if (x < x1) d = std::min(d, sat_add(row[x + 1], kStepCost));
-      if (above != nullptr) {
-        d = std::min(d, sat_add(above[x], kStepCost));
-        if (x > x0) d = std::min(d, sat_add(above[x - 1], kDiagCost));
-        if (x < x1) d = std::min(d, sat_add(above[x + 1], kDiagCost));
-      }
-      row[x] = d;
-    }
+    uint8_t* row = out.data() + int64_t(y) * w + x0;
+    if (y < y1) relax_from_row(row, row + w, n);
+    for (size_t i = n - 1; i > 0; --i)
+      row[i - 1] = std::min(row[i - 1], sat_add(row[i], kStepCost));
   }
 }
 

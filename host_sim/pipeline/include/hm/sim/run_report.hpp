@@ -64,7 +64,9 @@ void print_run_summary(const RunOutcome& o, const nlohmann::ordered_json& full, 
 
 /// The progress line: "<program>: t=... s sim, ...x real time, ... m driven" plus the target's
 /// note and, with the bridge, coverage and frontiers left. @p busy_wall_s: wall time in steps, s.
-std::string progress_line(const RunOutcome& o, double busy_wall_s);
+/// @p coverage: the map's coverage when the caller has it (a CoverageProbe's, the same figure in
+/// a fraction of the time); NaN scores the map here.
+std::string progress_line(const RunOutcome& o, double busy_wall_s, double coverage);
 
 /// A speed ratio for humans: two decimals below 10, none above.
 std::string speed_text(double ratio);

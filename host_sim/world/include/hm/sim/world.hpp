@@ -97,9 +97,11 @@ class World {
   bool disc_free(double x_m, double y_m, double radius_m) const;
   /// Cast a ray from (x_m, y_m) along heading theta_rad (world frame) up to max_range_m. The normal
   /// is estimated from the cells within normal_window_cells (>= 1) of the hit point; the map
-  /// border counts as wall. Returns hit = false when nothing solid is within range.
+  /// border counts as wall. Returns hit = false when nothing solid is within range. With
+  /// with_normal false the normal is not estimated (normal_x, normal_y stay 0; the rest is the
+  /// same to the bit), for callers that need only the range or estimate it for a few rays later.
   RayHit raycast(double x_m, double y_m, double theta_rad, double max_range_m,
-                 int normal_window_cells = 5) const;
+                 int normal_window_cells = 5, bool with_normal = true) const;
   /// Number of cells with value kCellOccupied / kCellFree / kCellUnknown.
   size_t count(int16_t value) const;
 
