@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
   double max_s = 0.0;
   double pose_hz = 2.0;
   bool slam = hm::slam::SlamConfig{}.enabled;
+  bool rest_stops = true;
   double cell_mm = 50.0;
   bool keep_running = false;
   int http_port = -1;
@@ -149,6 +150,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--slam", slam, "scan matching against the map and loop closure (on/off)")
+      ->capture_default_str();
+  app.add_option("--rest-stops", rest_stops,
+                 "stop the robot for a gyro-bias rest when the heading error built up since the "
+                 "last rest passes half a cell at 4 m (on/off)")
       ->capture_default_str();
   app.add_option("--cell-mm", cell_mm, "map cell size, mm (should equal the firmware's)")
       ->check(CLI::PositiveNumber)
@@ -266,6 +271,7 @@ int main(int argc, char** argv) {
   cfg.explore = explore;
   cfg.pose_correction_hz = pose_hz;
   cfg.slam.enabled = slam;
+  if (!rest_stops) cfg.rest_heading_budget_rad = 0.0;
   cfg.map.resolution_m = cell_mm / 1000.0;
   cfg.log = log_line;
   hm::link::BridgeCore core(cfg, feed.kind == "none" || feed.kind == "sim" ? nullptr : &feed.queue);

@@ -47,6 +47,7 @@ int open_peers(const RunSettings& s, const RunPlan& p, Peers& peers, std::FILE* 
     bc.stats_log_period_s = 0.0;
     bc.pose_correction_hz = s.pose_hz;
     bc.slam.enabled = s.slam;
+    if (!s.rest_stops) bc.rest_heading_budget_rad = 0.0;
     const std::string program = p.program;
     bc.log = [err, program](const std::string& line) {
       std::fprintf(err, "%s: bridge: %s\n", program.c_str(), line.c_str());

@@ -101,6 +101,7 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
     if (next_reset < resets.size() && t >= resets[next_reset]) {
       ++next_reset;
       overruns_before += app::app_status().loop_overruns;
+      for (const auto& st : fp.strips_never_delivered()) res.in_flight_at_reset.push_back(st);
       r.reset_firmware(m.reset_watchdog);
       fp.on_firmware_reset();
     }
@@ -136,7 +137,13 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
   res.down_watch = fp.down_watch();
   res.strips_sent = fp.strips_sent().size();
   res.strips_delivered = fp.strips_delivered().size();
-  res.strips_never_delivered = fp.strips_never_delivered().size();
+  const auto never_delivered = fp.strips_never_delivered();
+  res.strips_never_delivered = never_delivered.size();
+  for (const auto& st : never_delivered) {
+    if (std::find(res.in_flight_at_reset.begin(), res.in_flight_at_reset.end(), st) ==
+        res.in_flight_at_reset.end())
+      ++res.lost_not_in_flight;
+  }
   res.unsent = fp.strips_never_sent();
   res.strips_never_sent = res.unsent.size();
   res.bridge = core.report_json();

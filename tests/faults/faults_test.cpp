@@ -3,6 +3,8 @@
 // in-process bridge under byte faults at 1e-4 .. 1e-2, bursts, a board reset and a bridge restart.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <map>
 #include <string>
@@ -217,12 +219,29 @@ TEST(FaultMissionTest, ByteFaultsAt1em2NoHangAndCoverage) {
 // into the full queue. The firmware now restarts its window on such a jump and defers scrolls
 // while the queue is full, and the bridge counts strips 0..k-1 missing when a new boot's first
 // strip is k.
-TEST(FaultMissionTest, BoardResetLosesNoEvictedStrip) {
-  FaultMission m = mission(FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3));
-  m.reset_at_s = {30.0};
-  const FaultRunResult r = run_fault_mission(m);
-  EXPECT_GE(bstat(r, "board_resets"), 1u);
-  expect_complete(r, 0.15, true);
+// A board reset loses only the strips that were on the wire (sent, not yet received intact) at
+// that moment: the firmware's queue does not survive a reset (issue 16 is to keep it in .noinit
+// RAM). Every strip evicted before or after is delivered and applied exactly once. Three reset
+// times, since whether a strip is in flight at the reset is a matter of timing.
+TEST(FaultMissionTest, BoardResetLosesOnlyTheStripsInFlight) {
+  for (double at_s : {29.0, 30.0, 32.0}) {
+    FaultMission m = mission(FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3));
+    m.reset_at_s = {at_s};
+    const FaultRunResult r = run_fault_mission(m);
+    EXPECT_GE(bstat(r, "board_resets"), 1u) << at_s;
+    EXPECT_EQ(r.stop_reason, "max-sim-s") << at_s;
+    EXPECT_GT(r.strips_sent, 0u);
+    EXPECT_EQ(r.strips_never_sent, 0u) << at_s;
+    EXPECT_EQ(r.lost_not_in_flight, 0u)
+        << at_s << ": a strip not on the wire at the reset was lost";
+    EXPECT_LE(r.strips_never_delivered, r.in_flight_at_reset.size()) << at_s;
+    EXPECT_EQ(r.bridge_strips_applied_total + r.strips_never_delivered, r.strips_sent)
+        << at_s << ": every strip delivered applied exactly once";
+    EXPECT_EQ(r.loop_overruns, 0);
+    EXPECT_GE(r.coverage, baseline().coverage - 0.15);
+    std::printf("reset at %.1f s: %zu strips sent, %zu in flight at the reset, %zu lost\n", at_s,
+                r.strips_sent, r.in_flight_at_reset.size(), r.strips_never_delivered);
+  }
 }
 
 TEST(FaultMissionTest, BridgeRestartRelinksAndMapsAgain) {

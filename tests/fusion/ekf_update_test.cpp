@@ -200,6 +200,24 @@ TEST(EkfPredict, RestAfterAGyroDriveCorrectsTheHeadingForTheBias) {
   EXPECT_NEAR(ekf.theta_rad(), 0.0, 2e-3);
 }
 
+TEST(EkfUpdate, ResetBiasForgetsItsCorrelations) {
+  Ekf ekf;
+  for (int k = 1; k <= 50; ++k) ekf.predict_gyro(0.02 * k, 0.01, 0.0, 0.0, 0.1, 1e-4);
+  ASSERT_NE(ekf.covariance()(kTheta, kBias), 0.0);  // the gyro as heading input correlates them
+  const Ekf::Vec before = ekf.state();
+  EXPECT_EQ(ekf.reset_bias(0.25, 1e-6), Outcome::Applied);
+  EXPECT_DOUBLE_EQ(ekf.gyro_bias_rad_s(), 0.25);
+  EXPECT_DOUBLE_EQ(ekf.covariance()(kBias, kBias), 1e-6);
+  for (int i = 0; i < kBias; ++i) {
+    EXPECT_EQ(ekf.covariance()(i, kBias), 0.0);
+    EXPECT_EQ(ekf.covariance()(kBias, i), 0.0);
+    EXPECT_EQ(ekf.state()(i), before(i));
+  }
+  EXPECT_EQ(ekf.reset_bias(std::nan(""), 1e-6), Outcome::Invalid);
+  EXPECT_EQ(ekf.reset_bias(0.1, 0.0), Outcome::Invalid);
+  EXPECT_DOUBLE_EQ(ekf.gyro_bias_rad_s(), 0.25);
+}
+
 TEST(EkfUpdate, MagHeadingFromFieldComponents) {
   // North along map +y (pi/2). Robot facing north sees the field straight ahead.
   EXPECT_NEAR(mag_heading_rad(20.0, 0.0, kPi / 2.0), kPi / 2.0, 1e-12);

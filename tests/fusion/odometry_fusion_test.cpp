@@ -3,7 +3,9 @@
 // must not look like motion. Expected values are computed by hand from the setters' contracts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "hm/bridge/fusion/odometry_fusion.hpp"
 
@@ -46,6 +48,90 @@ TEST(OdometryFusion, AMovingRobotLearnsNoBias) {
   EXPECT_EQ(f.rest_intervals(), 0u);
   EXPECT_DOUBLE_EQ(f.ekf().gyro_bias_rad_s(), 0.0);
   EXPECT_NEAR(f.pose().theta_rad, 0.01 * (1.0 - 0.005), 2e-4);  // the gyro turned it
+}
+
+// A robot at rest at start-up (noise-free gyro), driven for 3 s, then stopped: the chassis rocks
+// and coasts below a count, the gyro shows a damped wobble. Its samples scatter, and so does the
+// interval mean, by about the same: a rest test against the scatter accepts such intervals and
+// takes the wobble for bias (whose error the filter then integrates back over the time since the
+// last rest). Against the gyro's noise learnt at start-up it waits for the wobble to die out.
+TEST(OdometryFusion, ARockingStopIsNotTakenForBias) {
+  OdometryFusion f;
+  const auto rate = [](double t) {
+    if (t < 2.0) return 0.0;
+    if (t < 5.0) return 0.3;  // turning
+    const double u = t - 5.0;
+    return 0.05 * std::exp(-u / 0.3) * std::cos(2.0 * 3.14159265358979 * 12.0 * u);
+  };
+  for (int k = 1; k <= 1600; ++k) {
+    const double t = 0.005 * k;
+    f.push_imu(gyro(t, rate(t - 0.0025)));  // each sample: the mean over its period, to O(dt^2)
+  }
+  // True heading at t: the integral of the rate (midpoint rule on the samples' periods).
+  const auto heading_at = [&](double t) {
+    double h = 0.0;
+    for (int k = 1; 0.005 * k <= t + 1e-9; ++k) h += rate(0.005 * k - 0.0025) * 0.005;
+    return h;
+  };
+  int32_t counts = 0;
+  double worst_heading_rad = 0.0;
+  double worst_bias_rad_s = 0.0;
+  for (int i = 0; i <= 79; ++i) {
+    const double t_s = f.sync_clock(100u * static_cast<uint32_t>(i), 0.1 * i);
+    const bool moving = t_s > 2.0 && t_s <= 5.05;
+    if (moving) counts += 5;
+    const double fw_theta = 0.3 * std::clamp(t_s - 2.0, 0.0, 3.0);
+    f.on_odometry(t_s, geo::Pose2{0.0, 0.0, fw_theta}, WheelReport{counts, -counts, !moving});
+    worst_heading_rad =
+        std::max(worst_heading_rad, std::fabs(geo::wrap_rad(f.pose().theta_rad - heading_at(t_s))));
+    worst_bias_rad_s = std::max(worst_bias_rad_s, std::fabs(f.ekf().gyro_bias_rad_s()));
+  }
+  EXPECT_GT(f.rest_intervals(), 20u);  // the start-up rest and the stop once it is still
+  // The wobble (up to 0.05 rad/s) never became bias. Measured: 4e-6 rad/s and 1e-5 rad; the
+  // scatter-based test accepts 16 rocking intervals and reaches 5e-5 rad/s and 4e-4 rad.
+  EXPECT_LT(worst_bias_rad_s, 2e-5);
+  EXPECT_LT(worst_heading_rad, 1e-4);
+}
+
+// The heading error the bias's uncertainty builds up since the last rest: small after the
+// start-up rest, growing while the robot moves, cut back by the next rest.
+TEST(OdometryFusion, HeadingDriftSinceRestGrowsAndARestCutsIt) {
+  OdometryFusion f;
+  for (int k = 1; k <= 12000; ++k) f.push_imu(gyro(0.005 * k, 0.0, 1e-6));
+  int32_t counts = 0;
+  double at_start = 0.0, moved = 0.0;
+  for (int i = 0; i <= 599; ++i) {
+    const double t_s = f.sync_clock(100u * static_cast<uint32_t>(i), 0.1 * i);
+    const bool moving = t_s > 2.0 && t_s <= 52.0;
+    if (moving) counts += 5;
+    f.on_odometry(t_s, geo::Pose2{0.001 * counts, 0.0, 0.0}, WheelReport{counts, counts, !moving});
+    if (i == 20) at_start = f.heading_drift_since_rest_rad(t_s);
+    if (i == 520) moved = f.heading_drift_since_rest_rad(t_s);
+  }
+  EXPECT_GT(moved, 20.0 * at_start);
+  EXPECT_LT(f.heading_drift_since_rest_rad(f.time_s()), 0.1 * moved);
+  // 50 s at the bias's standard deviation of a few 1e-4 rad/s: of the order of 0.01 rad.
+  EXPECT_GT(moved, 1e-3);
+  EXPECT_LT(moved, 0.1);
+}
+
+// A gyro whose zero-rate offset lies far outside the filter's prior (0.5 rad/s: ten sigma): every
+// rest update is gated, so the bias would never be learnt. After a second of gated rests the bias
+// starts over from their mean, and the rests after that are fused.
+TEST(OdometryFusion, ABiasOutsideThePriorIsStartedOver) {
+  OdometryFusion f;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  for (int k = 1; k <= 600; ++k) f.push_imu(gyro(0.005 * k, 0.5 + noise(rng)));
+  for (int i = 0; i <= 29; ++i) {
+    const double t_s = f.sync_clock(100u * static_cast<uint32_t>(i), 0.1 * i);
+    f.on_odometry(t_s, geo::Pose2{}, WheelReport{0, 0, true});
+  }
+  EXPECT_EQ(f.bias_resets(), 1u);
+  EXPECT_GE(f.gyro_gated_intervals(), 10u);
+  EXPECT_GT(f.rest_intervals(), 10u);  // fused once the bias is near
+  EXPECT_NEAR(f.ekf().gyro_bias_rad_s(), 0.5, 1e-3);
+  EXPECT_LT(f.heading_drift_since_rest_rad(f.time_s()), 1e-3);
 }
 
 TEST(OdometryFusion, PongClockReplacesTheLatencyBound) {

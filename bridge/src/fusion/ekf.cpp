@@ -220,6 +220,19 @@ Outcome BasicEkf<N, D>::predict_wheels(double time_s, double d_left_m, double d_
 }
 
 template <int N, bool D>
+Outcome BasicEkf<N, D>::reset_bias(double bias_rad_s, double var_rad2_s2) {
+  if (!std::isfinite(bias_rad_s) || !(var_rad2_s2 > 0.0) || !std::isfinite(var_rad2_s2))
+    return Outcome::Invalid;
+  s_(kBias) = bias_rad_s;
+  for (int i = 0; i < kStateSize; ++i) {
+    P_(i, kBias) = 0.0;
+    P_(kBias, i) = 0.0;
+  }
+  P_(kBias, kBias) = var_rad2_s2;
+  return Outcome::Applied;
+}
+
+template <int N, bool D>
 Outcome BasicEkf<N, D>::count(Meas kind, Outcome o) {
   MeasCounters& c = counters_[static_cast<size_t>(kind)];
   switch (o) {

@@ -58,9 +58,10 @@ void OdometryFusion::on_odometry(double t_s, const geo::Pose2& fw, const WheelRe
     Ekf::Vec s0;
     s0 << fw.x_m, fw.y_m, fw.theta_rad, 0.0, 0.0, 0.0;
     Ekf::Mat p0 = Ekf::Mat::Zero();
-    p0.diagonal() << 1e-6, 1e-6, 1e-6, 1.0, 1.0, 1e-4;
+    p0.diagonal() << 1e-6, 1e-6, 1e-6, 1.0, 1.0, kBiasPriorVar_rad2_s2;
     ekf_.reset(t_s, s0, p0);
     started_ = true;
+    last_rest_s_ = t_s;
   } else if (t_s > ekf_.time_s()) {
     predict(t_s, fw, gyro, quiet);
   }
@@ -85,11 +86,20 @@ void OdometryFusion::predict(double t_s, const geo::Pose2& fw, const GyroWindow&
   // twice; three samples at least, for their scatter). Any other interval, count-free ones
   // included, may hide up to a count of motion: its wheels only bound the motion, and the gyro
   // carries the heading.
+  // A robot that has just stopped still turns a little (it coasts below a count) at a decaying
+  // rate, and the decay inflates the samples' scatter as much as it moves their mean: the two
+  // means are compared with the noise of the gyro at rest instead (rest_noise_var_, learnt from
+  // accepted rests, the first ones at start-up), so that creep cannot widen its own test.
   bool at_rest = false;
   if (quiet && pose_still && prev_quiet_ && gyro.n >= 3 && prev_gyro_.n >= 3) {
     const double diff = gyro.mean_rad_s - prev_gyro_.mean_rad_s;
-    at_rest = diff * diff <= cfg_.ekf.gate_chi2_1dof *
-                                 (gyro.rest_var_mean_rad2_s2 + prev_gyro_.rest_var_mean_rad2_s2);
+    double var_cur = gyro.rest_var_mean_rad2_s2;
+    double var_prev = prev_gyro_.rest_var_mean_rad2_s2;
+    if (rest_noise_n_ > 0) {
+      var_cur = std::min(var_cur, rest_noise_var_);
+      var_prev = std::min(var_prev, rest_noise_var_);
+    }
+    at_rest = diff * diff <= cfg_.ekf.gate_chi2_1dof * (var_cur + var_prev);
   }
   EkfConfig ec = cfg_.ekf;
   if (!at_rest) {
@@ -103,9 +113,33 @@ void OdometryFusion::predict(double t_s, const geo::Pose2& fw, const GyroWindow&
     // The wheels say "no motion" (for certain, see above) and the gyro measures its bias, with
     // the noise its own samples show.
     ekf_.predict_relative(t_s, rel.x_m, rel.y_m, rel.theta_rad);
-    if (ekf_.update_gyro(t_s, gyro.mean_rad_s, gyro.rest_var_mean_rad2_s2) == Outcome::Gated)
+    if (ekf_.update_gyro(t_s, gyro.mean_rad_s, gyro.rest_var_mean_rad2_s2) == Outcome::Gated) {
+      // Standing still and the gyro's mean keeps disagreeing with the bias estimate beyond its
+      // covariance: the estimate is wrong (a start-up bias outside the prior, a bias step), and
+      // gating would keep it wrong for good. After kBiasResetIntervals such intervals in a row
+      // the bias starts over from their mean.
       ++gyro_gated_;
-    ++rest_intervals_;
+      gated_sum_rad_s_ += gyro.mean_rad_s;
+      gated_var_sum_ += gyro.rest_var_mean_rad2_s2;
+      if (++gated_run_ >= kBiasResetIntervals) {
+        const double n = static_cast<double>(gated_run_);
+        ekf_.reset_bias(gated_sum_rad_s_ / n, std::max(gated_var_sum_ / (n * n), 1e-12));
+        ++bias_resets_;
+        gated_run_ = 0;
+        gated_sum_rad_s_ = 0.0;
+        gated_var_sum_ = 0.0;
+        last_rest_s_ = t_s;
+      }
+    } else {
+      last_rest_s_ = t_s;
+      ++rest_intervals_;
+      gated_run_ = 0;
+      gated_sum_rad_s_ = 0.0;
+      gated_var_sum_ = 0.0;
+      // The reference: the mean of the accepted rests' variances (the last 50 weigh most).
+      rest_noise_n_ = std::min<uint32_t>(rest_noise_n_ + 1, 50);
+      rest_noise_var_ += (gyro.rest_var_mean_rad2_s2 - rest_noise_var_) / rest_noise_n_;
+    }
   } else if (gyro.n > 0) {
     // Moving (or maybe moving): the gyro turns the heading, the wheels give the displacement.
     const geo::Pose2 d = drift_turned(rel, t_s - ekf_.time_s(), gyro);
@@ -156,6 +190,12 @@ Outcome OdometryFusion::on_pose_measurement(double t_s, const geo::Pose2& pose,
   if (!started_) return Outcome::Invalid;
   const double gate = gated ? cfg_.ekf.gate_chi2_3dof : std::numeric_limits<double>::infinity();
   return ekf_.update_pose_cov(t_s, pose.x_m, pose.y_m, pose.theta_rad, cov, gate);
+}
+
+double OdometryFusion::heading_drift_since_rest_rad(double now_s) const {
+  if (!started_ || imu_samples_ == 0) return 0.0;
+  const double since_s = std::max(0.0, now_s - last_rest_s_);
+  return since_s * std::sqrt(std::max(0.0, ekf_.covariance()(kBias, kBias)));
 }
 
 void OdometryFusion::on_board_reset() {
@@ -266,3 +306,13 @@ OdometryFusion::GyroWindow OdometryFusion::take_gyro_until(double t_s, bool inte
 //   motion was turned by the sampled fused-minus-firmware heading difference, whose quantisation
 //   flicker the firmware had averaged out (drift_turned). (7) Pose corrections (above, and the
 //   heading dead band in link/pose_corrections.cpp).
+// - Heading drift with real gyros (issue 13, second part): the bias wanders (random walk) and a
+//   rest is the only time it shows, so the heading error grows with the time since the last rest
+//   times the bias's uncertainty (heading_drift_since_rest_rad); the bridge stops the robot for a
+//   rest when that passes its budget (BridgeConfig::rest_heading_budget_rad). Three things made the
+//   rests themselves trustworthy: the two quiet intervals' means are compared with the gyro's noise
+//   at rest learnt from accepted rests, not with their own scatter, which a rocking or coasting
+//   robot inflates as much as it moves the mean; the bias prior is the MPU-9250's zero-rate
+//   tolerance (+-5 deg/s) instead of 0.01 rad/s, which a real offset can exceed; and a bias the
+//   gate keeps rejecting at rest for a second starts over from the rest's mean (a 3.5 sigma offset
+//   had made every rest of a run gated and the pose metres off).

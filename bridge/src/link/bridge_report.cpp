@@ -57,6 +57,9 @@ const LinkStats& BridgeCore::stats() const {
   s.imu_samples = fusion_.imu_samples();
   s.gyro_gated_intervals = fusion_.gyro_gated_intervals();
   s.rest_intervals = fusion_.rest_intervals();
+  s.rest_holds = counters_.rest_holds;
+  s.bias_resets = fusion_.bias_resets();
+  s.readings_repeated_at_rest = counters_.readings_repeated_at_rest;
   return s;
 }
 

@@ -52,6 +52,9 @@ const std::vector<LinkStatField>& link_stat_fields() {
       {"imu_samples", &S::imu_samples, nullptr, nullptr, "", 1.0},
       {"gyro_gated_intervals", &S::gyro_gated_intervals, nullptr, nullptr, "", 1.0},
       {"rest_intervals", &S::rest_intervals, nullptr, nullptr, "", 1.0},
+      {"rest_holds", &S::rest_holds, nullptr, nullptr, "", 1.0},
+      {"bias_resets", &S::bias_resets, nullptr, nullptr, "", 1.0},
+      {"readings_repeated_at_rest", &S::readings_repeated_at_rest, nullptr, nullptr, "", 1.0},
       {"firmware_status_logs", &S::firmware_status_logs, nullptr, nullptr, "", 1.0},
   };
   return kFields;

@@ -130,6 +130,12 @@ class BasicEkf {
   Outcome update_pose_cov(double time_s, double x_m, double y_m, double theta_rad,
                           const Eigen::Matrix3d& cov, double gate_chi2);
 
+  /// Starts the gyro bias state over at bias_rad_s with variance var_rad2_s2 (> 0) and no
+  /// correlation with the rest of the state: for a bias the updates keep rejecting (a start-up
+  /// offset outside the prior, a step). Returns Applied, or Invalid (state unchanged) for a
+  /// non-finite bias or a variance that is not > 0.
+  Outcome reset_bias(double bias_rad_s, double var_rad2_s2);
+
   const Vec& state() const { return s_; }               ///< [x_m, y_m, theta_rad, v, omega, bias]
   const Mat& covariance() const { return P_; }          ///< 6x6, SI units squared
   double time_s() const { return t_s_; }                ///< time of the last predict or reset, s

@@ -94,14 +94,27 @@ class OdometryFusion {
   uint64_t imu_samples() const { return imu_samples_; }
   /// Odometry intervals whose gyro mean failed the gate.
   uint64_t gyro_gated_intervals() const { return gyro_gated_; }
-  /// Odometry intervals fused as at rest (where the gyro bias is learnt).
+  /// Odometry intervals fused as at rest (where the gyro bias is learnt; gated ones not counted).
   uint64_t rest_intervals() const { return rest_intervals_; }
+  /// Heading error (rad, one sigma) the gyro bias's uncertainty builds up between rests: the time
+  /// from the last applied rest update (or the filter's start) to now_s (bridge clock, s) times
+  /// the bias's standard deviation. A rest (a zero-velocity update) learns the bias again and
+  /// cuts it back. 0 before the first odometry and without gyro samples.
+  double heading_drift_since_rest_rad(double now_s) const;
+  /// Times the bias was started over after kBiasResetIntervals rest intervals in a row whose gyro
+  /// mean the filter's gate rejected.
+  uint64_t bias_resets() const { return bias_resets_; }
   /// Samples queued and not yet used.
   size_t imu_pending() const { return imu_.size(); }
   /// True when a queued sample is later than t_s (bridge clock, s).
   bool imu_queued_after(double t_s) const { return !imu_.empty() && imu_.back().time_s > t_s; }
 
  private:
+  /// Prior of the gyro bias at start: an MPU-9250's zero-rate offset is specified to +-5 deg/s
+  /// (0.087 rad/s), so one sigma of 0.05 rad/s; rests at start-up learn it within a second.
+  static constexpr double kBiasPriorVar_rad2_s2 = 0.05 * 0.05;
+  /// Gated rest intervals in a row (1 s at 10 Hz odometry) after which the bias starts over.
+  static constexpr uint32_t kBiasResetIntervals = 10;
   /// Gyro samples of one odometry interval.
   struct GyroWindow {
     uint32_t n = 0;  ///< samples with a part of their period in the window
@@ -140,6 +153,13 @@ class OdometryFusion {
   uint64_t imu_samples_ = 0;
   uint64_t gyro_gated_ = 0;
   uint64_t rest_intervals_ = 0;
+  double last_rest_s_ = 0.0;      ///< time of the last applied rest update (or of the start)
+  double rest_noise_var_ = 0.0;   ///< gyro mean's variance at rest, mean over accepted rests
+  uint32_t rest_noise_n_ = 0;     ///< rests in that mean (capped: it follows a slow change)
+  uint32_t gated_run_ = 0;        ///< rest intervals gated in a row
+  double gated_sum_rad_s_ = 0.0;  ///< their gyro means, summed
+  double gated_var_sum_ = 0.0;    ///< their variances of the mean, summed
+  uint64_t bias_resets_ = 0;
 };
 
 }  // namespace hm::fusion

@@ -57,6 +57,15 @@ struct BridgeConfig {
   double gyro_var_rad2_s2 = 4e-4;  ///< used when an IMU sample carries no variance
   double odom_quantum_rad = 0.02;  ///< heading change of one encoder count (rad)
   double odom_quantum_m = 0.0015;  ///< axle travel of one encoder count (m)
+  /// Rest stops: while the robot explores, it is stopped for a rest (a zero-velocity update that
+  /// learns the gyro bias again) once the heading error the bias's uncertainty has built up since
+  /// the last rest exceeds rest_heading_budget_rad (default: half a 50 mm cell seen at the
+  /// HC-SR04's 4 m; 0 = never stop). A stop lasts until rest_hold_intervals odometry intervals
+  /// were fused as at rest, rest_hold_max_s at most; one that timed out waits rest_retry_s.
+  double rest_heading_budget_rad = 0.5 * 0.05 / 4.0;
+  uint32_t rest_hold_intervals = 10;
+  double rest_hold_max_s = 3.0;
+  double rest_retry_s = 15.0;
   /// Sonar mounts by sensor index, overriding the firmware's SonarMounts message (empty: use the
   /// firmware's; readings are not mapped until it arrives).
   std::vector<mapping::SonarMount> sonar_mounts;
@@ -189,7 +198,21 @@ class BridgeCore final : private LinkHandler {
     uint64_t waypoint_messages = 0;
     uint64_t firmware_status_logs = 0;
     uint64_t scans_without_mounts = 0;
+    uint64_t rest_holds = 0;
+    uint64_t readings_repeated_at_rest = 0;  ///< not mapped: repeats during a rest stop
   };
+  /// A rest stop in progress (see BridgeConfig::rest_heading_budget_rad).
+  struct RestHold {
+    bool active = false;
+    uint8_t resume_mode = 0;      ///< the mode to send back when it ends
+    uint64_t rest_start = 0;      ///< fusion_.rest_intervals() when it began
+    uint64_t rest_target = 0;     ///< fusion_.rest_intervals() that ends it
+    uint32_t sensors_mapped = 0;  ///< sensors (bit = index) mapped since the robot stood still
+    double until_s = 0.0;         ///< it ends by then in any case
+    double next_allowed_s = 0.0;  ///< no new stop before (after one that timed out)
+  };
+  /// Starts or ends a rest stop at now_s; returns true while one is in progress.
+  bool rest_hold(double now_s);
   /// What the firmware's StatusLogs said about its health.
   struct FirmwareHealth {
     uint64_t loop_overruns = 0;         ///< summed over boots
@@ -218,6 +241,7 @@ class BridgeCore final : private LinkHandler {
   bool mode_sent_ = false;
   bool snapshot_requested_ = false;
   bool have_mounts_ = false;
+  RestHold hold_;
   PendingCommand mode_cmd_;  ///< the last Mode
   PendingCommand path_cmd_;  ///< the last Goal or Waypoints
   double next_stats_s_ = 0.0;

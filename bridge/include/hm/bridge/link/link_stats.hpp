@@ -53,8 +53,11 @@ struct LinkStats {
   uint64_t plans = 0;
   uint64_t waypoint_messages = 0;
   uint64_t imu_samples = 0;
-  uint64_t gyro_gated_intervals = 0;  ///< odometry intervals whose gyro mean failed the gate
-  uint64_t rest_intervals = 0;        ///< odometry intervals fused as at rest (bias learnt)
+  uint64_t gyro_gated_intervals = 0;       ///< odometry intervals whose gyro mean failed the gate
+  uint64_t rest_intervals = 0;             ///< odometry intervals fused as at rest (bias learnt)
+  uint64_t rest_holds = 0;                 ///< stops the bridge made for a rest (BridgeConfig)
+  uint64_t bias_resets = 0;                ///< gyro bias started over (rests kept rejecting it)
+  uint64_t readings_repeated_at_rest = 0;  ///< sonar readings not mapped: repeats at a rest stop
   uint64_t firmware_status_logs = 0;
 };
 

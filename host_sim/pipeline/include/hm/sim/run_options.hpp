@@ -59,6 +59,10 @@ inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
       "--no-imu", [&s] { s.imu = false; }, "do not feed the simulated IMU to the bridge");
   app.add_option("--slam", s.slam, "bridge scan matching against its map and loop closure (on/off)")
       ->capture_default_str();
+  app.add_option("--rest-stops", s.rest_stops,
+                 "bridge stops the robot for a gyro-bias rest when the heading error it builds up "
+                 "since the last rest passes half a cell at 4 m (on/off)")
+      ->capture_default_str();
   return h;
 }
 

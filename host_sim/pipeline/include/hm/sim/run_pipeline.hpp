@@ -40,12 +40,13 @@ struct RunSettings {
   double pose_hz = 2.0;          ///< bridge PoseCorrection rate (as handymap-bridge --pose-hz)
   bool imu = true;               ///< feed the simulated IMU to the bridge's EKF
   bool slam = false;             ///< the bridge's scan matching and loop closure (issue 13)
-  bool print_report = true;      ///< print the report summary and the map preview on stdout
-  int http_port = -1;            ///< live view on http_bind:PORT during the run (0 = any free
-                                 ///< port, -1 = none); in-process bridge only
-  std::string http_bind;         ///< live view address ("" = 127.0.0.1); any other needs a token
-  std::string http_token;        ///< its access token ("" = generated where one is needed)
-  double http_linger_s = 0.0;    ///< wall-clock s to keep serving the final map after the run
+  bool rest_stops = true;      ///< the bridge's rest stops (BridgeConfig::rest_heading_budget_rad)
+  bool print_report = true;    ///< print the report summary and the map preview on stdout
+  int http_port = -1;          ///< live view on http_bind:PORT during the run (0 = any free
+                               ///< port, -1 = none); in-process bridge only
+  std::string http_bind;       ///< live view address ("" = 127.0.0.1); any other needs a token
+  std::string http_token;      ///< its access token ("" = generated where one is needed)
+  double http_linger_s = 0.0;  ///< wall-clock s to keep serving the final map after the run
   double realtime_factor = 0.0;  ///< pace the run at this many simulated s per wall-clock s
                                  ///< (0 = as fast as possible); the pty always runs at 1
 };

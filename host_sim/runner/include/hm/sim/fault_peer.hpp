@@ -181,9 +181,14 @@ struct FaultRunResult {
   size_t strips_never_delivered = 0;
   size_t strips_never_sent = 0;  ///< evicted strips the firmware dropped unsent (lost cells)
   std::vector<std::pair<uint32_t, int64_t>> unsent;  ///< their (boot, strip number)
-  uint64_t bridges = 1;                              ///< bridge instances (1 + restarts)
-  nlohmann::ordered_json bridge;                     ///< final BridgeCore::report_json()
-  nlohmann::ordered_json firmware;                   ///< firmware status counters at the end
+  /// Strips sent and not yet delivered intact when a board reset came (boot, strip number):
+  /// the firmware's queue does not survive a reset, so these are the ones a reset can lose.
+  std::vector<std::pair<uint32_t, int64_t>> in_flight_at_reset;
+  /// Strips never delivered that were not in flight at a reset (must be none).
+  size_t lost_not_in_flight = 0;
+  uint64_t bridges = 1;                      ///< bridge instances (1 + restarts)
+  nlohmann::ordered_json bridge;             ///< final BridgeCore::report_json()
+  nlohmann::ordered_json firmware;           ///< firmware status counters at the end
   uint64_t bridge_hellos_total = 0;          ///< Hellos accepted summed over every bridge instance
   uint64_t bridge_strips_applied_total = 0;  ///< strips_applied summed over every bridge instance
   uint16_t loop_overruns = 0;                ///< firmware scheduler overruns (summed over boots)
