@@ -1,6 +1,8 @@
 // Planar EKF: predict from odometry, Joseph-form gated updates. See ekf.hpp / ekf_model.hpp.
 #include "hm/bridge/fusion/ekf.hpp"
 
+#include "ekf_structured.hpp"
+
 #include <Eigen/LU>
 
 #include <cmath>
@@ -25,26 +27,6 @@ void symmetrize(M& P) {
       P(j, i) = v;
     }
   }
-}
-
-/// Copies the lower triangle of the 6 x 6 P onto the upper one, unrolled.
-template <typename M>
-void mirror_lower(M& P) {
-  P(0, 1) = P(1, 0);
-  P(0, 2) = P(2, 0);
-  P(0, 3) = P(3, 0);
-  P(0, 4) = P(4, 0);
-  P(0, 5) = P(5, 0);
-  P(1, 2) = P(2, 1);
-  P(1, 3) = P(3, 1);
-  P(1, 4) = P(4, 1);
-  P(1, 5) = P(5, 1);
-  P(2, 3) = P(3, 2);
-  P(2, 4) = P(4, 2);
-  P(2, 5) = P(5, 2);
-  P(3, 4) = P(4, 3);
-  P(3, 5) = P(5, 3);
-  P(4, 5) = P(5, 4);
 }
 
 bool finite_all(std::initializer_list<double> values) {
@@ -131,77 +113,12 @@ Outcome BasicEkf<N, D>::propagate(double time_s, const OdomIncrement& u, double 
     P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * u.dt_s;
     symmetrize(P_);
   } else {
-    // The same F P F^T + G U G^T with F's structure spelled out, term by term in the dense
-    // product's order (so the result is the same to the bit). F = I except F(x, theta) = a,
-    // F(y, theta) = b, the bias column (0.5 a d, 0.5 b d, d, -, d / dt, 1) when the gyro is the
-    // heading input (d = -dt, else 0) and zero v, omega rows. P is symmetric, so the rows of F P
-    // are the columns P F^T: qx = F_x P, qy = F_y P, qt = F_theta P; F_omega P = (d / dt) P_b,
-    // F_b P = P_b. Then P'(i, j) = F_j . (F_i P) for the lower triangle, mirrored at the end;
-    // G U G^T adds two rank-1 terms over the non-zeros of G's columns (U is diagonal).
     const double mid_rad = s_(kTheta) + 0.5 * u.dtheta_rad;
     const double c = std::cos(mid_rad);
     const double sn = std::sin(mid_rad);
-    const double a = -u.ds_m * sn - u.lateral_m * c;  // F(x, theta)
-    const double b = u.ds_m * c - u.lateral_m * sn;   // F(y, theta)
     const double inv_dt = 1.0 / u.dt_s;
-    const double d = dtheta_dbias_s;  // F(theta, bias) = G(theta, dtheta) * d
-    const double ea = 0.5 * a * d;    // F(x, bias)
-    const double eb = 0.5 * b * d;    // F(y, bias)
-    const double dw = inv_dt * d;     // F(omega, bias)
-    using V6 = Eigen::Matrix<double, kStateSize, 1>;
-    const V6 pb = P_.col(kBias);
-    const V6 qx = (P_.col(kX) + a * P_.col(kTheta)) + ea * pb;
-    const V6 qy = (P_.col(kY) + b * P_.col(kTheta)) + eb * pb;
-    const V6 qt = P_.col(kTheta) + d * pb;
-    const V6 qw = 0.0 + dw * pb.array();  // F_omega P, as the dense loop builds it
-    const auto fx = [&](const V6& q) { return ((0.0 + q(kX)) + q(kTheta) * a) + q(kBias) * ea; };
-    const auto fy = [&](const V6& q) { return ((0.0 + q(kY)) + q(kTheta) * b) + q(kBias) * eb; };
-    const auto ft = [&](const V6& q) { return (0.0 + q(kTheta)) + q(kBias) * d; };
-    const auto fw = [&](const V6& q) { return 0.0 + q(kBias) * dw; };
-    // Column j holds F_j . (F_i P) for the rows i >= j; F_v = 0 gives zeros.
-    P_(kX, kX) = fx(qx);
-    P_(kY, kX) = fx(qy);
-    P_(kTheta, kX) = fx(qt);
-    P_(kV, kX) = 0.0;
-    P_(kOmega, kX) = fx(qw);
-    P_(kBias, kX) = fx(pb);
-    P_(kY, kY) = fy(qy);
-    P_(kTheta, kY) = fy(qt);
-    P_(kV, kY) = 0.0;
-    P_(kOmega, kY) = fy(qw);
-    P_(kBias, kY) = fy(pb);
-    P_(kTheta, kTheta) = ft(qt);
-    P_(kV, kTheta) = 0.0;
-    P_(kOmega, kTheta) = ft(qw);
-    P_(kBias, kTheta) = ft(pb);
-    P_(kV, kV) = 0.0;
-    P_(kOmega, kV) = 0.0;
-    P_(kBias, kV) = 0.0;
-    P_(kOmega, kOmega) = fw(qw);
-    P_(kBias, kOmega) = fw(pb);
-    P_(kBias, kBias) = 0.0 + pb(kBias);
-    // G U G^T: column ds (x, y, v) = (c, sn, 1 / dt), column dtheta (x, y, theta, omega) =
-    // (a / 2, b / 2, 1, 1 / dt); the lower triangle of each rank-1 term.
-    const double ha = 0.5 * a;
-    const double hb = 0.5 * b;
-    P_(kX, kX) += ds_var_m2 * (c * c);
-    P_(kY, kX) += ds_var_m2 * (sn * c);
-    P_(kY, kY) += ds_var_m2 * (sn * sn);
-    P_(kV, kX) += ds_var_m2 * (inv_dt * c);
-    P_(kV, kY) += ds_var_m2 * (inv_dt * sn);
-    P_(kV, kV) += ds_var_m2 * (inv_dt * inv_dt);
-    P_(kX, kX) += dtheta_var_rad2 * (ha * ha);
-    P_(kY, kX) += dtheta_var_rad2 * (hb * ha);
-    P_(kY, kY) += dtheta_var_rad2 * (hb * hb);
-    P_(kTheta, kX) += dtheta_var_rad2 * (1.0 * ha);
-    P_(kTheta, kY) += dtheta_var_rad2 * (1.0 * hb);
-    P_(kTheta, kTheta) += dtheta_var_rad2 * (1.0 * 1.0);
-    P_(kOmega, kX) += dtheta_var_rad2 * (inv_dt * ha);
-    P_(kOmega, kY) += dtheta_var_rad2 * (inv_dt * hb);
-    P_(kOmega, kTheta) += dtheta_var_rad2 * (inv_dt * 1.0);
-    P_(kOmega, kOmega) += dtheta_var_rad2 * (inv_dt * inv_dt);
-    P_(kBias, kBias) += config_.gyro_bias_rw_rad2_s3 * u.dt_s;
-    mirror_lower(P_);
+    structured_covariance_predict(P_, u, c, sn, dtheta_dbias_s, ds_var_m2, dtheta_var_rad2,
+                                  config_.gyro_bias_rw_rad2_s3 * u.dt_s);
     s_(kX) += u.ds_m * c - u.lateral_m * sn;
     s_(kY) += u.ds_m * sn + u.lateral_m * c;
     s_(kTheta) = wrap_angle_rad(s_(kTheta) + u.dtheta_rad);

@@ -172,21 +172,7 @@ void BridgeCore::on_scan(const proto::SonarScan& s) {
     return;
   }
   std::vector<mapping::RangeReading> readings = range_readings(s);
-  if (hold_.active && fusion_.rest_intervals() > hold_.rest_start) {
-    // Standing still for a rest: each sensor's first reading from where the robot stands is
-    // mapped, the ones after it are not. They repeat it, and repeated readings from one pose are
-    // not independent evidence: the map must not depend on how long the robot stood.
-    size_t kept = 0;
-    for (const mapping::RangeReading& r : readings) {
-      const uint32_t bit = r.sensor_index < 32 ? (1u << r.sensor_index) : 0u;
-      if (bit != 0 && (hold_.sensors_mapped & bit) != 0) continue;
-      hold_.sensors_mapped |= bit;
-      readings[kept++] = r;
-    }
-    counters_.readings_repeated_at_rest += readings.size() - kept;
-    readings.resize(kept);
-    if (readings.empty()) return;
-  }
+  if (hold_.active && !keep_first_at_rest(readings)) return;
   const mapping::Pose2 fw = firmware_pose(s.x_mm, s.y_mm, s.heading_bam);
   if (slam_.enabled() && fusion_.started()) {
     counters_.sonar_readings_used +=
@@ -324,34 +310,6 @@ void BridgeCore::plan(double now_s) {
     case mapping::ExploreAction::None:
       break;
   }
-}
-
-bool BridgeCore::rest_hold(double now_s) {
-  if (hold_.active) {
-    const bool rested = fusion_.rest_intervals() >= hold_.rest_target;
-    if (!rested && now_s < hold_.until_s) return true;
-    hold_.active = false;
-    if (!rested) hold_.next_allowed_s = now_s + cfg_.rest_retry_s;
-    send_mode(hold_.resume_mode);
-    if (!exploration_.waypoints().empty()) send_waypoints();
-    return false;
-  }
-  const bool moving_mode = mode_ == static_cast<uint8_t>(proto::RobotMode::Goal) ||
-                           mode_ == static_cast<uint8_t>(proto::RobotMode::Explore);
-  if (cfg_.rest_heading_budget_rad <= 0.0 || !fusion_.started() || !moving_mode ||
-      exploration_.done() || now_s < hold_.next_allowed_s ||
-      fusion_.heading_drift_since_rest_rad(fusion_.time_s()) <= cfg_.rest_heading_budget_rad) {
-    return false;
-  }
-  hold_.active = true;
-  hold_.resume_mode = mode_;
-  hold_.rest_start = fusion_.rest_intervals();
-  hold_.rest_target = hold_.rest_start + cfg_.rest_hold_intervals;
-  hold_.sensors_mapped = 0;
-  hold_.until_s = now_s + cfg_.rest_hold_max_s;
-  ++counters_.rest_holds;
-  send_mode(static_cast<uint8_t>(proto::RobotMode::Idle));
-  return true;
 }
 
 void BridgeCore::resend_unacked(double now_s) {

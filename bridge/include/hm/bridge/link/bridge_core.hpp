@@ -213,6 +213,9 @@ class BridgeCore final : private LinkHandler {
   };
   /// Starts or ends a rest stop at now_s; returns true while one is in progress.
   bool rest_hold(double now_s);
+  /// During a rest stop, once the robot stands still: drops from readings every sensor's reading
+  /// after its first (counted). Returns false when none is left to map.
+  bool keep_first_at_rest(std::vector<mapping::RangeReading>& readings);
   /// What the firmware's StatusLogs said about its health.
   struct FirmwareHealth {
     uint64_t loop_overruns = 0;         ///< summed over boots
