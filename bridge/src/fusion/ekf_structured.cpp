@@ -29,8 +29,8 @@ void mirror_lower(Mat6& P) {
 }  // namespace
 
 void structured_covariance_predict(Mat6& P, const OdomIncrement& u, double c, double sn,
-                                   double dtheta_dbias_s, double ds_var_m2,
-                                   double dtheta_var_rad2, double bias_rw_var_rad2_s2) {
+                                   double dtheta_dbias_s, double ds_var_m2, double dtheta_var_rad2,
+                                   double bias_rw_var_rad2_s2) {
   // The same F P F^T + G U G^T with F's structure spelled out, term by term in the dense
   // product's order (so the result is the same to the bit). F = I except F(x, theta) = a,
   // F(y, theta) = b, the bias column (0.5 a d, 0.5 b d, d, -, d / dt, 1) when the gyro is the

@@ -14,7 +14,7 @@ using Mat6 = StateMat<kStateSize>;
 /// heading input, else 0). P must be exactly symmetric; it stays so. The same values to the bit as
 /// the dense product F * P * F^T + G * U * G^T evaluated term by term.
 void structured_covariance_predict(Mat6& P, const OdomIncrement& u, double c, double sn,
-                                   double dtheta_dbias_s, double ds_var_m2,
-                                   double dtheta_var_rad2, double bias_rw_var_rad2_s2);
+                                   double dtheta_dbias_s, double ds_var_m2, double dtheta_var_rad2,
+                                   double bias_rw_var_rad2_s2);
 
 }  // namespace hm::fusion
