@@ -3,14 +3,32 @@
 /// gyro-bias rest, when to let it go on, and which sonar readings of a stop are mapped.
 #include "hm/bridge/link/bridge_core.hpp"
 
+#include <cstdio>
+#include <string>
+
 namespace hm::link {
+
+namespace {
+
+std::string fixed(double v, int decimals) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+}  // namespace
 
 bool BridgeCore::rest_hold(double now_s) {
   if (hold_.active) {
     const bool rested = fusion_.rest_intervals() >= hold_.rest_target;
     if (!rested && now_s < hold_.until_s) return true;
     hold_.active = false;
-    if (!rested) hold_.next_allowed_s = now_s + cfg_.rest_retry_s;
+    if (!rested) {
+      hold_.next_allowed_s = now_s + cfg_.rest_retry_s;
+      log("rest stop " + std::to_string(counters_.rest_holds) + ": no rest detected in " +
+          fixed(cfg_.rest_hold_max_s, 1) + " s (robot or gyro not still); next try in " +
+          fixed(cfg_.rest_retry_s, 0) + " s");
+    }
     send_mode(hold_.resume_mode);
     if (!exploration_.waypoints().empty()) send_waypoints();
     return false;
@@ -29,6 +47,13 @@ bool BridgeCore::rest_hold(double now_s) {
   hold_.sensors_mapped = 0;
   hold_.until_s = now_s + cfg_.rest_hold_max_s;
   ++counters_.rest_holds;
+  if (counters_.rest_holds == 1) {
+    log("rest stop: the robot stands still for a few seconds to learn the gyro bias (heading "
+        "uncertainty " +
+        fixed(fusion_.heading_drift_since_rest_rad(fusion_.time_s()) * 57.29577951308232, 2) +
+        " deg since the last rest); counted as link.rest_holds in the report, --rest-stops off "
+        "turns them off");
+  }
   send_mode(static_cast<uint8_t>(proto::RobotMode::Idle));
   return true;
 }
