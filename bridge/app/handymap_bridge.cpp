@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--rest-stops", rest_stops,
                  "stop the robot for a gyro-bias rest when the heading error built up since the "
-                 "last rest passes half a cell at 4 m (on/off)")
+                 "last rest passes half a map cell at the sonar's range (on/off)")
       ->capture_default_str();
   app.add_option("--cell-mm", cell_mm, "map cell size, mm (should equal the firmware's)")
       ->check(CLI::PositiveNumber)

@@ -35,9 +35,12 @@ bool BridgeCore::rest_hold(double now_s) {
   }
   const bool moving_mode = mode_ == static_cast<uint8_t>(proto::RobotMode::Goal) ||
                            mode_ == static_cast<uint8_t>(proto::RobotMode::Explore);
-  if (cfg_.rest_heading_budget_rad <= 0.0 || !fusion_.started() || !moving_mode ||
-      exploration_.done() || now_s < hold_.next_allowed_s ||
-      fusion_.heading_drift_since_rest_rad(fusion_.time_s()) <= cfg_.rest_heading_budget_rad) {
+  const double budget_rad = cfg_.rest_heading_budget_rad < 0.0
+                                ? 0.5 * cfg_.map.resolution_m / cfg_.map.sonar.max_range_m
+                                : cfg_.rest_heading_budget_rad;
+  if (budget_rad <= 0.0 || !fusion_.started() || !moving_mode || exploration_.done() ||
+      now_s < hold_.next_allowed_s ||
+      fusion_.heading_drift_since_rest_rad(fusion_.time_s()) <= budget_rad) {
     return false;
   }
   hold_.active = true;

@@ -59,10 +59,11 @@ struct BridgeConfig {
   double odom_quantum_m = 0.0015;  ///< axle travel of one encoder count (m)
   /// Rest stops: while the robot explores, it is stopped for a rest (a zero-velocity update that
   /// learns the gyro bias again) once the heading error the bias's uncertainty has built up since
-  /// the last rest exceeds rest_heading_budget_rad (default: half a 50 mm cell seen at the
-  /// HC-SR04's 4 m; 0 = never stop). A stop lasts until rest_hold_intervals odometry intervals
+  /// the last rest exceeds rest_heading_budget_rad (< 0, the default: the angle of half a map cell
+  /// at the sonar's maximum range, map.resolution_m / 2 / map.sonar.max_range_m, 0.36 deg for
+  /// 50 mm and 4 m; 0 = never stop). A stop lasts until rest_hold_intervals odometry intervals
   /// were fused as at rest, rest_hold_max_s at most; one that timed out waits rest_retry_s.
-  double rest_heading_budget_rad = 0.5 * 0.05 / 4.0;
+  double rest_heading_budget_rad = -1.0;
   uint32_t rest_hold_intervals = 10;
   double rest_hold_max_s = 3.0;
   double rest_retry_s = 15.0;

@@ -61,7 +61,7 @@ inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
       ->capture_default_str();
   app.add_option("--rest-stops", s.rest_stops,
                  "bridge stops the robot for a gyro-bias rest when the heading error it builds up "
-                 "since the last rest passes half a cell at 4 m (on/off)")
+                 "since the last rest passes half a map cell at the sonar's range (on/off)")
       ->capture_default_str();
   return h;
 }
