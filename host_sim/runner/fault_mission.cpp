@@ -101,7 +101,12 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
     if (next_reset < resets.size() && t >= resets[next_reset]) {
       ++next_reset;
       overruns_before += app::app_status().loop_overruns;
-      for (const auto& st : fp.strips_never_delivered()) res.in_flight_at_reset.push_back(st);
+      for (const auto& st : fp.strips_never_delivered()) {
+        // Strips lost at an earlier reset are still undelivered: count each strip once.
+        if (std::find(res.in_flight_at_reset.begin(), res.in_flight_at_reset.end(), st) ==
+            res.in_flight_at_reset.end())
+          res.in_flight_at_reset.push_back(st);
+      }
       r.reset_firmware(m.reset_watchdog);
       fp.on_firmware_reset();
     }

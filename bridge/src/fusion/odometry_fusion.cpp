@@ -86,10 +86,8 @@ void OdometryFusion::predict(double t_s, const geo::Pose2& fw, const GyroWindow&
   // twice; three samples at least, for their scatter). Any other interval, count-free ones
   // included, may hide up to a count of motion: its wheels only bound the motion, and the gyro
   // carries the heading.
-  // A robot that has just stopped still turns a little (it coasts below a count) at a decaying
-  // rate, and the decay inflates the samples' scatter as much as it moves their mean: the two
-  // means are compared with the noise of the gyro at rest instead (rest_noise_var_, learnt from
-  // accepted rests, the first ones at start-up), so that creep cannot widen its own test.
+  // The means are compared with the gyro's noise at rest learnt from accepted rests, not with
+  // their own scatter (see the rationale, heading drift).
   bool at_rest = false;
   if (quiet && pose_still && prev_quiet_ && gyro.n >= 3 && prev_gyro_.n >= 3) {
     const double diff = gyro.mean_rad_s - prev_gyro_.mean_rad_s;
@@ -114,10 +112,7 @@ void OdometryFusion::predict(double t_s, const geo::Pose2& fw, const GyroWindow&
     // the noise its own samples show.
     ekf_.predict_relative(t_s, rel.x_m, rel.y_m, rel.theta_rad);
     if (ekf_.update_gyro(t_s, gyro.mean_rad_s, gyro.rest_var_mean_rad2_s2) == Outcome::Gated) {
-      // Standing still and the gyro's mean keeps disagreeing with the bias estimate beyond its
-      // covariance: the estimate is wrong (a start-up bias outside the prior, a bias step), and
-      // gating would keep it wrong for good. After kBiasResetIntervals such intervals in a row
-      // the bias starts over from their mean.
+      // Gated again and again at rest: the bias estimate is wrong, not the gyro (rationale).
       ++gyro_gated_;
       gated_sum_rad_s_ += gyro.mean_rad_s;
       gated_var_sum_ += gyro.rest_var_mean_rad2_s2;
