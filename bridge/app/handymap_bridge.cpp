@@ -88,14 +88,17 @@ struct ImuFeed {
 
 /// --replay-log: a recorded range log (docs/log-format.md) through the sonar model into a map,
 /// exported with a report to out_dir. Returns the program's exit code (2 bad log, 5 export).
-int replay_log(const std::string& path, const std::string& out_dir, double cell_mm) {
+int replay_log(const std::string& path, const std::string& out_dir, double cell_mm,
+               double sonar_noise_frac) {
   hm::mapping::RangeLog log;
   std::string error;
   if (!hm::mapping::read_range_log(path, log, error)) {
     log_line("--replay-log: " + error);
     return 2;
   }
-  hm::mapping::GlobalMap map(hm::mapping::range_log_map_config(log, cell_mm / 1000.0));
+  hm::mapping::MapConfig map_cfg = hm::mapping::range_log_map_config(log, cell_mm / 1000.0);
+  map_cfg.sonar.range_sigma_frac = sonar_noise_frac;
+  hm::mapping::GlobalMap map(map_cfg);
   log_line("replaying " + std::to_string(log.rows.size()) + " rows of " +
            std::to_string(log.mounts.size()) + " sonars from " + path);
   const hm::mapping::RangeLogReplayStats st = hm::mapping::replay_range_log(log, map);
@@ -129,6 +132,7 @@ int main(int argc, char** argv) {
   bool slam = hm::slam::SlamConfig{}.enabled;
   bool rest_stops = true;
   double cell_mm = 50.0;
+  double sonar_noise_frac = hm::mapping::SonarModelParams{}.range_sigma_frac;
   bool keep_running = false;
   int http_port = -1;
   std::string http_bind = hm::live::kDefaultBindAddress;
@@ -157,6 +161,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--cell-mm", cell_mm, "map cell size, mm (should equal the firmware's)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--sonar-noise", sonar_noise_frac,
+                 "the sonars' random range error per ping, as a fraction of the range (the "
+                 "thesis's HC-SR04: 0.03); the sonar model's range spread")
+      ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
   app.add_flag("--keep-running", keep_running, "keep running after exploration is done");
   auto* http =
@@ -189,7 +198,7 @@ int main(int argc, char** argv) {
       log_line("--replay-log and --port exclude each other");
       return 2;
     }
-    return replay_log(replay_log_path, out_dir, cell_mm);
+    return replay_log(replay_log_path, out_dir, cell_mm, sonar_noise_frac);
   }
 
   if (list_ports) {
@@ -273,6 +282,7 @@ int main(int argc, char** argv) {
   cfg.slam.enabled = slam;
   if (!rest_stops) cfg.rest_heading_budget_rad = 0.0;
   cfg.map.resolution_m = cell_mm / 1000.0;
+  cfg.map.sonar.range_sigma_frac = sonar_noise_frac;
   cfg.log = log_line;
   hm::link::BridgeCore core(cfg, feed.kind == "none" || feed.kind == "sim" ? nullptr : &feed.queue);
 

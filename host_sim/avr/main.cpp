@@ -63,6 +63,7 @@ int run(const AvrSettings& s) {
   plan.world_path = s.world_path;
   plan.world = &*world;
   plan.robot_name = robot.name;
+  plan.sonar_noise_frac = robot.sonar.noise_frac;
   plan.seed = std::to_string(s.seed);
   plan.explore = s.explore;
   plan.cell_mm = s.cell_mm > 0 ? s.cell_mm : sim::firmware_geometry().cell_mm;

@@ -44,6 +44,7 @@ int open_peers(const RunSettings& s, const RunPlan& p, Peers& peers, std::FILE* 
     link::BridgeConfig bc;
     bc.explore = p.explore;
     bc.map.resolution_m = p.cell_mm / 1000.0;
+    if (p.sonar_noise_frac >= 0.0) bc.map.sonar.range_sigma_frac = p.sonar_noise_frac;
     bc.stats_log_period_s = 0.0;
     bc.pose_correction_hz = s.pose_hz;
     bc.slam.enabled = s.slam;
@@ -74,6 +75,11 @@ int open_peers(const RunSettings& s, const RunPlan& p, Peers& peers, std::FILE* 
 void record_run_meta(const RunPlan& p, FirmwareTarget& t) {
   t.set_run_meta("explore", p.explore);
   t.set_run_meta("cell_mm", std::to_string(p.cell_mm));
+  if (p.sonar_noise_frac >= 0.0) {
+    char frac[32];
+    std::snprintf(frac, sizeof(frac), "%.17g", p.sonar_noise_frac);
+    t.set_run_meta("sonar_noise_frac", frac);
+  }
   if (p.link_fault_rate > 0.0) {
     char rate[32];
     std::snprintf(rate, sizeof(rate), "%.17g", p.link_fault_rate);

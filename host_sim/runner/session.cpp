@@ -66,6 +66,8 @@ std::string meta(const SensorLog& log, const char* key) {
 void plan_replay(const SensorLog& log, RunPlan& plan) {
   if (!meta(log, "explore").empty()) plan.explore = meta(log, "explore");
   if (!meta(log, "cell_mm").empty()) plan.cell_mm = std::stoi(meta(log, "cell_mm"));
+  if (!meta(log, "sonar_noise_frac").empty())
+    plan.sonar_noise_frac = std::stod(meta(log, "sonar_noise_frac"));
   const std::string world = meta(log, "world");
   if (plan.world_path.empty() && !world.empty() && std::filesystem::exists(world))
     plan.world_path = world;
@@ -122,6 +124,7 @@ int run_sim_main(const SimSettings& s, std::FILE* out, std::FILE* err) {
     if (const int rc = load_robot_for_firmware(s.robot, kProgram, robot, note, err); rc != kExitOk)
       return rc;
     plan.robot_name = robot.name;
+    plan.sonar_noise_frac = robot.sonar.noise_frac;
     plan.seed = std::to_string(s.seed);
     if (!note.empty()) plan.notes.push_back(note);
   }

@@ -29,6 +29,13 @@ SonarReading reading(double x, double y, double theta, double range, bool echo,
   return r;
 }
 
+// A map whose sonar model expects exact ranges (the pings of these tests have no range noise).
+MapConfig exact_sonar() {
+  MapConfig cfg;
+  cfg.sonar.range_sigma_frac = 0.0;
+  return cfg;
+}
+
 TEST(SonarIntegration, FreeEvidenceOnlyInTheInnerConeAndTheArcSpansIt) {
   GlobalMap map;
   map.integrate_sonar(reading(0.025, 0.025, 0.0, 2.0, true, 0.25));
@@ -122,7 +129,7 @@ TEST(SonarIntegration, NoEchoClearsOnlyTheAxisBand) {
 // free cells in front of it (-3), with the wall known (+4) or itself free. Returns the largest
 // rise of a free cell in front of the wall.
 double free_arc_rise(bool wall_known) {
-  GlobalMap map;
+  GlobalMap map(exact_sonar());
   for (int32_t y = -10; y <= 10; ++y) {
     for (int32_t x = 10; x <= 21; ++x) {
       map.add_logodds(Cell{x, y}, (wall_known && x == 21) ? 4.0 : -3.0);
@@ -180,7 +187,7 @@ class AngledWall : public ::testing::TestWithParam<double> {};
 
 TEST_P(AngledWall, ComesOutAtMostTwoCellsThickWithoutGaps) {
   const LineWall wall{GetParam() * kDeg};
-  GlobalMap map;
+  GlobalMap map(exact_sonar());
   const double tx = std::cos(wall.phi);
   const double ty = std::sin(wall.phi);
   const double normal = std::atan2(wall.ny(), wall.nx());

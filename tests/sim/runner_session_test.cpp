@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 
 #include "hm/sim/robot_config.hpp"
 #include "hm/sim/session.hpp"
@@ -81,6 +82,22 @@ TEST(RunnerSession, ReplayReproducesTheMapBytes) {
   }
   // The replay's firmware + bridge trajectory (estimate and odometry columns) is the original's.
   EXPECT_NE(slurp(b + "/report.json").find("\"mode\": \"replay\""), std::string::npos);
+}
+
+// The bridge's sonar model spreads a reading as widely as the robot's sonar scatters its ranges
+// (the robot YAML's sonar.noise_frac), and says so in report.json.
+TEST(RunnerSession, TheBridgeModelsTheRobotsRangeNoise) {
+  for (const auto& [robot, frac] : {std::pair<const char*, const char*>{"thesis", "0.03"},
+                                    std::pair<const char*, const char*>{"thesis_ideal", "0.0"}}) {
+    const std::string a = out_dir(std::string("noise_") + robot);
+    SimSettings s = short_run(a, 3);
+    s.robot = robot;
+    s.max_sim_s = 2.0;
+    ASSERT_EQ(run(s), kExitOk) << robot;
+    const std::string report = slurp(a + "/report.json");
+    EXPECT_NE(report.find(std::string("\"range_sigma_frac\": ") + frac + ","), std::string::npos)
+        << robot << ": " << report.substr(report.find("\"sonar_model\""), 120);
+  }
 }
 
 TEST(RunnerSession, BadInputsGiveTheDocumentedExitCodes) {

@@ -114,6 +114,10 @@ nlohmann::ordered_json BridgeCore::report_json() const {
               {"pose_applied", ekf.counters(fusion::Meas::Pose).applied},
               {"pose_gated", ekf.counters(fusion::Meas::Pose).gated}};
   j["slam"] = slam_.report_json();
+  const mapping::SonarModelParams& sm = map_.config().sonar;
+  j["sonar_model"] = {{"range_sigma_frac", sm.range_sigma_frac},
+                      {"range_sigma_min_m", sm.range_sigma_min_m},
+                      {"max_range_m", sm.max_range_m}};
   return j;
 }
 

@@ -152,12 +152,15 @@ size_t SonarTable::index(double r_m, double tan_off) const {
 // Range. An occupied cell echoes from its near face, half a cell (projected on the beam) before
 // its centre; the measured range scatters around it with sigma = max(range_sigma_min_m,
 // range_sigma_frac * range). The floor is the fused pose's position error (a few cm with encoders
-// alone), the fraction the sensor's random error: host_sim's thesis preset draws 3 %, a figure
-// that includes calibration (speed of sound) errors common to every reading, so the per-reading
-// model uses 1 %. For a cell at distance z before the measured range, on_arc = exp(-u^2 / 2) with
-// u = (z + h) / sigma is how well the cell explains the range, and before = Phi((z - h) / sigma)
-// (1 - on_arc) the probability that it lies wholly in front of the echoing surface, less the part
-// of it that explains the echo.
+// alone), the fraction the sensor's random error per ping, drawn afresh for every ping (the
+// thesis measured 3 % for the HC-SR04; host_sim draws the robot's sonar.noise_frac, and its
+// in-process bridge is given the same figure). A model narrower than the sensor's scatter reads a
+// ping that came back one sigma long as strong free evidence on the wall that returned it: with
+// the thesis robot a 1 % model left 26 % of the wall cells free against 22 % at 3 % (tools/quality,
+// 17 worlds, seeds 1-3; sonar noise alone: 9.0 % against 6.8 %). For a cell at distance z before
+// the measured range, on_arc = exp(-u^2 / 2) with u = (z + h) / sigma is how well the cell explains
+// the range, and before = Phi((z - h) / sigma) (1 - on_arc) the probability that it lies wholly in
+// front of the echoing surface, less the part of it that explains the echo.
 //
 // Region II (free). P(no echo from c before R | c occupied) = 1 - d before, P(... | c free) = 1,
 // so the increment is log(1 - d before). Free evidence covers the inner part of the cone only

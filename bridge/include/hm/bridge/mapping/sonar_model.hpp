@@ -21,9 +21,10 @@ struct SonarModelParams {
   double min_range_m = 0.02;  ///< readings shorter than this are ignored (HC-SR04 minimum)
   /// Standard deviation of where a reading puts the echoing surface, in metres:
   /// max(range_sigma_min_m, range_sigma_frac * range). The floor covers the fused pose's position
-  /// error (a few cm), the fraction the HC-SR04's random range error (see the notes).
+  /// error (a few cm), the fraction the sonar's random error per ping (the HC-SR04 of the thesis:
+  /// 3 %). handymap-sim takes its robot's sonar.noise_frac, handymap-bridge --sonar-noise.
   double range_sigma_min_m = 0.02;
-  double range_sigma_frac = 0.01;
+  double range_sigma_frac = 0.03;
   double free_prob_min = 0.30;  ///< P(occupied) after one reading of Region II on the axis at
                                 ///< r = 0 (< 0.5); fixes the peak detection probability
   /// Region II covers only |angle from axis| <= free_cone_fraction * half-angle (0, 1]: the cone's

@@ -53,14 +53,17 @@ struct RunSettings {
 
 /// What a program tells the pipeline about its run besides the settings.
 struct RunPlan {
-  std::string program;             ///< message prefix, e.g. "handymap-sim"
-  std::string mode;                ///< report "mode": "sim", "replay", "pty", "avrsim", ...
-  std::string world_path;          ///< report "world"
-  const World* world = nullptr;    ///< ground truth for the map scores (null: none)
-  std::string robot_name;          ///< report "robot"
-  std::string seed;                ///< report "seed"
-  std::string explore;             ///< bridge explorer (replays take the recorded one)
-  int cell_mm = 0;                 ///< bridge map cell, mm
+  std::string program;           ///< message prefix, e.g. "handymap-sim"
+  std::string mode;              ///< report "mode": "sim", "replay", "pty", "avrsim", ...
+  std::string world_path;        ///< report "world"
+  const World* world = nullptr;  ///< ground truth for the map scores (null: none)
+  std::string robot_name;        ///< report "robot"
+  std::string seed;              ///< report "seed"
+  std::string explore;           ///< bridge explorer (replays take the recorded one)
+  int cell_mm = 0;               ///< bridge map cell, mm
+  /// The sonar's random range error per ping as a fraction of the range, for the bridge's sonar
+  /// model (the robot's sonar.noise_frac; negative: the bridge's default).
+  double sonar_noise_frac = -1.0;
   double link_fault_rate = 0.0;    ///< as RunSettings (replays take the recorded one)
   uint64_t fault_seed = 0;         ///< seeds the link faults
   bool replay = false;             ///< the target replays a log: it alone ends the run
