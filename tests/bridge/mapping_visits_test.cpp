@@ -180,5 +180,42 @@ TEST(FrontierVisits, ADoorTheRobotCameThroughStaysOpenWhenItsJambsAreSmearedShut
   EXPECT_EQ(s.reason.find("probing"), std::string::npos) << s.reason;
 }
 
+// Room A (y in [0, 2)) and a deep room B (y in [2.1, 4.0), x in [0.5, 3.5)) behind a 0.4 m door
+// at x = 2 with a lone phantom cell in it, which closes the inflated grid even at the narrow
+// margin. Room B was seen through the door from afar: free, with its far end unknown, more than
+// the view range from anywhere the robot can reach.
+GlobalMap far_room_behind_a_door() {
+  return test::painted_map(-0.2, -0.2, 4.2, 4.6, [](double x, double y) {
+    if (x < 0.0 || x >= 4.0 || y < 0.0 || y >= 4.4) return CellClass::Occupied;
+    if (y < 2.0) return CellClass::Free;
+    if (y < 2.1) {
+      if (x >= 1.95 && x < 2.0 && y < 2.05) return CellClass::Occupied;  // the phantom
+      return x >= 1.8 && x < 2.2 ? CellClass::Free : CellClass::Occupied;
+    }
+    if (x < 0.5 || x >= 3.5) return CellClass::Occupied;
+    return y < 4.0 ? CellClass::Free : CellClass::Unknown;
+  });
+}
+
+TEST(FrontierVisits, ARoomSeenThroughADoorFromAfarIsReachedThroughIt) {
+  GlobalMap map = far_room_behind_a_door();
+  ring_alive(map, Pose2{2.0, 0.6, -1.5708});
+  FrontierExplorer ex;
+  Pose2 pose{2.0, 0.6, 1.5708};
+  bool probed = false;
+  bool crossed = false;
+  ExploreStep s;
+  for (int step = 0; step < 200 && !crossed; ++step) {
+    s = ex.step(map, pose);
+    if (s.done) break;
+    probed = probed || s.reason.find("probing") != std::string::npos;
+    for (const Point2& w : s.waypoints) crossed = crossed || w.y_m > 2.1;
+    pose = Pose2{s.waypoints.back().x_m, s.waypoints.back().y_m,
+                 s.has_final_heading ? s.final_heading_rad : pose.theta_rad};
+  }
+  EXPECT_TRUE(probed) << s.reason;
+  EXPECT_TRUE(crossed) << s.reason;
+}
+
 }  // namespace
 }  // namespace hm::mapping

@@ -74,7 +74,7 @@ ViewGoal FrontierExplorer::plan(Cell robot, const Pose2& pose) {
     return ViewGoal{};
   }
   const int32_t keep_f = has_goal_ && goal_approach_ ? frontier_at(goal_target_) : -1;
-  g = search_->approach(cost_, mem_, res_m_, keep_f, p_hysteresis_cells(),
+  g = search_->approach(cost_, obst_view_, mem_, res_m_, keep_f, p_hysteresis_cells(),
                         [this](Cell from, Cell to) { return probe_passable(from, to); });
   if (g.valid && g.frontier != keep_f) {
     ++summary_.approaches;

@@ -28,6 +28,8 @@ void FrontierExplorer::prepare(GlobalMap& map, const Pose2& pose) {
     vp.turn_cost_m_per_rad = cfg_.turn_cost_m_per_rad;
     vp.hysteresis_m = cfg_.hysteresis_m;
     vp.max_tries = cfg_.max_tries;
+    vp.free_path_cells =
+        std::max(1, static_cast<int32_t>(std::ceil(map.config().sonar.max_range_m / res_m_)));
     search_ = std::make_unique<ViewpointSearch>(vp);
     watch_ =
         ProgressWatch(std::max<int64_t>(1, std::llround(cfg_.min_gain_m2 / (res_m_ * res_m_))));

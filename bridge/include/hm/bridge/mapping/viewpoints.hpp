@@ -51,6 +51,9 @@ struct ViewpointParams {
   double turn_cost_m_per_rad = 0.1;  ///< a turn in place costs this much path per radian
   double hysteresis_m = 0.5;  ///< the current goal is kept unless another scores this much better
   uint8_t max_tries = 2;      ///< a frontier is given up when most of its cells reach this
+  /// approach(): how far (steps) the path through known space from a frontier out of view range
+  /// to a reachable cell may run: the sonar's range (what it mapped was that near the robot).
+  int32_t free_path_cells = 80;
 };
 
 /// Per-frontier outcome of one evaluation.
@@ -120,10 +123,14 @@ class ViewpointSearch {
   /// whose nearest cell is not marked in mem.approached; frontier keep (-1: none) wins unless
   /// another is hysteresis_cells cheaper. A Blocked frontier whose nearest cell was approached
   /// already is still a candidate as a probe (ViewGoal::probe) when its sample is not in
-  /// mem.probed and probe_ok(nearest cell, sample) holds. Invalid when there is none. Completes the
-  /// distance field first.
-  ViewGoal approach(const CostGrid& cost, const ViewMemory& mem, double res_m, int32_t keep,
-                    double hysteresis_cells, const std::function<bool(Cell, Cell)>& probe_ok);
+  /// mem.probed and probe_ok(nearest cell, sample) holds. A sample with no reachable cell within
+  /// view range (a room seen through a door the inflated grid closes) takes the reachable cell
+  /// nearest to it along known space of cls (Free cells and lone Occupied ones, up to
+  /// free_path_cells steps), and its probe target is the farthest cell back along that path that
+  /// probe_ok allows. Invalid when there is none. Completes the distance field first.
+  ViewGoal approach(const CostGrid& cost, const ClassGridView& cls, const ViewMemory& mem,
+                    double res_m, int32_t keep, double hysteresis_cells,
+                    const std::function<bool(Cell, Cell)>& probe_ok);
   /// Outcome per frontier of the last evaluate() (same order as its frontiers).
   const std::vector<FrontierEval>& evals() const { return evals_; }
   /// The distance field of the last evaluate() or approach() (settled as far as it went).
@@ -152,8 +159,14 @@ class ViewpointSearch {
                   const KeepGoal& keep);
 
   ViewpointParams p_;
+  bool through_known(const CostGrid& cost, const ClassGridView& cls, Cell from, int64_t& near_i,
+                     std::vector<Cell>& path);
+
   RayFan fan_;
   DistanceField field_;
+  std::vector<int64_t> parent_;  ///< through_known(): the cell each came from (-1 source, -2 none)
+  std::vector<int64_t> queue_;
+  std::vector<Cell> path_;  ///< through_known(): from the reachable cell back to the frontier
   std::vector<FrontierEval> evals_;
   std::vector<Sample> samples_;
   std::vector<Entry> entries_;
