@@ -117,6 +117,9 @@ void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& trut
   rep["occupied_precision"] = a.occupied_precision;
   rep["walls_as_free"] = a.walls_as_free;
   rep["observable_free_cells"] = a.observable_free;
+  // The free floor the robot could see, m^2: issue 15's time budget is 10 s per square metre.
+  rep["observable_free_m2"] =
+      static_cast<double>(a.observable_free) * truth.resolution_m * truth.resolution_m;
   rep["observable_occupied_cells"] = a.observable_occupied;
   rep["estimated_occupied_cells"] = a.estimated_occupied;
   // The firmware's HIMM map as the bridge assembled it (counts.pgm), by the same metric.

@@ -63,7 +63,7 @@ TEST(RunnerSession, SameSeedSameBytesOtherSeedOtherBytes) {
   for (const char* key :
        {"\"sim_time_s\"", "\"wall_time_s\"", "\"speedup\"", "\"distance_m\"", "\"collisions\"",
         "\"exploration_done\"", "\"coverage\"", "\"accuracy\"", "\"occupied_recall\"",
-        "\"occupied_precision\"", "\"walls_as_free\"", "\"link\""}) {
+        "\"occupied_precision\"", "\"walls_as_free\"", "\"observable_free_m2\"", "\"link\""}) {
     EXPECT_NE(report.find(key), std::string::npos) << key;
   }
 }
