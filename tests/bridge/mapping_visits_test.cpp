@@ -114,6 +114,30 @@ GlobalMap unknown_door(double door_m, int phantom_cells) {
   });
 }
 
+// The explorer stepped from (2.0, 0.6) facing the door at y = 2.0, the robot put on each plan's
+// last waypoint, until a waypoint lies past the door (y > 2.1), it reports done, or 200 plans.
+struct DoorRun {
+  bool probed = false;   ///< some plan was a probe
+  bool crossed = false;  ///< some waypoint lay past the door
+  std::string reason;    ///< the last plan's reason
+};
+
+DoorRun explore_towards_the_door(GlobalMap& map) {
+  FrontierExplorer ex;
+  Pose2 pose{2.0, 0.6, 1.5708};
+  DoorRun r;
+  for (int step = 0; step < 200 && !r.crossed; ++step) {
+    const ExploreStep s = ex.step(map, pose);
+    r.reason = s.reason;
+    if (s.done) break;
+    r.probed = r.probed || s.reason.find("probing") != std::string::npos;
+    for (const Point2& w : s.waypoints) r.crossed = r.crossed || w.y_m > 2.1;
+    pose = Pose2{s.waypoints.back().x_m, s.waypoints.back().y_m,
+                 s.has_final_heading ? s.final_heading_rad : pose.theta_rad};
+  }
+  return r;
+}
+
 struct ProbeCase {
   double door_m;
   int phantom_cells;
@@ -125,21 +149,9 @@ class ProbeTest : public ::testing::TestWithParam<ProbeCase> {};
 TEST_P(ProbeTest, ADoorSeenButNotMappedIsTriedWhenTheRobotFits) {
   const ProbeCase c = GetParam();
   GlobalMap map = unknown_door(c.door_m, c.phantom_cells);
-  FrontierExplorer ex;
-  Pose2 pose{2.0, 0.6, 1.5708};
-  bool probed = false;
-  bool crossed = false;
-  ExploreStep s;
-  for (int step = 0; step < 200 && !s.done && !crossed; ++step) {
-    s = ex.step(map, pose);
-    if (s.done) break;
-    probed = probed || s.reason.find("probing") != std::string::npos;
-    for (const Point2& w : s.waypoints) crossed = crossed || w.y_m > 2.1;
-    pose = Pose2{s.waypoints.back().x_m, s.waypoints.back().y_m,
-                 s.has_final_heading ? s.final_heading_rad : pose.theta_rad};
-  }
-  EXPECT_EQ(probed, c.probes) << s.reason;
-  EXPECT_EQ(crossed, c.probes) << s.reason;
+  const DoorRun r = explore_towards_the_door(map);
+  EXPECT_EQ(r.probed, c.probes) << r.reason;
+  EXPECT_EQ(r.crossed, c.probes) << r.reason;
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -200,21 +212,9 @@ GlobalMap far_room_behind_a_door() {
 TEST(FrontierVisits, ARoomSeenThroughADoorFromAfarIsReachedThroughIt) {
   GlobalMap map = far_room_behind_a_door();
   ring_alive(map, Pose2{2.0, 0.6, -1.5708});
-  FrontierExplorer ex;
-  Pose2 pose{2.0, 0.6, 1.5708};
-  bool probed = false;
-  bool crossed = false;
-  ExploreStep s;
-  for (int step = 0; step < 200 && !crossed; ++step) {
-    s = ex.step(map, pose);
-    if (s.done) break;
-    probed = probed || s.reason.find("probing") != std::string::npos;
-    for (const Point2& w : s.waypoints) crossed = crossed || w.y_m > 2.1;
-    pose = Pose2{s.waypoints.back().x_m, s.waypoints.back().y_m,
-                 s.has_final_heading ? s.final_heading_rad : pose.theta_rad};
-  }
-  EXPECT_TRUE(probed) << s.reason;
-  EXPECT_TRUE(crossed) << s.reason;
+  const DoorRun r = explore_towards_the_door(map);
+  EXPECT_TRUE(r.probed) << r.reason;
+  EXPECT_TRUE(r.crossed) << r.reason;
 }
 
 }  // namespace

@@ -180,22 +180,10 @@ bool FrontierExplorer::probe_passable(Cell from, Cell to) const {
   const double uy = (b.y_m - a.y_m) / len;
   const double need_m = 2.0 * (cfg_.robot_radius_m + res_m_);
   const double step = 0.5 * res_m_;
-  // A lone Occupied cell (no Occupied 8-neighbour) does not narrow the gap: in a doorway seen
-  // through sonar noise it is most often a phantom, and if it is real (a table leg) the
-  // firmware's avoidance meets it and the probe is given up like any other.
+  // Lone Occupied cells do not narrow the gap (solid_occupied, viewpoints.hpp).
   auto occupied = [&](double x, double y) {
-    const Cell c{static_cast<int32_t>(std::floor(x / res_m_)),
-                 static_cast<int32_t>(std::floor(y / res_m_))};
-    if (obst_view_.at(c) != CellClass::Occupied) return false;
-    for (int32_t dy = -1; dy <= 1; ++dy) {
-      for (int32_t dx = -1; dx <= 1; ++dx) {
-        if ((dx != 0 || dy != 0) &&
-            obst_view_.at(Cell{c.x + dx, c.y + dy}) == CellClass::Occupied) {
-          return true;
-        }
-      }
-    }
-    return false;
+    return solid_occupied(obst_view_, Cell{static_cast<int32_t>(std::floor(x / res_m_)),
+                                           static_cast<int32_t>(std::floor(y / res_m_))});
   };
   constexpr int kChords = 8;  // every 22.5 degrees
   for (double d = 0.0; d <= len; d += step) {

@@ -12,9 +12,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// An Occupied cell with an Occupied 8-neighbour: part of a wall, not a lone phantom (the same
-// reading of a gap as FrontierExplorer::probe_passable).
-bool solid(const ClassGridView& cls, Cell c) {
+}  // namespace
+
+bool solid_occupied(const ClassGridView& cls, Cell c) {
   if (cls.at(c) != CellClass::Occupied) return false;
   for (int32_t dy = -1; dy <= 1; ++dy) {
     for (int32_t dx = -1; dx <= 1; ++dx) {
@@ -25,8 +25,6 @@ bool solid(const ClassGridView& cls, Cell c) {
   }
   return false;
 }
-
-}  // namespace
 
 bool ViewpointSearch::through_known(const CostGrid& cost, const ClassGridView& cls, Cell from,
                                     int64_t& near_i, std::vector<Cell>& path) {
@@ -63,7 +61,7 @@ bool ViewpointSearch::through_known(const CostGrid& cost, const ClassGridView& c
         if (parent_[size_t(j)] != -2) continue;
         const Cell c{pg.origin_x + nx, pg.origin_y + ny};
         const CellClass k = cls.at(c);
-        if (k == CellClass::Unknown || solid(cls, c)) continue;
+        if (k == CellClass::Unknown || solid_occupied(cls, c)) continue;
         parent_[size_t(j)] = i;
         queue_.push_back(j);
         if (field_.cost(j) != kUnreached) {
@@ -120,17 +118,16 @@ ViewGoal ViewpointSearch::approach(const CostGrid& cost, const ClassGridView& cl
       }
     }
     Cell target = s.cell;
+    bool passable = false;  // known only for a target on the path through known space
     if (near_i < 0) {
       // Out of view range of every reachable cell: seen through a gap from further away. The
       // path back through known space finds the gap; the probe goes as far along it as is
       // straight and passable (once through, the trodden line keeps the gap open).
       if (!through_known(cost, cls, s.cell, near_i, path_)) continue;
       target = path_.front();
-      for (size_t k = path_.size() - 1; k > 0; k = k > 4 ? k - 4 : 0) {
-        if (probe_ok(path_.front(), path_[k])) {
-          target = path_[k];
-          break;
-        }
+      for (size_t k = path_.size() - 1; k > 0 && !passable; k = k > 4 ? k - 4 : 0) {
+        passable = probe_ok(path_.front(), path_[k]);
+        if (passable) target = path_[k];
       }
     }
     const Cell near_cell{pg.origin_x + int32_t(near_i % pg.width),
@@ -138,7 +135,7 @@ ViewGoal ViewpointSearch::approach(const CostGrid& cost, const ClassGridView& cl
     // A Blocked frontier is in sight through a gap the inflated grid closes: from its nearest
     // place the robot may try the gap itself (the firmware's avoidance sees the real one).
     const bool probe = ev.state == FrontierState::Blocked && target != near_cell &&
-                       mem.probed.get(target) == 0 && probe_ok(near_cell, target);
+                       mem.probed.get(target) == 0 && (passable || probe_ok(near_cell, target));
     if (mem.approached.at(near_i) != 0) {
       ev.approached = true;  // the robot has been there (or tried to go there) already
       if (!probe) continue;

@@ -35,6 +35,12 @@ enum class FrontierState : uint8_t {
 /// "looked_at", "given_up", "shallow", "small").
 const char* state_name(FrontierState s);
 
+/// True when global cell c of cls is Occupied with an Occupied 8-neighbour: part of a wall or an
+/// obstacle. A lone Occupied cell does not narrow a gap for a probe (in a doorway seen through
+/// sonar noise it is most often a phantom; a real one, a table leg, meets the firmware's
+/// avoidance).
+bool solid_occupied(const ClassGridView& cls, Cell c);
+
 /// Viewpoint search parameters (distances in cells unless the name says otherwise).
 struct ViewpointParams {
   double view_range_cells = 20.0;  ///< farthest useful look
