@@ -10,11 +10,15 @@ if(TARGET handymap-sim)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/fusion_noise_free_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/fusion_noise_free)
   set_tests_properties(sim.fusion_noise_free PROPERTIES LABELS sim TIMEOUT 120)
-  # Rest stops against gyro bias drift (issue 13): maze, thesis robot, seed 4, 600 s off and on (84 of 102 suite runs have a lower heading error with the stops; tools/quality --extra="--rest-stops off").
+  # Rest stops against gyro bias drift (issue 13): apartment, thesis robot, seeds 4-6, 600 s off
+  # and on (tools/quality --extra="--rest-stops off" compares the whole suite).
+  # This and the exploration runs below are whole-system simulations of up to 1800 s: the Release
+  # pass runs them; under ASan (tools/test.sh) they would add a minute and reach no code that the
+  # unit suites and hm_sim_tests' short sessions do not, so they carry no-asan.
   add_test(NAME sim.rest_stops
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/rest_stops_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/rest_stops)
-  set_tests_properties(sim.rest_stops PROPERTIES LABELS sim TIMEOUT 240)
+  set_tests_properties(sim.rest_stops PROPERTIES LABELS "sim;no-asan" TIMEOUT 240)
   # Issue 15: exploration through a 0.6 m door must not end "done" with the second room unknown
   # (coverage >= 0.95, done, 0 collisions; about 25 s in the Debug build). It failed before the
   # firmware's VFH smoothing went from l = 5 to l = 2 (done at 501 s, coverage 0.673).
@@ -29,7 +33,7 @@ if(TARGET handymap-sim)
     add_test(NAME sim.explore_${name}
              COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/explore_check.sh $<TARGET_FILE:handymap-sim>
                      ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/explore_${name} ${args})
-    set_tests_properties(sim.explore_${name} PROPERTIES LABELS "sim;explore" TIMEOUT 180)
+    set_tests_properties(sim.explore_${name} PROPERTIES LABELS "sim;explore;no-asan" TIMEOUT 180)
   endforeach()
   if(TARGET handymap-bridge)
     add_test(NAME sim.runner_pty_bridge
