@@ -14,16 +14,20 @@ function(hm_avr_firmware tgt)
     VERBATIM)
 endfunction()
 
-# hm_avr_flash_target(tgt): the `flash` target, which writes tgt's .hex to the board with avrdude
-# (tools/flash.sh) over HM_PORT (this cache variable, else the HM_PORT environment variable when
-# the target runs).
+# hm_avr_flash_target(tgt [name]): the `flash` target (or `name`), which writes tgt's .hex to the
+# board with avrdude (tools/flash.sh) over HM_PORT (this cache variable, else the HM_PORT
+# environment variable when the target runs).
 set(HM_PORT "" CACHE STRING "Serial port of the board for the flash target (else $HM_PORT)")
 function(hm_avr_flash_target tgt)
+  set(_name flash)
+  if(ARGC GREATER 1)
+    set(_name ${ARGV1})
+  endif()
   set(_port_args)
   if(HM_PORT)
     set(_port_args --port ${HM_PORT})
   endif()
-  add_custom_target(flash
+  add_custom_target(${_name}
     COMMAND bash ${CMAKE_SOURCE_DIR}/tools/flash.sh --hex $<TARGET_FILE_DIR:${tgt}>/${tgt}.hex
             --part ${HM_AVRDUDE_PART} --programmer ${HM_AVRDUDE_PROGRAMMER}
             --baud ${HM_AVRDUDE_BAUD} ${_port_args}

@@ -8,6 +8,8 @@ set(HM_BOARD_DIR ${CMAKE_SOURCE_DIR}/mcu/boards/uno)
 set(HM_AVRDUDE_PART m328p)
 set(HM_AVRDUDE_PROGRAMMER arduino)
 set(HM_AVRDUDE_BAUD 115200)
+# The image has no flash left for the board self-test: build the separate check image too.
+set(HM_CHECK_IMAGE ON)
 include(HmAvrCommon)
 # With the on-board grid window the image does not fit the 32 KB flash as separately optimised
 # units (~35 KB): link-time optimisation and linker relaxation (rcall/rjmp for near calls) bring it

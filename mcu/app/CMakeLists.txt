@@ -2,6 +2,7 @@
 #   hm_app      library built for every board (src/*.cpp, headers in include/hm/app/): app_init()
 #               and app_step() on top of the HAL; host_sim and the tests link it with hm_host_hal.
 #   handymap-fw the AVR image: main_avr.cpp + hm_app + the AVR port (AVR boards only).
+#   handymap-fw-check  boards with HM_CHECK_IMAGE (the Uno): the self-test image, see below.
 file(GLOB HM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(hm_app STATIC ${HM_APP_SOURCES})
 target_include_directories(hm_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -33,4 +34,22 @@ else()
   hm_avr_firmware(handymap-fw)
   hm_avr_flash_target(handymap-fw)
   set_target_properties(handymap-fw PROPERTIES SUFFIX ".elf")
+  if(HM_CHECK_IMAGE)
+    # The board's image has no room for the self-test (HM_CFG_APP_SELFTEST 0): handymap-fw-check
+    # is the same app without the grid window and with the self-test, for `handymap-bridge
+    # --check` (flash it with the flash-check target, then flash handymap-fw again to map).
+    set(_check_defs HM_CFG_APP_GRID=0 HM_CFG_APP_SELFTEST=1)
+    add_library(hm_app_check STATIC ${HM_APP_SOURCES})
+    target_include_directories(hm_app_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(hm_app_check PUBLIC hm_core hm_proto)
+    target_compile_definitions(hm_app_check PUBLIC ${_check_defs})
+    target_compile_options(hm_app_check PRIVATE -mcall-prologues)
+    hm_firmware_target(hm_app_check)
+    add_executable(handymap-fw-check ${CMAKE_CURRENT_SOURCE_DIR}/main_avr.cpp)
+    target_link_libraries(handymap-fw-check PRIVATE hm_app_check hm_port_avr hm_core)
+    hm_firmware_target(handymap-fw-check)
+    hm_avr_firmware(handymap-fw-check)
+    hm_avr_flash_target(handymap-fw-check flash-check)
+    set_target_properties(handymap-fw-check PROPERTIES SUFFIX ".elf")
+  endif()
 endif()

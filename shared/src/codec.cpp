@@ -352,7 +352,7 @@ Status decode_payload(const uint8_t* buf, size_t len, Mode* out) {
   out->mode = r.get_u8();
   const Status s = finish(r);
   if (s != Status::Ok) return s;
-  return out->mode <= static_cast<uint8_t>(RobotMode::Square) ? Status::Ok : Status::Invalid;
+  return out->mode <= static_cast<uint8_t>(RobotMode::SelfTest) ? Status::Ok : Status::Invalid;
 }
 
 void write_payload(Writer& w, const PoseCorrection& m) {
@@ -429,6 +429,40 @@ Status decode_payload(const uint8_t* buf, size_t len, SonarMounts* out) {
   return finish(r);
 }
 
+void write_payload(Writer& w, const SelfTestReport& m) {
+  w.put_u8(m.flags);
+  for (size_t i = 0; i < 4; ++i) w.put_i16(m.run_counts[i / 2][i % 2]);
+  for (size_t i = 0; i < 6; ++i) w.put_u16(i < 3 ? m.adc_min_counts[i] : m.adc_max_counts[i - 3]);
+  const size_t n = clamp_count(m.count, SelfTestReport::kMaxSonars);
+  w.put_u8(static_cast<uint8_t>(n));
+  for (size_t i = 0; i < n; ++i) {
+    w.put_u8(m.sonars[i].pings);
+    w.put_u8(m.sonars[i].echoes);
+    w.put_u16(m.sonars[i].min_mm);
+    w.put_u16(m.sonars[i].max_mm);
+  }
+}
+
+Status decode_payload(const uint8_t* buf, size_t len, SelfTestReport* out) {
+  zero(out);
+  Reader r(buf, len);
+  out->flags = r.get_u8();
+  for (size_t i = 0; i < 4; ++i) out->run_counts[i / 2][i % 2] = r.get_i16();
+  for (size_t i = 0; i < 3; ++i) out->adc_min_counts[i] = r.get_u16();
+  for (size_t i = 0; i < 3; ++i) out->adc_max_counts[i] = r.get_u16();
+  out->count = r.get_u8();
+  if (!r.ok() || out->count > SelfTestReport::kMaxSonars || r.remaining() != 6u * out->count) {
+    return Status::BadLength;
+  }
+  for (size_t i = 0; i < out->count; ++i) {
+    out->sonars[i].pings = r.get_u8();
+    out->sonars[i].echoes = r.get_u8();
+    out->sonars[i].min_mm = r.get_u16();
+    out->sonars[i].max_mm = r.get_u16();
+  }
+  return finish(r);
+}
+
 const char* msg_type_name(MsgType t) {
   switch (t) {
     case MsgType::Hello:
@@ -449,6 +483,8 @@ const char* msg_type_name(MsgType t) {
       return "Pong";
     case MsgType::SonarMounts:
       return "SonarMounts";
+    case MsgType::SelfTestReport:
+      return "SelfTestReport";
     case MsgType::HelloRequest:
       return "HelloRequest";
     case MsgType::Goal:

@@ -15,6 +15,7 @@
 #include "hm/app/delta_tracker.hpp"
 #include "hm/app/strip_queue.hpp"
 #include "hm/core/grid.hpp"
+#include "hm/core/self_test.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/sim/sim_board.hpp"
 
@@ -326,7 +327,7 @@ TEST(App, SlowTickCountsAnOverrunAndReportsIt) {
 TEST(App, UnknownModeIsRefused) {
   AppRig r;
   proto::Mode m{};
-  m.mode = 6;  // not a RobotMode: the codec rejects it
+  m.mode = 7;  // not a RobotMode: the codec rejects it
   r.send(m);
   r.run_ms(30);
   const auto acks = r.take(proto::MsgType::Ack);
@@ -340,6 +341,83 @@ void echo_wall(uint16_t range_mm) {
     const uint32_t width_us = static_cast<uint32_t>(std::lround(range_mm * 2 / 0.34342));
     SimBoard::instance().inject_echo(sensor, fall_us + 450, width_us);
   };
+}
+
+// The self-test (Mode SelfTest) on a board with faults: sonar 3 never echoes, the right encoder
+// counts backwards. The report must show exactly that, the motors must have driven one wheel at a
+// time, and the robot must be Idle with its motors off afterwards.
+TEST(App, SelfTestReportsSonarsWheelsAndAnalogInputs) {
+  AppRig r;
+  SimBoard& b = AppRig::board();
+  b.on_trigger_fall = [](uint8_t sensor, uint32_t fall_us) {
+    if (sensor == 3) return;  // unplugged: no echo pulse at all, the driver times out
+    const uint16_t range_mm = static_cast<uint16_t>(800 + 100 * sensor);
+    const uint32_t width_us = static_cast<uint32_t>(std::lround(range_mm * 2 / 0.34342));
+    SimBoard::instance().inject_echo(sensor, fall_us + 450, width_us);
+  };
+  b.set_adc(hm::hal::AdcChannel::LightLeft, 512);
+  b.set_adc(hm::hal::AdcChannel::LightRight, 0);
+  b.set_adc(hm::hal::AdcChannel::Ground, 1023);
+  r.send(mode_msg(proto::RobotMode::SelfTest));
+  bool left_alone = false, right_alone = false, both = false;
+  for (int t_ms = 0; t_ms < 15000 && r.take(proto::MsgType::SelfTestReport).empty(); t_ms += 10) {
+    if (t_ms % 200 == 0) r.send(proto::Ping{});
+    r.run_ms(10);
+    // Wheels: 1 count per 40 duty per 10 ms; the right encoder is wired backwards.
+    const int32_t dl = b.motor_left_duty / 40, dr = b.motor_right_duty / 40;
+    b.add_encoder_counts(dl, -dr);
+    left_alone |= b.motor_left_duty > 0 && b.motor_right_duty == 0;
+    right_alone |= b.motor_right_duty > 0 && b.motor_left_duty == 0;
+    both |= b.motor_left_duty != 0 && b.motor_right_duty != 0;
+  }
+  const auto reports = r.take(proto::MsgType::SelfTestReport);
+  ASSERT_EQ(reports.size(), 1u);
+  const auto rep = r.decode<proto::SelfTestReport>(reports[0]);
+  const auto acks = r.acks_of(proto::MsgType::Mode);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].result, static_cast<uint8_t>(hm::Status::Ok));
+  EXPECT_TRUE(left_alone && right_alone);
+  EXPECT_FALSE(both);
+  EXPECT_EQ(rep.flags & proto::kSelfTestQuadrature, proto::kSelfTestQuadrature);
+  ASSERT_EQ(rep.count, HM_CFG_SONAR_COUNT);
+  for (uint8_t i = 0; i < rep.count; ++i) {
+    const proto::SelfTestSonar& s = rep.sonars[i];
+    EXPECT_GE(s.pings, hm::kSelfTestDefaults.pings) << "sonar " << int(i);
+    if (i == 3) {
+      EXPECT_EQ(s.echoes, 0u);
+      EXPECT_EQ(s.min_mm, 0u);
+      EXPECT_EQ(s.max_mm, 0u);
+    } else {
+      EXPECT_EQ(s.echoes, s.pings) << "sonar " << int(i);
+      EXPECT_NEAR(s.min_mm, 800 + 100 * i, 3) << "sonar " << int(i);
+      EXPECT_NEAR(s.max_mm, 800 + 100 * i, 3) << "sonar " << int(i);
+    }
+  }
+  // 600 ms at duty 160: 4 counts per 10 ms, 240 in all (a tick either way).
+  EXPECT_NEAR(rep.run_counts[0][0], 240, 12);
+  EXPECT_EQ(rep.run_counts[0][1], 0);
+  EXPECT_EQ(rep.run_counts[1][0], 0);
+  EXPECT_NEAR(rep.run_counts[1][1], -240, 12);
+  EXPECT_EQ(rep.adc_min_counts[0], 512u);
+  EXPECT_EQ(rep.adc_max_counts[0], 512u);
+  EXPECT_EQ(rep.adc_min_counts[1], 0u);
+  EXPECT_EQ(rep.adc_max_counts[2], 1020u);  // steps of 4
+  EXPECT_EQ(hm::app::app_status().robot_mode, static_cast<uint8_t>(proto::RobotMode::Idle));
+  r.send(proto::Ping{});
+  r.run_ms(100);
+  EXPECT_EQ(b.motor_left_duty, 0);
+  EXPECT_EQ(b.motor_right_duty, 0);
+}
+
+// A silent link ends the self-test at once: motors off, no report.
+TEST(App, SelfTestStopsWhenTheLinkGoesSilent) {
+  AppRig r;
+  r.send(mode_msg(proto::RobotMode::SelfTest));
+  r.run_ms(12000);  // no Ping: the link times out after 1 s, long before the wheels run
+  EXPECT_TRUE(r.take(proto::MsgType::SelfTestReport).empty());
+  EXPECT_EQ(hm::app::app_status().robot_mode, static_cast<uint8_t>(proto::RobotMode::Idle));
+  EXPECT_EQ(AppRig::board().motor_left_duty, 0);
+  EXPECT_EQ(AppRig::board().motor_right_duty, 0);
 }
 
 TEST(App, SonarReadingsMapTheGridAndSendDeltasAndScans) {

@@ -34,6 +34,10 @@ for b in "$mega m2560 wiring" "$uno m328p arduino"; do
     echo "FAIL avrdude not installed (tools/install-deps.sh installs it)"; fail=1
   fi
 done
+# The Uno's self-test image (handymap-bridge --check) has its own target.
+out=$(HM_FLASH_DRY_RUN=1 HM_PORT=/dev/ttyACM7 cmake --build "$uno" --target flash-check 2>&1); st=$?
+check "m328p check image command line" 0 \
+  "avrdude -p m328p -c arduino -P /dev/ttyACM7 -b 115200 -D -U flash:w:$uno/mcu/app/handymap-fw-check.hex:i" "$out" $st
 out=$(bash "$(dirname "$0")/../../tools/flash.sh" --bogus 2>&1); st=$?
 check "unknown argument" 2 "flash: unknown argument '--bogus'" "$out" $st
 exit $fail

@@ -61,6 +61,7 @@ Status roundtrip_any(MsgType t, const uint8_t* data, size_t size) {
     HM_CASE(Ack)
     HM_CASE(Pong)
     HM_CASE(SonarMounts)
+    HM_CASE(SelfTestReport)
     HM_CASE(HelloRequest)
     HM_CASE(Goal)
     HM_CASE(Waypoints)

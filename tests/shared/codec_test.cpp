@@ -145,6 +145,26 @@ void check(const Values& v, const SonarMounts& m) {
   F(first_bearing_bam);
   F(step_bam);
 }
+void check(const Values& v, const SelfTestReport& m) {
+  F(flags);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(m.run_counts[i / 2][i % 2], at(v, idx("run_counts", i)));
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(m.adc_min_counts[i], at(v, idx("adc_min_counts", i)));
+    EXPECT_EQ(m.adc_max_counts[i], at(v, idx("adc_max_counts", i)));
+  }
+  F(count);
+  for (size_t i = 0; i < SelfTestReport::kMaxSonars; ++i) {
+    const SelfTestSonar& s = m.sonars[i];
+    if (i < m.count) {
+      EXPECT_EQ(s.pings, at(v, idx("sonars", i) + ".pings"));
+      EXPECT_EQ(s.echoes, at(v, idx("sonars", i) + ".echoes"));
+      EXPECT_EQ(s.min_mm, at(v, idx("sonars", i) + ".min_mm"));
+      EXPECT_EQ(s.max_mm, at(v, idx("sonars", i) + ".max_mm"));
+    } else {
+      EXPECT_EQ(s.pings + s.echoes + s.min_mm + s.max_mm, 0) << "unused entries are zeroed";
+    }
+  }
+}
 void check(const Values& v, const HelloRequest& m) {
   F(protocol_version);
   F(schema_hash);
@@ -233,6 +253,7 @@ std::vector<Case> all_cases() {
           make_case<Ack>(),
           make_case<Pong>(),
           make_case<SonarMounts>(),
+          make_case<SelfTestReport>(),
           make_case<HelloRequest>(),
           make_case<Goal>(),
           make_case<Waypoints>(),
@@ -323,9 +344,9 @@ TEST(Codec, CountAboveCapacityIsBadLength) {
 
 TEST(Codec, OutOfDomainFieldsAreInvalid) {
   Mode mode;
-  const uint8_t bad_mode[] = {6};
+  const uint8_t bad_mode[] = {7};
   EXPECT_EQ(decode_payload(bad_mode, 1, &mode), Status::Invalid);
-  const uint8_t good_mode[] = {5};
+  const uint8_t good_mode[] = {6};
   EXPECT_EQ(decode_payload(good_mode, 1, &mode), Status::Ok);
 
   GridStrip s;

@@ -71,6 +71,7 @@ Status decode_any(const Frame& f) {
     HM_CASE(Ack)
     HM_CASE(Pong)
     HM_CASE(SonarMounts)
+    HM_CASE(SelfTestReport)
     HM_CASE(HelloRequest)
     HM_CASE(Goal)
     HM_CASE(Waypoints)
@@ -115,7 +116,9 @@ Outcome run(std::vector<Sent>& frames, const Bytes& stream) {
       if (decode_any(f) == Status::Ok) ++o.undetected_message;
       continue;
     }
-    for (size_t j = ptr; j < frames.size() && j < ptr + 16; ++j) {
+    // The sequence number makes a key unique within 256 frames: look that far ahead (a run of
+    // more lost frames than that would leave the rest unmatched, counted as missed).
+    for (size_t j = ptr; j < frames.size() && j < ptr + 256; ++j) {
       if (frames[j].key == key) {
         got[j] = true;
         ptr = j + 1;

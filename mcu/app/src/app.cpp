@@ -121,6 +121,7 @@ DriveMode drive_mode_of(uint8_t robot_mode) {
       return DriveMode::Light;
     case proto::RobotMode::Idle:
     case proto::RobotMode::Square:
+    case proto::RobotMode::SelfTest:
       break;
   }
   return DriveMode::Stop;
@@ -135,6 +136,9 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
     a.robot_mode = static_cast<uint8_t>(proto::RobotMode::Idle);
     a.wp_count = 0;
     a.wp_index = 0;
+#if HM_CFG_APP_SELFTEST
+    a.self_test.abort();
+#endif
   }
   if (static_cast<int32_t>(now_ms - a.manual_until_ms) > 0) a.manual = MotorCmd{0, 0};
 
@@ -174,14 +178,30 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   }
   a.control_delta = WheelCounts{0, 0};
 #endif
+#if HM_CFG_APP_SELFTEST
+  const bool self_test = a.robot_mode == static_cast<uint8_t>(proto::RobotMode::SelfTest);
+  if (self_test) {
+    const uint16_t adc[SelfTest::kAdcInputs] = {in.light_left_adc, in.light_right_adc,
+                                                hal::adc_get(hal::AdcChannel::Ground)};
+    m = a.self_test.step(now_ms, a.enc.total(), adc);
+    if (a.self_test.phase() == SelfTestPhase::Done) {
+      a.robot_mode = static_cast<uint8_t>(proto::RobotMode::Idle);
+      a.self_test_report_due = true;
+    }
+  }
+  send_self_test_report_if_due();
+#else
+  const bool self_test = false;
+#endif
   hal::motor_set(m.left_duty, m.right_duty);
   a.enc.set_motor_direction(m.left_duty, m.right_duty);
   a.status.motors = m;
   a.status.mode = mode;
-  a.status.winner =
-      a.arb.winner() == kNoProcess || a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)
-          ? BehaviourId::Count
-          : static_cast<BehaviourId>(a.arb.winner());
+  a.status.winner = a.arb.winner() == kNoProcess ||
+                            a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square) ||
+                            self_test
+                        ? BehaviourId::Count
+                        : static_cast<BehaviourId>(a.arb.winner());
 
   if (in.goal_valid && a.bst.goal_reached && a.bst.goal_seq == a.goal_seq) {
     post_event(proto::EventId::GoalReached, a.wp_index);
@@ -278,6 +298,10 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   memset(&a.status, 0, sizeof(a.status));
   a.status.mode = DriveMode::Stop;
   a.status.winner = BehaviourId::Count;
+#if HM_CFG_APP_SELFTEST
+  a.self_test.abort();
+  a.self_test_report_due = false;
+#endif
 }
 
 }  // namespace
@@ -290,11 +314,19 @@ App g_app;
 #else
 #define HM_APP_MOTION_INIT
 #endif
-#if HM_CFG_APP_LANDMARK
-App::App() : HM_APP_MOTION_INIT odo(kOdoParams), landmark(kLandmarkConfig, landmarks, 0) {}
+#if HM_CFG_APP_SELFTEST
+#define HM_APP_SELFTEST_INIT , self_test(kSelfTestDefaults)
 #else
-App::App() : HM_APP_MOTION_INIT odo(kOdoParams) {}
+#define HM_APP_SELFTEST_INIT
 #endif
+#if HM_CFG_APP_LANDMARK
+App::App()
+    : HM_APP_MOTION_INIT odo(kOdoParams),
+      landmark(kLandmarkConfig, landmarks, 0) HM_APP_SELFTEST_INIT {}
+#else
+App::App() : HM_APP_MOTION_INIT odo(kOdoParams) HM_APP_SELFTEST_INIT {}
+#endif
+#undef HM_APP_SELFTEST_INIT
 #undef HM_APP_MOTION_INIT
 
 PoseMm current_pose() {
@@ -328,7 +360,19 @@ Status apply_pose_correction(const proto::PoseCorrection& c) {
 
 Status set_robot_mode(uint8_t mode) {
   App& a = g_app;
-  if (mode > static_cast<uint8_t>(proto::RobotMode::Square)) return Status::Invalid;
+  if (mode > static_cast<uint8_t>(proto::RobotMode::SelfTest)) return Status::Invalid;
+#if HM_CFG_APP_SELFTEST
+  if (mode == static_cast<uint8_t>(proto::RobotMode::SelfTest)) {
+    // (Re)start the test; a repeated Mode (a retransmission) does not restart a running one.
+    if (!a.self_test.running()) a.self_test.start(a.now_ms);
+    a.self_test_report_due = false;
+  } else {
+    a.self_test.abort();
+  }
+#else
+  // No self-test in this image (the board's check image has it): the mode is unchanged.
+  if (mode == static_cast<uint8_t>(proto::RobotMode::SelfTest)) return Status::Invalid;
+#endif
 #if HM_CFG_APP_SQUARE
   if (mode == static_cast<uint8_t>(proto::RobotMode::Square)) {
     // (Re)start the square from the current pose.

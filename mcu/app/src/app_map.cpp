@@ -88,6 +88,9 @@ void map_poll_sonar(uint32_t now_us) {
     a.range_mm[slot] = r.reading.status == Status::Ok ? r.reading.range_mm : kRangeNoEcho;
     a.bearing_bam[slot] = r.bearing_bam;
     a.range_ms[slot] = static_cast<uint16_t>(a.now_ms);
+#if HM_CFG_APP_SELFTEST
+    a.self_test.on_reading(r.reading.sensor, r.reading.status, r.reading.range_mm);
+#endif
 
     const PoseMm p = current_pose();
 #if HM_CFG_APP_GRID

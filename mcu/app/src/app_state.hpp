@@ -15,6 +15,7 @@
 #include "hm/core/kinematics.hpp"
 #include "hm/core/landmark.hpp"
 #include "hm/core/scheduler.hpp"
+#include "hm/core/self_test.hpp"
 #include "hm/core/sonar_ray.hpp"
 #include "hm/core/sonar_schedule.hpp"
 #include "hm/core/vfh.hpp"
@@ -149,6 +150,12 @@ struct App {
   uint8_t event_count;
   Scheduler<kTaskCount> sched;
   AppStatus status;
+
+#if HM_CFG_APP_SELFTEST
+  // --- board self-test (RobotMode::SelfTest)
+  SelfTestWith<kSonarCount> self_test;
+  bool self_test_report_due;  // the test ended; its SelfTestReport is still to be sent
+#endif
 };
 
 extern App g_app;
@@ -188,6 +195,10 @@ void send_hello();
 bool send_mounts_if_due();
 void send_telemetry();
 void send_status_log(uint16_t event_id, int32_t value);
+#if HM_CFG_APP_SELFTEST
+/// Sends the SelfTestReport of the finished self-test when one is due and the UART has room.
+void send_self_test_report_if_due();
+#endif
 /// Queues an event for the next StatusLog (the oldest is overwritten when full).
 void post_event(proto::EventId id, int32_t value);
 /// Sends queued events while the UART has room.

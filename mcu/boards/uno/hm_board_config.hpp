@@ -46,7 +46,9 @@
 // --- Firmware app (mcu/app/include/hm/app/app_config.hpp; HM_CFG_APP_REDUCED defaults to 1 here)
 /// On-board grid window with strips and 8-bit-sum deltas; no VFH, no square / final-turn motion
 /// executor, no StripRestore.
+#ifndef HM_CFG_APP_GRID  // the check image (handymap-fw-check) builds without the grid
 #define HM_CFG_APP_GRID 1
+#endif
 #define HM_CFG_APP_VFH 0
 /// The HandyBoard robot's sonar sits on a servo 50 mm ahead of the robot's centre, on the
 /// servo's axis (host_sim/robots/handyboard.yaml: servo_mounts [0.050, 0, 0]).

@@ -162,6 +162,24 @@ TEST(ReducedApp, ModeSquareIsRejectedAndTheModeKept) {
   EXPECT_EQ(Rig::board().motor_right_duty, 0);
 }
 
+// The reduced image has no self-test (the board's check image has it): the bridge's --check is
+// told so by an Invalid Ack and the robot stays as it was.
+TEST(ReducedApp, ModeSelfTestIsRejected) {
+  Rig r;
+  r.send(mode_msg(proto::RobotMode::SelfTest));
+  for (int i = 0; i < 5; ++i) {
+    r.send(proto::Ping{});
+    r.run_ms(200);
+  }
+  const auto acks = r.acks_of(proto::MsgType::Mode);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].result, static_cast<uint8_t>(hm::Status::Invalid));
+  EXPECT_EQ(hm::app::app_status().robot_mode, static_cast<uint8_t>(proto::RobotMode::Idle));
+  EXPECT_TRUE(r.take(proto::MsgType::SelfTestReport).empty());
+  EXPECT_EQ(Rig::board().motor_left_duty, 0);
+  EXPECT_EQ(Rig::board().motor_right_duty, 0);
+}
+
 TEST(ReducedApp, GoalHeadingIsIgnored) {
   Rig r;
   r.send(mode_msg(proto::RobotMode::Goal));

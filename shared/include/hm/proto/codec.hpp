@@ -34,6 +34,7 @@ void write_payload(Writer& w, const StatusLog& m);
 void write_payload(Writer& w, const Ack& m);
 void write_payload(Writer& w, const Pong& m);
 void write_payload(Writer& w, const SonarMounts& m);
+void write_payload(Writer& w, const SelfTestReport& m);
 void write_payload(Writer& w, const HelloRequest& m);
 void write_payload(Writer& w, const Goal& m);
 void write_payload(Writer& w, const Waypoints& m);
@@ -58,6 +59,7 @@ Status decode_payload(const uint8_t* buf, size_t len, StatusLog* out);
 Status decode_payload(const uint8_t* buf, size_t len, Ack* out);
 Status decode_payload(const uint8_t* buf, size_t len, Pong* out);
 Status decode_payload(const uint8_t* buf, size_t len, SonarMounts* out);
+Status decode_payload(const uint8_t* buf, size_t len, SelfTestReport* out);
 Status decode_payload(const uint8_t* buf, size_t len, HelloRequest* out);
 Status decode_payload(const uint8_t* buf, size_t len, Goal* out);
 Status decode_payload(const uint8_t* buf, size_t len, Waypoints* out);
@@ -101,6 +103,8 @@ constexpr size_t max_payload_bytes(MsgType t) {
       return 8;
     case MsgType::SonarMounts:
       return 11;
+    case MsgType::SelfTestReport:
+      return 22 + 6 * SelfTestReport::kMaxSonars;
     case MsgType::HelloRequest:
       return 6;
     case MsgType::Goal:

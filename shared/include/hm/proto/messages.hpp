@@ -39,6 +39,7 @@ enum class MsgType : uint8_t {
   Ack = 0x07,
   Pong = 0x08,
   SonarMounts = 0x09,
+  SelfTestReport = 0x0A,
   // bridge -> firmware
   HelloRequest = 0x21,
   Goal = 0x22,
@@ -53,7 +54,7 @@ enum class MsgType : uint8_t {
 };
 
 /// Every MsgType, in catalogue order (for table-driven code and tests; on the AVR, reading it at
-/// run time puts a 19-byte copy in RAM).
+/// run time puts a 20-byte copy in RAM).
 constexpr MsgType kAllMsgTypes[] = {
     MsgType::Hello,
     MsgType::Telemetry,
@@ -64,6 +65,7 @@ constexpr MsgType kAllMsgTypes[] = {
     MsgType::Ack,
     MsgType::Pong,
     MsgType::SonarMounts,
+    MsgType::SelfTestReport,
     MsgType::HelloRequest,
     MsgType::Goal,
     MsgType::Waypoints,
@@ -79,7 +81,7 @@ constexpr size_t kMsgTypeCount = sizeof(kAllMsgTypes) / sizeof(kAllMsgTypes[0]);
 
 /// True when @p raw (the low 6 bits of a header byte) names a catalogue message.
 constexpr bool is_known_msg_type(uint8_t raw) {
-  return (raw >= 0x01 && raw <= 0x09) || (raw >= 0x21 && raw <= 0x2A);
+  return (raw >= 0x01 && raw <= 0x0A) || (raw >= 0x21 && raw <= 0x2A);
 }
 
 /// True for messages the firmware sends (bit 5 clear).
@@ -97,7 +99,8 @@ enum class RobotMode : uint8_t {
   Explore = 2,
   Goal = 3,
   Light = 4,
-  Square = 5
+  Square = 5,
+  SelfTest = 6,  ///< the board self-test (SelfTestReport at its end, then Idle)
 };
 
 /// The behaviour that won arbitration in the last control tick (Telemetry::behaviour_id).
@@ -277,6 +280,38 @@ struct SonarMounts {
   uint16_t step_bam;           ///< bearing step from one index to the next
 };
 
+/// One sonar's line of a SelfTestReport.
+struct SelfTestSonar {
+  uint8_t pings;    ///< readings taken in the test's sonar phase
+  uint8_t echoes;   ///< ... of which had status Ok
+  uint16_t min_mm;  ///< shortest Ok range (0 when echoes == 0)
+  uint16_t max_mm;  ///< longest Ok range (0 when echoes == 0)
+};
+
+/// SelfTestReport::flags bits.
+enum SelfTestFlag : uint8_t {
+  kSelfTestQuadrature = 0x01,  ///< the encoders decode direction (A/B); else single channel
+};
+
+/// Result of the board self-test (RobotMode::SelfTest), sent once when the test ends (the
+/// firmware is Idle again). Sonar phase first, motors off; then the left wheel alone is driven
+/// forward, stopped and left to settle, then the right wheel; the Telemetry of those phases shows
+/// the duties. `handymap-bridge --check` judges it.
+struct SelfTestReport {
+  static constexpr MsgType kType = MsgType::SelfTestReport;
+  static constexpr size_t kMaxSonars = 16;
+  uint8_t flags;  ///< SelfTestFlag bits
+  /// Encoder counts over each wheel's run (driven forward alone, then settled):
+  /// run_counts[0] = {left, right} while the left wheel ran, run_counts[1] while the right ran.
+  int16_t run_counts[2][2];
+  /// Light left, light right, ground: lowest and highest conversion over the test, 10-bit ADC
+  /// counts (1023 = AVcc) in steps of 4.
+  uint16_t adc_min_counts[3];
+  uint16_t adc_max_counts[3];
+  uint8_t count;  ///< sonars reported, 0..kMaxSonars (physical sensors, not servo steps)
+  SelfTestSonar sonars[kMaxSonars];
+};
+
 // ------------------------------------------------------------------ bridge -> firmware
 
 /// Asks the firmware to send Hello (e.g. after the bridge restarted); the firmware also resets its
@@ -401,6 +436,8 @@ constexpr char kSchemaText[] =
     "Pong=0x08{token:u32,time_ms:u32};"
     "SonarMounts=0x09{count:u8,origin_x_mm:i16,origin_y_mm:i16,radius_mm:u16,first_bearing_bam:u16,"
     "step_bam:u16};"
+    "SelfTestReport=0x0A{flags:u8,run_counts:i16[4],adc_min_counts:u16[3],adc_max_counts:u16[3],"
+    "count:u8,sonars:{pings:u8,echoes:u8,min_mm:u16,max_mm:u16}[16]};"
     "HelloRequest=0x21{protocol_version:u16,schema_hash:u32};"
     "Goal=0x22{x_mm:i32,y_mm:i32,heading_bam:u16,flags:u8};"
     "Waypoints=0x23{flags:u8,count:u8,points:{x_mm:i32,y_mm:i32}[8]};"

@@ -139,6 +139,13 @@
 #ifndef HM_CFG_APP_SQUARE
 #define HM_CFG_APP_SQUARE (HM_CFG_APP_REDUCED ? 0 : 1)
 #endif
+/// 1: the board self-test (RobotMode::SelfTest, answered by SelfTestReport; ~1.7 KB flash, ~45 B
+/// RAM). 0: Mode SelfTest is rejected (Invalid). The reduced build has no flash left for it next to
+/// the grid window: its boards build a separate check image instead (handymap-fw-check,
+/// mcu/app/CMakeLists.txt), which has the self-test and no grid.
+#ifndef HM_CFG_APP_SELFTEST
+#define HM_CFG_APP_SELFTEST (HM_CFG_APP_REDUCED ? 0 : 1)
+#endif
 /// 1: correct the pose on tape landmarks seen by the ground sensor.
 #ifndef HM_CFG_APP_LANDMARK
 #define HM_CFG_APP_LANDMARK (HM_CFG_APP_REDUCED ? 0 : 1)
@@ -217,8 +224,9 @@ constexpr uint16_t max_u16(uint16_t a, uint16_t b) {
 constexpr uint16_t kMaxTxPayloadBytes =
     max_u16(max_u16(34u /*Hello*/, 33u /*Telemetry*/),
             max_u16(max_u16(26u /*StatusLog*/, 15u + 4u * kScanReadings /*SonarScan*/),
-                    max_u16(HM_CFG_APP_DELTAS ? 5u + 3u * kDeltaCells /*GridDelta*/ : 0u,
-                            HM_CFG_APP_GRID ? 8u + kStripPackedBytes /*GridStrip*/ : 0u)));
+                    max_u16(max_u16(HM_CFG_APP_DELTAS ? 5u + 3u * kDeltaCells /*GridDelta*/ : 0u,
+                                    HM_CFG_APP_GRID ? 8u + kStripPackedBytes /*GridStrip*/ : 0u),
+                            HM_CFG_APP_SELFTEST ? 22u + 6u * kSonarCount /*SelfTestReport*/ : 0u)));
 /// Transmit frame buffer: largest payload + framing overhead (2 header, 2 CRC, COBS, delimiter).
 constexpr uint16_t kTxFrameBytes = kMaxTxPayloadBytes + 6u;
 
