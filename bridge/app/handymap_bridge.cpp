@@ -6,9 +6,12 @@
 // serves it on another address (0.0.0.0: every interface, to watch from a laptop), where every
 // data request needs the access token (--http-token, or one generated and printed with the URL).
 //
-// Exit codes: 0 done / --max-s reached; 2 bad arguments (CLI11 parse errors use CLI11's codes);
-// 3 serial port error; 4 IMU error; 5 export failure; 6 the live view cannot be opened (port in
-// use, address not on this machine);
+// --check runs the board's self-test instead and prints a PASS / FAIL table (board_check_cli.cpp).
+//
+// Exit codes: 0 done / --max-s reached / check passed; 2 bad arguments (CLI11 parse errors use
+// CLI11's codes); 3 serial port error; 4 IMU error; 5 export failure; 6 the live view cannot be
+// opened (port in use, address not on this machine); 7 a check item FAILed; 8 the board ran no
+// self-test;
 // 130 SIGINT; 143 SIGTERM (a signal during --http-linger only ends the linger).
 #include <unistd.h>
 
@@ -21,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "board_check_cli.hpp"
 #include "hm/bridge/fusion/imu.hpp"
 #include "hm/bridge/fusion/replay.hpp"
 #include "hm/bridge/link/bridge_core.hpp"
@@ -30,7 +34,7 @@
 #include "hm/bridge/live/live_session.hpp"
 #include "hm/bridge/live/report_html.hpp"
 #include "hm/bridge/mapping/export.hpp"
-#include "hm/bridge/mapping/range_log.hpp"
+#include "replay_log_cli.hpp"
 
 namespace {
 
@@ -86,36 +90,6 @@ struct ImuFeed {
   }
 };
 
-/// --replay-log: a recorded range log (docs/log-format.md) through the sonar model into a map,
-/// exported with a report to out_dir. Returns the program's exit code (2 bad log, 5 export).
-int replay_log(const std::string& path, const std::string& out_dir, double cell_mm,
-               double sonar_noise_frac) {
-  hm::mapping::RangeLog log;
-  std::string error;
-  if (!hm::mapping::read_range_log(path, log, error)) {
-    log_line("--replay-log: " + error);
-    return 2;
-  }
-  hm::mapping::MapConfig map_cfg = hm::mapping::range_log_map_config(log, cell_mm / 1000.0);
-  map_cfg.sonar.range_sigma_frac = sonar_noise_frac;
-  hm::mapping::GlobalMap map(map_cfg);
-  log_line("replaying " + std::to_string(log.rows.size()) + " rows of " +
-           std::to_string(log.mounts.size()) + " sonars from " + path);
-  const hm::mapping::RangeLogReplayStats st = hm::mapping::replay_range_log(log, map);
-  const nlohmann::ordered_json rep = hm::mapping::range_log_report(path, log, st, map);
-  hm::mapping::IoResult r = hm::mapping::export_run(
-      map, out_dir, {hm::mapping::estimated_trajectory(st.trajectory)}, nullptr, rep);
-  if (r.ok) r = hm::live::write_report_html(out_dir, rep);
-  if (!r.ok) {
-    log_line("export: " + r.error);
-    return 5;
-  }
-  log_line("replayed " + std::to_string(st.readings) + " readings (" + std::to_string(st.echoes) +
-           " echoes), " + rep["known_cells"].dump() + " cells known; map and report in " + out_dir +
-           "/");
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -139,7 +113,17 @@ int main(int argc, char** argv) {
   std::string http_token;
   double http_linger_s = 0.0;
   std::string replay_log_path;
+  bool check = false;
+  double check_timeout_s = hm::check_default_timeout_s();
   app.add_flag("--list-ports", list_ports, "list serial ports with descriptions and exit");
+  app.add_flag("--check", check,
+               "run the board's self-test (sonars, wheels and encoders, light/ground sensors) "
+               "and print PASS / FAIL per item with the pin to check; needs --port");
+  app.add_option("--check-timeout", check_timeout_s,
+                 "give up when the self-test report has not come this many s after the board "
+                 "took the command")
+      ->check(CLI::Range(5.0, 600.0))
+      ->capture_default_str();
   app.add_option("--port", port, "serial port, e.g. /dev/ttyACM0 (or the simulator's pty link)");
   app.add_option("--baud", baud, "baud rate (8N1)")->capture_default_str();
   app.add_option("--explore", explore, "exploration strategy")
@@ -192,6 +176,23 @@ int main(int argc, char** argv) {
                  "and report to --out")
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
+
+  if (check) {
+    if (!replay_log_path.empty() || list_ports) {
+      log_line("--check excludes --replay-log and --list-ports");
+      return 2;
+    }
+    if (port.empty()) {
+      log_line("--check needs --port (see --list-ports)");
+      return 2;
+    }
+    const std::string baud_error = hm::link::check_baud(baud);
+    if (!baud_error.empty()) {
+      log_line(baud_error);
+      return 2;
+    }
+    return run_board_check(port, baud, check_timeout_s);
+  }
 
   if (!replay_log_path.empty()) {
     if (!port.empty()) {

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "hm/avrsim/elf_symbols.hpp"
@@ -45,9 +46,10 @@ constexpr uint32_t kAvccMv = 5000;
 // The world model's quadrature phase order is 00, 10, 11, 01 in (A, B) for forward motion (A
 // leads); the firmware's quad_step counts 00, 01, 11, 10 as forward (B leads). The harness wires
 // the model's channel A to the firmware's B input and B to A, so forward decodes as forward.
-uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel) {
-  const uint8_t fw_channel = model_channel == 0 ? 1 : 0;
-  return static_cast<uint8_t>(wheel * 2 + fw_channel);
+// A reversed encoder (faults.encoder_reversed) has its channels swapped once more.
+uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel, const WiringFaults& faults) {
+  const bool swapped = (model_channel == 0) != faults.encoder_reversed[wheel & 1u];
+  return static_cast<uint8_t>(wheel * 2 + (swapped ? 1 : 0));
 }
 
 /// The world's start pose, after checking that the harness can run @p robot there.
@@ -131,7 +133,8 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
   // Encoder inputs start at the wheels' current levels.
   for (uint8_t w = 0; w < 2; ++w) {
     for (uint8_t ch = 0; ch < 2; ++ch)
-      avr_raise_irq(enc_irq_[encoder_bit(w, ch)], plant_.robot().body.encoder_level(w, ch));
+      avr_raise_irq(enc_irq_[encoder_bit(w, ch, opt_.faults)],
+                    plant_.robot().body.encoder_level(w, ch));
   }
 }
 
@@ -190,6 +193,7 @@ void AvrMission::trigger_edge(SonarPin& s, bool high) {
     return;
   }
   ++pins_.triggers;
+  if ((opt_.faults.unplugged_sonars >> s.index) & 1u) return;  // nothing answers on ECHO
   const uint64_t t_us = now * 1000000u / opt_.f_cpu_hz;
   const sim::SonarReading r = plant_.fire_sonar(s.index, t_us);
   const uint64_t rise = now + us_to_cycles(opt_.echo_rise_delay_us);
@@ -271,11 +275,15 @@ void AvrMission::step_world() {
   const int32_t servo_ticks = d[kAddrOcr5al] | (d[kAddrOcr5al + 1] << 8);
   // The physics runs one step ahead of the CPU: the edges of [now, now + step) are queued at
   // their own cycles, then the CPU executes that interval.
-  plant_.drive(sim::DriveCommand{fwd_l ? mag_l : -mag_l, fwd_r ? mag_r : -mag_r,
+  // A reversed motor (faults.motor_reversed) turns its wheel against the direction pin.
+  const bool l_fwd = fwd_l != opt_.faults.motor_reversed[0];
+  const bool r_fwd = fwd_r != opt_.faults.motor_reversed[1];
+  plant_.drive(sim::DriveCommand{l_fwd ? mag_l : -mag_l, r_fwd ? mag_r : -mag_r,
                                  (servo_ticks - 3000) * (kPi / 2.0) / 1000.0},
                opt_.step_us);
   for (const sim::EncoderEdge& e : plant_.robot().body.take_edges()) {
-    schedule(us_to_cycles(e.t_us), EventKind::EncoderPin, encoder_bit(e.wheel, e.channel), e.level);
+    schedule(us_to_cycles(e.t_us), EventKind::EncoderPin,
+             encoder_bit(e.wheel, e.channel, opt_.faults), e.level);
   }
   sim::FloorAdc adc;
   if (plant_.sample_floor(now_us_, adc)) {
@@ -330,6 +338,29 @@ void AvrMission::finish(sim::StopReason why) {
   if (over_) return;
   over_ = true;
   reason_ = why;
+}
+
+std::string parse_wiring_faults(const std::string& list, WiringFaults* out) {
+  WiringFaults f;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item == "left-encoder-reversed" || item == "right-encoder-reversed") {
+      f.encoder_reversed[item[0] == 'r' ? 1 : 0] = true;
+    } else if (item == "left-motor-reversed" || item == "right-motor-reversed") {
+      f.motor_reversed[item[0] == 'r' ? 1 : 0] = true;
+    } else if (item.size() == 16 && item.compare(0, 5, "sonar") == 0 &&
+               item.compare(6, 10, "-unplugged") == 0 && item[5] >= '0' && item[5] <= '9') {
+      const int n = item[5] - '0';
+      if (n >= 8) return "'" + item + "': the harness wires sonars 0..7";
+      f.unplugged_sonars |= 1u << n;
+    } else {
+      return "unknown wiring fault '" + item +
+             "' (sonarN-unplugged, left|right-encoder-reversed, left|right-motor-reversed)";
+    }
+  }
+  *out = f;
+  return "";
 }
 
 }  // namespace hm::avrsim

@@ -28,6 +28,7 @@ void on_signal(int) {
 /// handymap-avrsim's options: the common ones plus the firmware image.
 struct AvrSettings : sim::RunSettings {
   std::string elf_path;
+  std::string wiring_faults;
 };
 
 int run(const AvrSettings& s) {
@@ -50,6 +51,11 @@ int run(const AvrSettings& s) {
   hm::avrsim::AvrSimOptions opt;
   opt.elf_path = s.elf_path;
   opt.seed = s.seed;
+  if (const std::string why = hm::avrsim::parse_wiring_faults(s.wiring_faults, &opt.faults);
+      !why.empty()) {
+    std::fprintf(stderr, "%s: --wiring-faults: %s\n", kProgram, why.c_str());
+    return sim::kExitUsage;
+  }
   std::unique_ptr<AvrMission> mission;
   try {
     mission = std::make_unique<AvrMission>(*world, robot, opt);
@@ -84,6 +90,9 @@ int main(int argc, char** argv) {
   h.world->required();
   app.add_option("--elf", s.elf_path, "firmware image (build/avr-mega2560/mcu/app/handymap-fw.elf)")
       ->required();
+  app.add_option("--wiring-faults", s.wiring_faults,
+                 "hardware faults of the simulated board, comma-separated: sonarN-unplugged, "
+                 "left|right-encoder-reversed, left|right-motor-reversed (for --check)");
   if (const int rc = sim::parse_run_options(app, argc, argv); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -10,4 +10,13 @@ if(TARGET handymap-avrsim)
             ${CMAKE_BINARY_DIR}/avrsim-mission 10)
   # Not under ASan: libsimavr is not instrumented and keeps its allocations until exit.
   set_tests_properties(hm_avrsim_mission PROPERTIES LABELS "avrsim;simavr;no-asan" TIMEOUT 120)
+  # handymap-bridge --check against the emulated board over a pty, a good board and one with three
+  # wiring faults at once (check.sh says what is checked). Real time: about 10 s.
+  if(TARGET handymap-bridge)
+    add_test(NAME hm_avrsim_board_check
+      COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/check.sh $<TARGET_FILE:handymap-avrsim>
+              $<TARGET_FILE:handymap-bridge> ${HM_AVR_MEGA_DIR}/mcu/app/handymap-fw.elf
+              ${CMAKE_SOURCE_DIR}/host_sim/worlds/thesis_room.yaml ${CMAKE_BINARY_DIR}/avrsim-check)
+    set_tests_properties(hm_avrsim_board_check PROPERTIES LABELS "avrsim;simavr;no-asan" TIMEOUT 120)
+  endif()
 endif()

@@ -26,3 +26,12 @@ if(TARGET hm_link AND TARGET hm_app AND TARGET hm_host_hal)
   hm_host_target(hm_link_firmware_tests TESTS)
   gtest_discover_tests(hm_link_firmware_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS bridge)
 endif()
+
+# check: handymap-bridge --check's pin table, turn estimate and judgement, and its session against
+# the real firmware app on the simulated HAL (own executable: it links the firmware).
+if(TARGET hm_check AND TARGET hm_app AND TARGET hm_host_hal)
+  add_executable(hm_check_tests ${CMAKE_CURRENT_LIST_DIR}/check_it.cpp)
+  target_link_libraries(hm_check_tests PRIVATE hm_check hm_app hm_host_hal GTest::gtest GTest::gtest_main)
+  hm_host_target(hm_check_tests TESTS)
+  gtest_discover_tests(hm_check_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS bridge)
+endif()

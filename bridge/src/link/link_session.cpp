@@ -107,6 +107,10 @@ void LinkSession::on_frame(const proto::Frame& f, double now_s, LinkHandler& han
       ok = deliver<proto::SonarMounts>(
           f, [&](const proto::SonarMounts& m) { handler.on_sonar_mounts(m); });
       break;
+    case proto::MsgType::SelfTestReport:
+      ok = deliver<proto::SelfTestReport>(
+          f, [&](const proto::SelfTestReport& r) { handler.on_self_test(r); });
+      break;
     default:
       ++counters_.frames_ignored;
       break;

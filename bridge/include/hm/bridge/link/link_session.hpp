@@ -31,6 +31,8 @@ class LinkHandler {
   virtual void on_ack(const proto::Ack& a) = 0;
   virtual void on_status_log(const proto::StatusLog& s) = 0;
   virtual void on_sonar_mounts(const proto::SonarMounts& m) = 0;
+  /// The board self-test ended (the answer to Mode SelfTest; the mapping bridge ignores it).
+  virtual void on_self_test(const proto::SelfTestReport& /*r*/) {}
   /// The Pong to our last Ping (sent at sent_s) arrived at now_s, stamped fw_time_ms by the
   /// firmware.
   virtual void on_pong(uint32_t fw_time_ms, double sent_s, double now_s) = 0;

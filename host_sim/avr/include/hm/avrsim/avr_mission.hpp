@@ -32,6 +32,24 @@ struct avr_irq_t;
 
 namespace hm::avrsim {
 
+/// Hardware faults wired into the simulated board, for the board check (handymap-bridge --check)
+/// to find: the firmware is the same, the pins it sees are not.
+struct WiringFaults {
+  uint32_t unplugged_sonars = 0;              ///< bit i: sonar i's ECHO never rises
+  bool encoder_reversed[2] = {false, false};  ///< [0] left, [1] right: channels A and B swapped
+  bool motor_reversed[2] = {false, false};    ///< the motor's two leads swapped
+  /// True when no fault is set.
+  bool none() const {
+    return unplugged_sonars == 0 && !encoder_reversed[0] && !encoder_reversed[1] &&
+           !motor_reversed[0] && !motor_reversed[1];
+  }
+};
+
+/// Parses a comma-separated list of "sonarN-unplugged" (N 0..7), "left-encoder-reversed",
+/// "right-encoder-reversed", "left-motor-reversed", "right-motor-reversed" into @p out. Returns ""
+/// or why the list is bad (an unknown entry, N out of range).
+std::string parse_wiring_faults(const std::string& list, WiringFaults* out);
+
 /// Harness settings.
 struct AvrSimOptions {
   std::string elf_path;            ///< firmware image (must keep its symbol table)
@@ -40,6 +58,7 @@ struct AvrSimOptions {
   uint64_t seed = 1;               ///< seeds every random stream of the simulated robot
   uint32_t step_us = 1000;         ///< world physics / UART / peer period, us (100..10000)
   uint32_t echo_rise_delay_us = sim::kEchoRiseDelayUs;  ///< trigger fall -> echo rise
+  WiringFaults faults;  ///< hardware faults of the simulated board (none by default)
 };
 
 /// What the harness decoded from the firmware's UART output (independently of the peer).
