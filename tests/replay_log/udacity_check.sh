@@ -40,12 +40,14 @@ sed '20s/.*/0.5,abc,0,0,1,1,1,1,1,1,1,1/' "$tmp/udacity.csv" >"$tmp/bad_number.c
 "$bridge" --replay-log "$tmp/bad_number.csv" --out "$tmp/bad1" 2>"$tmp/bad1.err"
 rc=$?
 [ "$rc" = 2 ] && grep -q "bad_number.csv:20: field 2 ('abc') is not a number" "$tmp/bad1.err" && [ ! -e "$tmp/bad1" ]
-check "a bad number: exit $rc, $(cat "$tmp/bad1.err")" $?
+st=$?
+check "a bad number: exit $rc, $(cat "$tmp/bad1.err")" $st
 sed '30s/,[^,]*$//' "$tmp/udacity.csv" >"$tmp/short_row.csv"
 "$bridge" --replay-log "$tmp/short_row.csv" --out "$tmp/bad2" 2>"$tmp/bad2.err"
 rc=$?
 [ "$rc" = 2 ] && grep -q "short_row.csv:30: expected 12 fields, got 11" "$tmp/bad2.err" && [ ! -e "$tmp/bad2" ]
-check "a short row: exit $rc, $(cat "$tmp/bad2.err")" $?
+st=$?
+check "a short row: exit $rc, $(cat "$tmp/bad2.err")" $st
 tail -n +2 "$tmp/udacity.csv" >"$tmp/no_magic.csv"
 "$bridge" --replay-log "$tmp/no_magic.csv" --out "$tmp/bad3" 2>"$tmp/bad3.err"
 rc=$?
@@ -58,5 +60,6 @@ check "--replay-log with --port: exit $rc" $?
 python3 "$src/tools/import-log" udacity "$tmp/nowhere" "$tmp/x.csv" 2>"$tmp/imp.err"
 rc=$?
 [ "$rc" = 2 ] && grep -q "measurement.txt" "$tmp/imp.err"
-check "import-log on a missing folder: exit $rc, $(cat "$tmp/imp.err")" $?
+st=$?
+check "import-log on a missing folder: exit $rc, $(cat "$tmp/imp.err")" $st
 exit $fail

@@ -119,6 +119,15 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
         if (log.swept[s]) swept_cols.push_back(s);
       }
       fields = 4 + log.mounts.size() + swept_cols.size();
+      // Optional after them: gyro_z_rad_s, then enc_l,enc_r (docs/log-format.md).
+      if (cols.size() > fields && trim(cols[fields]) == "gyro_z_rad_s") {
+        log.has_gyro = true;
+        if (cols.size() == fields + 3 && trim(cols[fields + 1]) == "enc_l" &&
+            trim(cols[fields + 2]) == "enc_r") {
+          log.has_counts = true;
+        }
+      }
+      fields += (log.has_gyro ? 1u : 0u) + (log.has_counts ? 2u : 0u);
       bool names_ok = cols.size() == fields && trim(cols[0]) == "t_s" && trim(cols[1]) == "x_m" &&
                       trim(cols[2]) == "y_m" && trim(cols[3]) == "theta_rad";
       for (size_t k = 0; names_ok && k < swept_cols.size(); ++k) {
@@ -129,7 +138,8 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
         return fail(n, "column line must be t_s,x_m,y_m,theta_rad, one r<i>_m per sonar (" +
                            std::to_string(log.mounts.size()) +
                            ") and one pan<i>_deg per swept sonar (" +
-                           std::to_string(swept_cols.size()) + ")");
+                           std::to_string(swept_cols.size()) +
+                           "), optionally gyro_z_rad_s and then enc_l,enc_r");
       }
       have_columns = true;
       continue;
@@ -170,6 +180,20 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
       }
       row.pan_rad.push_back(pan * geo::kDegToRad);
     }
+    size_t c = 4 + log.mounts.size() + swept_cols.size();
+    if (log.has_gyro && !parse_number(cells[c++], row.gyro_z_rad_s)) {
+      return fail(n, "gyro_z_rad_s ('" + trim(cells[c - 1]) + "') is not a number");
+    }
+    for (int w = 0; log.has_counts && w < 2; ++w) {
+      double v_counts = 0.0;
+      if (!parse_number(cells[c], v_counts) || v_counts != std::floor(v_counts) ||
+          std::fabs(v_counts) > 9.0e15) {
+        return fail(n, std::string(w == 0 ? "enc_l" : "enc_r") + " ('" + trim(cells[c]) +
+                           "') is not a whole number");
+      }
+      (w == 0 ? row.enc_left_counts : row.enc_right_counts) = static_cast<int64_t>(v_counts);
+      ++c;
+    }
     log.rows.push_back(std::move(row));
   }
   if (n == 0) return fail(1, "empty file");
@@ -186,14 +210,17 @@ MapConfig range_log_map_config(const RangeLog& log, double resolution_m) {
   return cfg;
 }
 
-RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map) {
+RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map,
+                                     const std::vector<Pose2>* poses) {
   RangeLogReplayStats st;
   if (log.rows.empty()) return st;
-  const Pose2 origin = log.rows.front().pose;
+  if (poses != nullptr && poses->size() != log.rows.size()) poses = nullptr;
+  const auto pose_of = [&](size_t k) { return poses != nullptr ? (*poses)[k] : log.rows[k].pose; };
+  const Pose2 origin = pose_of(0);
   Pose2 prev;
   for (size_t k = 0; k < log.rows.size(); ++k) {
     const RangeLogRow& row = log.rows[k];
-    const Pose2 pose = geo::relative(origin, row.pose);
+    const Pose2 pose = geo::relative(origin, pose_of(k));
     if (k > 0) st.path_m += std::hypot(pose.x_m - prev.x_m, pose.y_m - prev.y_m);
     prev = pose;
     st.trajectory.push_back(Point2{pose.x_m, pose.y_m});
@@ -229,6 +256,8 @@ nlohmann::ordered_json range_log_report(const std::string& path, const RangeLog&
   rep["rows"] = st.rows;
   rep["duration_s"] = log.rows.empty() ? 0.0 : log.rows.back().t_s - log.rows.front().t_s;
   rep["path_m"] = st.path_m;
+  rep["end_from_start_m"] =
+      st.trajectory.empty() ? 0.0 : std::hypot(st.trajectory.back().x_m, st.trajectory.back().y_m);
   rep["readings"] = st.readings;
   rep["echoes"] = st.echoes;
   rep["no_echoes"] = st.no_echoes;

@@ -19,9 +19,12 @@ namespace hm::mapping {
 /// One row: the time, the robot's pose in the log's frame, and one range per sonar.
 struct RangeLogRow {
   double t_s = 0.0;
-  Pose2 pose;
+  Pose2 pose;  ///< the pose; in a log with a gyro column, the wheels' dead reckoning
   std::vector<double> range_m;  ///< per sonar, metres; NaN = no echo
   std::vector<double> pan_rad;  ///< per swept sonar (in sonar order), radians CCW of its mount
+  double gyro_z_rad_s = 0.0;    ///< yaw rate, mean since the previous row (logs with a gyro)
+  int64_t enc_left_counts = 0;  ///< cumulative wheel encoder counts (logs with counts)
+  int64_t enc_right_counts = 0;
 };
 
 /// A parsed log.
@@ -31,7 +34,11 @@ struct RangeLog {
   std::vector<bool> swept;         ///< per sonar: its bearing adds the row's pan angle
   double min_range_m = 0.02;       ///< readings shorter than this are ignored
   double max_range_m = 4.0;        ///< readings longer than this count as no echo
-  std::vector<RangeLogRow> rows;   ///< in time order
+  /// A gyro_z_rad_s column: the poses are wheel odometry, to be fused with the gyro (the replay
+  /// runs them through the live bridge's EKF).
+  bool has_gyro = false;
+  bool has_counts = false;        ///< enc_l, enc_r columns (with the gyro only)
+  std::vector<RangeLogRow> rows;  ///< in time order
 };
 
 /// Reads path into out. Returns false with error set to "PATH:LINE: what" on the first problem
@@ -55,8 +62,11 @@ struct RangeLogReplayStats {
 MapConfig range_log_map_config(const RangeLog& log, double resolution_m);
 
 /// Integrates every reading of log into map (made with range_log_map_config) at its row's pose,
-/// expressed relative to the first row's pose, with each sonar's mount and cone.
-RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map);
+/// expressed relative to the first row's pose, with each sonar's mount and cone. @p poses, when
+/// given (one per row, in the log's frame), replaces the rows' own (the fused poses of a log with
+/// a gyro column).
+RangeLogReplayStats replay_range_log(const RangeLog& log, GlobalMap& map,
+                                     const std::vector<Pose2>* poses = nullptr);
 
 /// report.json of a replay: the log (path, source, frame, sonars, rows, duration, range limits),
 /// what the replay did (st) and the map's resolution, known and occupied cells.
