@@ -2,13 +2,6 @@
 #pragma once
 #include <string>
 
-namespace hm {
-/// Default of --check-timeout, s.
-inline double check_default_timeout_s() {
-  return 30.0;
-}
-}  // namespace hm
-
 /// Runs the check on @p port at @p baud, printing progress to stderr and the table to stdout.
 /// Returns the program's exit code: 0 every item PASS or SKIP, 7 an item FAILed, 8 the board ran
 /// no self-test (no Hello, refused, reset during it, timed out), 3 the port cannot be opened,

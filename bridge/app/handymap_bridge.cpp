@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "board_check_cli.hpp"
+#include "hm/bridge/check/board_check.hpp"
 #include "hm/bridge/fusion/imu.hpp"
 #include "hm/bridge/fusion/replay.hpp"
 #include "hm/bridge/link/bridge_core.hpp"
@@ -114,7 +115,7 @@ int main(int argc, char** argv) {
   double http_linger_s = 0.0;
   std::string replay_log_path;
   bool check = false;
-  double check_timeout_s = hm::check_default_timeout_s();
+  double check_timeout_s = hm::check::CheckConfig{}.test_timeout_s;
   app.add_flag("--list-ports", list_ports, "list serial ports with descriptions and exit");
   app.add_flag("--check", check,
                "run the board's self-test (sonars, wheels and encoders, light/ground sensors) "
@@ -122,7 +123,7 @@ int main(int argc, char** argv) {
   app.add_option("--check-timeout", check_timeout_s,
                  "give up when the self-test report has not come this many s after the board "
                  "took the command")
-      ->check(CLI::Range(5.0, 600.0))
+      ->check(CLI::Range(15.0, 600.0))
       ->capture_default_str();
   app.add_option("--port", port, "serial port, e.g. /dev/ttyACM0 (or the simulator's pty link)");
   app.add_option("--baud", baud, "baud rate (8N1)")->capture_default_str();

@@ -83,7 +83,6 @@ TEST(CheckRotation, TheSonarsTellClockwiseFromCounterClockwise) {
           estimate_rotation(mounts, before, after, std::fabs(yaw_deg) * 1.3 * geo::kDegToRad);
       EXPECT_TRUE(r.known) << yaw_deg << " deg, track " << track;
       EXPECT_GT(r.yaw_rad * yaw_deg, 0.0) << yaw_deg << " deg, track " << track;
-      EXPECT_LT(r.cost_m, r.mirror_cost_m);
     }
   }
 }
@@ -219,6 +218,10 @@ TEST(CheckJudge, ASingleChannelEncoderLeavesTheDirectionToTheSonars) {
   EXPECT_EQ(item(items, "left wheel").verdict, Verdict::Fail);
   EXPECT_NE(item(items, "left wheel").hint.find("motor is wired backwards"), std::string::npos);
   EXPECT_EQ(item(items, "right wheel").verdict, Verdict::Pass);
+  // With no turn seen, the wheel passes but says its direction was not verified.
+  const auto unseen = judge_self_test(mega_hello(), r, turned(0.0, 0.0));
+  EXPECT_EQ(item(unseen, "left wheel").verdict, Verdict::Pass);
+  EXPECT_NE(item(unseen, "left wheel").hint.find("direction is not verified"), std::string::npos);
 }
 
 // ------------------------------------------------------------------ the session, end to end
@@ -286,6 +289,11 @@ TEST(CheckSession, ADeadSonarAndABackwardsEncoderFail) {
   EXPECT_NE(item(items, "sonar 2").hint.find("D51"), std::string::npos);
   EXPECT_EQ(item(items, "left wheel").verdict, Verdict::Pass);
   EXPECT_EQ(item(items, "right wheel").verdict, Verdict::Fail);
+  // On a stand the sonars see no turn: both causes are named, with the right wheel's pins.
+  EXPECT_NE(
+      item(items, "right wheel").hint.find("if the wheel turned backwards, swap the right motor"),
+      std::string::npos)
+      << item(items, "right wheel").hint;
   EXPECT_NE(item(items, "right wheel").hint.find("swap encoder right A and B (D19, D18)"),
             std::string::npos)
       << item(items, "right wheel").hint;

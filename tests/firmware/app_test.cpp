@@ -409,7 +409,8 @@ TEST(App, SelfTestReportsSonarsWheelsAndAnalogInputs) {
   EXPECT_EQ(b.motor_right_duty, 0);
 }
 
-// A silent link ends the self-test at once: motors off, no report.
+// A silent link ends the self-test at once: motors off, no report; the next Mode SelfTest starts
+// a whole new test (the aborted one does not linger as running).
 TEST(App, SelfTestStopsWhenTheLinkGoesSilent) {
   AppRig r;
   r.send(mode_msg(proto::RobotMode::SelfTest));
@@ -418,6 +419,20 @@ TEST(App, SelfTestStopsWhenTheLinkGoesSilent) {
   EXPECT_EQ(hm::app::app_status().robot_mode, static_cast<uint8_t>(proto::RobotMode::Idle));
   EXPECT_EQ(AppRig::board().motor_left_duty, 0);
   EXPECT_EQ(AppRig::board().motor_right_duty, 0);
+  r.send(mode_msg(proto::RobotMode::SelfTest));
+  for (int t_ms = 0; t_ms < 15000 && r.take(proto::MsgType::SelfTestReport).empty(); t_ms += 200) {
+    r.send(proto::Ping{});
+    r.run_ms(200);
+  }
+  const auto reports = r.take(proto::MsgType::SelfTestReport);
+  ASSERT_EQ(reports.size(), 1u);
+  const auto rep = r.decode<proto::SelfTestReport>(reports[0]);
+  // Every sonar timed out (no echo injected) and was pinged the full count of the new test, not
+  // the pings of the 12 silent seconds (which an aborted test left running would have counted).
+  for (uint8_t i = 0; i < rep.count; ++i) {
+    EXPECT_GE(rep.sonars[i].pings, hm::kSelfTestDefaults.pings);
+    EXPECT_LE(rep.sonars[i].pings, hm::kSelfTestDefaults.pings + 3);
+  }
 }
 
 TEST(App, SonarReadingsMapTheGridAndSendDeltasAndScans) {

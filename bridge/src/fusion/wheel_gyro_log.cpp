@@ -23,7 +23,7 @@ WheelGyroFusion fuse_wheel_gyro(const std::vector<WheelGyroRow>& rows,
                           r.enc_left_counts == rows[k - 1].enc_left_counts &&
                           r.enc_right_counts == rows[k - 1].enc_right_counts;
     if (k == 0 || !standing || pending >= kRestSamples || k + 1 == rows.size()) {
-      WheelReport w;
+      WheelReport w;  // the filter only compares counts for equality: int32 wrap is harmless
       w.enc_left_counts = static_cast<int32_t>(r.enc_left_counts);
       w.enc_right_counts = static_cast<int32_t>(r.enc_right_counts);
       w.motors_off = standing;

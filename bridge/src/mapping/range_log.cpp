@@ -187,7 +187,7 @@ bool read_range_log(const std::string& path, RangeLog& out, std::string& error) 
     for (int w = 0; log.has_counts && w < 2; ++w) {
       double v_counts = 0.0;
       if (!parse_number(cells[c], v_counts) || v_counts != std::floor(v_counts) ||
-          std::fabs(v_counts) > 9.0e15) {
+          std::fabs(v_counts) > 9.0e15) {  // beyond 2^53 a double holds no whole number exactly
         return fail(n, std::string(w == 0 ? "enc_l" : "enc_r") + " ('" + trim(cells[c]) +
                            "') is not a whole number");
       }

@@ -361,15 +361,7 @@ Status apply_pose_correction(const proto::PoseCorrection& c) {
 Status set_robot_mode(uint8_t mode) {
   App& a = g_app;
   if (mode > static_cast<uint8_t>(proto::RobotMode::SelfTest)) return Status::Invalid;
-#if HM_CFG_APP_SELFTEST
-  if (mode == static_cast<uint8_t>(proto::RobotMode::SelfTest)) {
-    // (Re)start the test; a repeated Mode (a retransmission) does not restart a running one.
-    if (!a.self_test.running()) a.self_test.start(a.now_ms);
-    a.self_test_report_due = false;
-  } else {
-    a.self_test.abort();
-  }
-#else
+#if !HM_CFG_APP_SELFTEST
   // No self-test in this image (the board's check image has it): the mode is unchanged.
   if (mode == static_cast<uint8_t>(proto::RobotMode::SelfTest)) return Status::Invalid;
 #endif
@@ -383,6 +375,16 @@ Status set_robot_mode(uint8_t mode) {
 #else
   // No motion executor in this build: the square demo does not run (the mode is unchanged).
   if (mode == static_cast<uint8_t>(proto::RobotMode::Square)) return Status::Invalid;
+#endif
+#if HM_CFG_APP_SELFTEST
+  // After every refusal above, so that a refused mode leaves a running test alone.
+  if (mode == static_cast<uint8_t>(proto::RobotMode::SelfTest)) {
+    // (Re)start the test; a repeated Mode (a retransmission) does not restart a running one.
+    if (!a.self_test.running()) a.self_test.start(a.now_ms);
+    a.self_test_report_due = false;
+  } else {
+    a.self_test.abort();
+  }
 #endif
   a.robot_mode = mode;
   return Status::Ok;

@@ -12,8 +12,18 @@ constexpr uint16_t kAssertNoStorage = 0x0B01;
 }  // namespace
 
 SelfTest::SelfTest(SelfTestConfig cfg, SelfTestSonarStats* sonars, uint8_t sonar_count)
-    : cfg_(cfg), sonars_(sonars), count_(sonar_count), phase_(SelfTestPhase::Off) {
+    : cfg_(cfg),
+      sonars_(sonars),
+      count_(sonar_count),
+      phase_(SelfTestPhase::Off),
+      phase_ms_(0),
+      mark_{0, 0},
+      runs_{{0, 0}, {0, 0}},
+      adc_min_{0, 0, 0},
+      adc_max_{0, 0, 0},
+      adc_seen_(false) {
   HM_ASSERT(kAssertNoStorage, sonars != nullptr && sonar_count >= 1);
+  for (uint8_t i = 0; i < count_; ++i) sonars_[i] = SelfTestSonarStats{0, 0, 0xFFFFu, 0};
 }
 
 void SelfTest::start(uint32_t now_ms) {

@@ -48,8 +48,9 @@ struct CheckEvidence {
 struct JudgeConfig {
   int min_counts = 8;  ///< a driven wheel must count at least this many (1/6 turn at 48)
   double min_echo_fraction = 0.25;  ///< fewer echoes than this share of the pings: intermittent
-  uint16_t adc_floor_mv = 50;       ///< an analog input never above this reads "not connected"
-  uint16_t adc_ceiling_mv = 4950;   ///< ... never below this: stuck at the supply
+  int min_echoes_seen = 3;     ///< a sonar silent while still passes with this many echoes later
+  uint16_t adc_floor_mv = 50;  ///< an analog input never above this reads "not connected"
+  uint16_t adc_ceiling_mv = 4950;  ///< ... never below this: stuck at the supply
 };
 
 /// The check's lines for @p report from board @p hello (sonars, then wheels, then the analog
@@ -77,7 +78,9 @@ struct CheckConfig {
   double link_timeout_s = 10.0;  ///< give up when no Hello arrived by then
   double test_timeout_s = 30.0;  ///< ... when the report has not arrived this long after the Mode
   double mode_resend_s = 1.0;    ///< resend Mode SelfTest until it is acknowledged
-  double still_after_s = 1.2;    ///< keep reading the still sonars this long after the report
+  /// After the report, the still sonars are read until the firmware's clock (Telemetry) has passed
+  /// the end of the last still window, or this long on the bridge's clock at most.
+  double still_after_max_s = 4.0;
 };
 
 /// The check against one board over one link.
@@ -89,7 +92,7 @@ class CheckSession : public link::LinkHandler {
   /// Feeds bytes received at @p now_s.
   void on_bytes(const uint8_t* data, size_t n, double now_s);
   /// The transport was (re)opened at @p now_s.
-  void on_transport_reopened(double now_s) { session_.on_transport_reopened(now_s); }
+  void on_transport_reopened(double now_s);
   /// Advances timers at @p now_s and appends what is to be sent to @p tx.
   void poll(double now_s, std::vector<uint8_t>& tx);
 
@@ -123,10 +126,13 @@ class CheckSession : public link::LinkHandler {
   };
   struct MotorSample {
     uint32_t time_ms;
-    int16_t left, right;
-    uint16_t heading_bam;  // the firmware's odometry heading (from the encoders)
+    int16_t left_permille, right_permille;  // the commanded duties
+    uint16_t heading_bam;                   // the firmware's odometry heading (from the encoders)
   };
   void finish_judged();
+  /// Firmware time at which the last still window (after the right wheel's run) ends, once the
+  /// Telemetry shows both runs over; 0 before.
+  uint32_t still_end_ms() const;
   RangeProfile profile(uint32_t from_ms, uint32_t to_ms) const;
   void end(CheckStatus s, const std::string& why);
 
@@ -148,6 +154,8 @@ class CheckSession : public link::LinkHandler {
   std::vector<Reading> readings_;
   std::vector<MotorSample> motors_;
   int phase_logged_ = 0;
+  bool reopened_ = false;           // the next Hello answers our HelloRequest after a reopen
+  uint32_t last_telemetry_ms_ = 0;  // firmware clock of the newest Telemetry
 };
 
 }  // namespace hm::check

@@ -139,9 +139,10 @@
 #ifndef HM_CFG_APP_SQUARE
 #define HM_CFG_APP_SQUARE (HM_CFG_APP_REDUCED ? 0 : 1)
 #endif
-/// 1: the board self-test (RobotMode::SelfTest, answered by SelfTestReport; ~1.7 KB flash, ~45 B
-/// RAM). 0: Mode SelfTest is rejected (Invalid). The reduced build has no flash left for it next to
-/// the grid window: its boards build a separate check image instead (handymap-fw-check,
+/// 1: the board self-test (RobotMode::SelfTest, answered by SelfTestReport; ~1.7 KB flash; RAM
+/// ~40 B + 6 B per sonar, and a transmit buffer for its report of 22 B + 6 B per sonar). 0: Mode
+/// SelfTest is rejected (Invalid). The reduced build has no flash left for it next to the grid
+/// window: its boards build a separate check image instead (handymap-fw-check,
 /// mcu/app/CMakeLists.txt), which has the self-test and no grid.
 #ifndef HM_CFG_APP_SELFTEST
 #define HM_CFG_APP_SELFTEST (HM_CFG_APP_REDUCED ? 0 : 1)
