@@ -8,12 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "check_rig.hpp"
 #include "hm/app/app.hpp"
 #include "hm/bridge/check/board_check.hpp"
 #include "hm/bridge/check/ring_rotation.hpp"
 #include "hm/bridge/geometry/geometry.hpp"
 #include "hm/proto/frame.hpp"
 #include "hm/sim/sim_board.hpp"
+#include "hm/status.hpp"
 
 namespace hm::check {
 namespace {
@@ -226,46 +228,6 @@ TEST(CheckJudge, ASingleChannelEncoderLeavesTheDirectionToTheSonars) {
 
 // ------------------------------------------------------------------ the session, end to end
 
-/// The real firmware app on the simulated board, on a stand: every sonar sees a wall at its own
-/// range (none for the unplugged ones), the encoders follow the duties (or against them).
-struct StandRig {
-  explicit StandRig(unsigned unplugged_mask, bool right_encoder_reversed)
-      : check(CheckConfig{}, nullptr), unplugged(unplugged_mask), enc_rev(right_encoder_reversed) {
-    sim::SimBoard& b = sim::SimBoard::instance();
-    b.reset();
-    b.on_trigger_fall = [this](uint8_t sensor, uint32_t fall_us) {
-      if ((unplugged >> sensor) & 1u) return;
-      const double range_mm = 700.0 + 150.0 * sensor;
-      sim::SimBoard::instance().inject_echo(
-          sensor, fall_us + 450, static_cast<uint32_t>(std::lround(range_mm * 2 / 0.34342)));
-    };
-    app::app_init(b.time_us(), app::BootInfo{1, 0});
-  }
-  ~StandRig() { sim::SimBoard::instance().on_trigger_fall = nullptr; }
-  void run(double max_s) {
-    sim::SimBoard& b = sim::SimBoard::instance();
-    for (int i = 0; i < static_cast<int>(max_s * 1000) && check.status() == CheckStatus::Running;
-         ++i) {
-      b.advance_us(1000);
-      if (i % 10 == 0) {
-        const int32_t dl = b.motor_left_duty / 40, dr = b.motor_right_duty / 40;
-        b.add_encoder_counts(dl, enc_rev ? -dr : dr);
-      }
-      app::app_step(b.time_us());
-      now_s += 0.001;
-      const std::vector<uint8_t> rx = b.take_tx();
-      check.on_bytes(rx.data(), rx.size(), now_s);
-      std::vector<uint8_t> tx;
-      check.poll(now_s, tx);
-      b.push_rx(tx.data(), tx.size());
-    }
-  }
-  CheckSession check;
-  unsigned unplugged;
-  bool enc_rev;
-  double now_s = 0.0;
-};
-
 TEST(CheckSession, AGoodBoardOnAStandPasses) {
   StandRig rig(0, false);
   rig.run(40.0);
@@ -297,6 +259,42 @@ TEST(CheckSession, ADeadSonarAndABackwardsEncoderFail) {
   EXPECT_NE(item(items, "right wheel").hint.find("swap encoder right A and B (D19, D18)"),
             std::string::npos)
       << item(items, "right wheel").hint;
+}
+
+/// Feeds firmware message @p m (sequence @p seq) to @p check at @p now_s.
+template <typename M>
+void feed(CheckSession& check, const M& m, uint8_t seq, double now_s) {
+  uint8_t buf[proto::kMaxWireFrameBytes];
+  size_t n = 0;
+  ASSERT_EQ(proto::encode_frame(m, seq, buf, sizeof(buf), &n), Status::Ok);
+  check.on_bytes(buf, n, now_s);
+}
+
+TEST(CheckSession, AnImageWithoutTheSelfTestSaysWhichToFlash) {
+  CheckSession check(CheckConfig{}, nullptr);
+  std::vector<uint8_t> tx;
+  check.poll(0.0, tx);
+  proto::Hello h{};
+  h.protocol_version = proto::kProtocolVersion;
+  h.schema_hash = proto::kSchemaHash;
+  std::snprintf(h.board_name, sizeof(h.board_name), "uno");
+  h.sonar_count = 1;
+  feed(check, h, 0, 0.1);
+  tx.clear();
+  check.poll(0.2, tx);  // sends Mode SelfTest
+  EXPECT_FALSE(tx.empty());
+  proto::Ack damaged{static_cast<uint8_t>(proto::MsgType::Mode), 0,
+                     static_cast<uint8_t>(Status::BadLength)};
+  feed(check, damaged, 1, 0.3);
+  EXPECT_EQ(check.status(), CheckStatus::Running);  // another refusal: sent again
+  tx.clear();
+  check.poll(0.4, tx);
+  EXPECT_FALSE(tx.empty());
+  proto::Ack refused{static_cast<uint8_t>(proto::MsgType::Mode), 1,
+                     static_cast<uint8_t>(Status::Invalid)};
+  feed(check, refused, 2, 0.5);
+  EXPECT_EQ(check.status(), CheckStatus::NoSelfTest);
+  EXPECT_NE(check.failure().find("--target flash-check"), std::string::npos) << check.failure();
 }
 
 TEST(CheckSession, NoBoardTimesOut) {
