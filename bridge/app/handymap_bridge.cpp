@@ -178,23 +178,10 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
 
-  if (check) {
-    if (!replay_log_path.empty() || list_ports) {
-      log_line("--check excludes --replay-log and --list-ports");
-      return 2;
-    }
-    if (port.empty()) {
-      log_line("--check needs --port (see --list-ports)");
-      return 2;
-    }
-    const std::string baud_error = hm::link::check_baud(baud);
-    if (!baud_error.empty()) {
-      log_line(baud_error);
-      return 2;
-    }
-    return run_board_check(port, baud, check_timeout_s);
+  if (check && (!replay_log_path.empty() || list_ports)) {
+    log_line("--check excludes --replay-log and --list-ports");
+    return 2;
   }
-
   if (!replay_log_path.empty()) {
     if (!port.empty()) {
       log_line("--replay-log and --port exclude each other");
@@ -224,6 +211,7 @@ int main(int argc, char** argv) {
     log_line(baud_error);
     return 2;
   }
+  if (check) return run_board_check(port, baud, check_timeout_s);
 
   const hm::live::HttpOptions http_options{http_port, http_bind_opt->count() > 0, http_bind,
                                            http_token_opt->count() > 0, http_token};

@@ -120,14 +120,6 @@ proto::SelfTestReport good_report() {
   return r;
 }
 
-const CheckItem& item(const std::vector<CheckItem>& items, const std::string& name) {
-  for (const auto& it : items)
-    if (it.item == name) return it;
-  static const CheckItem none{"(missing)", Verdict::Fail, "", ""};
-  ADD_FAILURE() << "no item " << name;
-  return none;
-}
-
 CheckEvidence turned(double left_yaw, double right_yaw) {
   CheckEvidence e;
   e.run[0].known = left_yaw != 0.0;

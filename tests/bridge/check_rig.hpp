@@ -1,8 +1,11 @@
 // The board check's session against the real firmware app on the simulated HAL (whichever
 // configuration the test links: the host's Mega mirror, or the Uno's check image).
 #pragma once
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "hm/app/app.hpp"
@@ -10,6 +13,15 @@
 #include "hm/sim/sim_board.hpp"
 
 namespace hm::check {
+
+/// The line of @p items named @p name (a test failure and a placeholder when there is none).
+inline const CheckItem& item(const std::vector<CheckItem>& items, const std::string& name) {
+  for (const auto& it : items)
+    if (it.item == name) return it;
+  static const CheckItem none{"(missing)", Verdict::Fail, "", ""};
+  ADD_FAILURE() << "no item " << name;
+  return none;
+}
 
 /// The real firmware app on the simulated board, on a stand: every sonar sees a wall at its own
 /// range (none for the unplugged ones), the encoders follow the duties (or against them).

@@ -11,14 +11,6 @@
 namespace hm::check {
 namespace {
 
-const CheckItem& item(const std::vector<CheckItem>& items, const std::string& name) {
-  for (const auto& it : items)
-    if (it.item == name) return it;
-  static const CheckItem none{"(missing)", Verdict::Fail, "", ""};
-  ADD_FAILURE() << "no item " << name;
-  return none;
-}
-
 TEST(CheckUno, TheCheckImageOnAStandPassesItsSweptSonarAndSingleChannelWheels) {
   StandRig rig(0, false);
   sim::SimBoard& b = sim::SimBoard::instance();
