@@ -179,17 +179,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   a.control_delta = WheelCounts{0, 0};
 #endif
 #if HM_CFG_APP_SELFTEST
-  const bool self_test = a.robot_mode == static_cast<uint8_t>(proto::RobotMode::SelfTest);
-  if (self_test) {
-    const uint16_t adc[SelfTest::kAdcInputs] = {in.light_left_adc, in.light_right_adc,
-                                                hal::adc_get(hal::AdcChannel::Ground)};
-    m = a.self_test.step(now_ms, a.enc.total(), adc);
-    if (a.self_test.phase() == SelfTestPhase::Done) {
-      a.robot_mode = static_cast<uint8_t>(proto::RobotMode::Idle);
-      a.self_test_report_due = true;
-    }
-  }
-  send_self_test_report_if_due();
+  const bool self_test = self_test_control(now_ms, in, &m);
 #else
   const bool self_test = false;
 #endif
@@ -377,14 +367,7 @@ Status set_robot_mode(uint8_t mode) {
   if (mode == static_cast<uint8_t>(proto::RobotMode::Square)) return Status::Invalid;
 #endif
 #if HM_CFG_APP_SELFTEST
-  // After every refusal above, so that a refused mode leaves a running test alone.
-  if (mode == static_cast<uint8_t>(proto::RobotMode::SelfTest)) {
-    // (Re)start the test; a repeated Mode (a retransmission) does not restart a running one.
-    if (!a.self_test.running()) a.self_test.start(a.now_ms);
-    a.self_test_report_due = false;
-  } else {
-    a.self_test.abort();
-  }
+  self_test_on_mode(mode);  // after every refusal above: a refused mode leaves a test alone
 #endif
   a.robot_mode = mode;
   return Status::Ok;

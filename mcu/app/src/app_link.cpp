@@ -350,37 +350,6 @@ void send_status_log(uint16_t event_id, int32_t value) {
   link_send(s);
 }
 
-#if HM_CFG_APP_SELFTEST
-// noinline: the report (up to 118 B) lives on the stack only while it is sent, not in the
-// caller's frame for the whole control task.
-__attribute__((noinline)) void send_self_test_report_if_due() {
-  App& a = g_app;
-  if (!a.self_test_report_due || !link_has_room()) return;
-  static_assert(kSonarCount <= proto::SelfTestReport::kMaxSonars, "report holds every sonar");
-  proto::SelfTestReport r;
-  memset(&r, 0, sizeof(r));
-  r.flags = kEncoderQuadrature ? proto::kSelfTestQuadrature : 0;
-  for (uint8_t w = 0; w < 2; ++w) {
-    const SelfTestRun run = a.self_test.run(w);
-    r.run_counts[w][0] = run.left_counts;
-    r.run_counts[w][1] = run.right_counts;
-  }
-  for (uint8_t c = 0; c < SelfTest::kAdcInputs; ++c) {
-    r.adc_min_counts[c] = a.self_test.adc_min_counts(c);
-    r.adc_max_counts[c] = a.self_test.adc_max_counts(c);
-  }
-  r.count = a.self_test.sonar_count();
-  for (uint8_t i = 0; i < r.count; ++i) {
-    const SelfTestSonarStats& st = a.self_test.sonar(i);
-    r.sonars[i].pings = st.pings;
-    r.sonars[i].echoes = st.echoes;
-    r.sonars[i].min_mm = st.echoes != 0 ? st.min_mm : 0;
-    r.sonars[i].max_mm = st.max_mm;
-  }
-  if (link_send(r)) a.self_test_report_due = false;
-}
-#endif
-
 void post_event(proto::EventId id, int32_t value) {
   App& a = g_app;
   if (a.event_count == kEventQueue) {

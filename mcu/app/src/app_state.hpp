@@ -196,6 +196,13 @@ bool send_mounts_if_due();
 void send_telemetry();
 void send_status_log(uint16_t event_id, int32_t value);
 #if HM_CFG_APP_SELFTEST
+// app_self_test.cpp
+/// A Mode was accepted: SelfTest (re)starts the test unless it runs, any other mode ends it.
+void self_test_on_mode(uint8_t mode);
+/// The control tick's self-test step at @p now_ms (ms) with the behaviours' inputs @p in: while
+/// the robot is in SelfTest, *@p m is replaced by the test's duties (Idle again when it is over,
+/// the report due). Sends a due report. Returns true while the robot was in SelfTest.
+bool self_test_control(uint32_t now_ms, const BehaviourInputs& in, MotorCmd* m);
 /// Sends the SelfTestReport of the finished self-test when one is due and the UART has room.
 void send_self_test_report_if_due();
 #endif
