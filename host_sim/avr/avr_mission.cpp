@@ -20,36 +20,96 @@
 #include "hm/status.hpp"
 
 namespace hm::avrsim {
+
+/// Where one board's firmware drives and senses (the servo: 0.5 us ticks, 3000 = centre, +-1000 =
+/// +-90 deg on both).
+struct PinMap {
+  const char* mcu;    ///< simavr core
+  const char* board;  ///< Hello::board_name
+  int max_sonars;     ///< sonars the pin map wires
+  char trig_port;     ///< sonar i's trigger is trig_bit[i] of this port
+  uint8_t trig_bit[8];
+  char echo_port;  ///< sonar i's echo is bit echo_first_bit + i of this port
+  uint8_t echo_first_bit;
+  const char* echo_vector;  ///< the echo pin-change ISR's symbol (latency probe)
+  char enc_port;            ///< wheel w's channel A / B inputs: enc_bit[w][0] / enc_bit[w][1]
+  uint8_t enc_bit[2][2];
+  bool quadrature;      ///< A/B decoded by the firmware; else single channel on A
+  uint16_t pwm_tccr;    ///< timer control register with the COM bits of both PWM outputs
+  uint8_t pwm_com[2];   ///< COMxA1 / COMxB1 mask of the left / right output
+  uint16_t pwm_ocr[2];  ///< their compare registers (8-bit duty)
+  uint16_t dir_port;    ///< direction pins (high = forward)
+  uint8_t dir_mask[2];
+  uint16_t servo_ocr;  ///< 16-bit compare register of the servo output
+};
+
 namespace {
 
 using geo::kPi;
 
-// ATmega2560 data-space addresses and the pin map of mcu/boards/mega2560/pins.hpp (the firmware
-// headers include <avr/io.h>, so the values are repeated here; Hello's board name is checked).
+// The pin maps of mcu/boards/mega2560/pins.hpp and mcu/boards/uno/pins.hpp in data-space addresses
+// (the firmware headers include <avr/io.h>, so the values are repeated here; Hello's board name
+// is checked).
 constexpr uint32_t kDataOffset = 0x800000;  // AVR data addresses in the ELF
-constexpr uint16_t kAddrPortC = 0x28;       // motor direction: PC7 left, PC6 right (high = forward)
-constexpr uint16_t kAddrMcusr = 0x54;
-constexpr uint16_t kAddrTccr4a = 0xA0;  // COM4A1 bit 7 (left PWM on), COM4B1 bit 5 (right)
-constexpr uint16_t kAddrOcr4al = 0xA8;
-constexpr uint16_t kAddrOcr4bl = 0xAA;
-constexpr uint16_t kAddrOcr5al = 0x128;  // servo (0.5 us ticks, 3000 = centre, +-1000 = +-90 deg)
+constexpr uint16_t kAddrMcusr = 0x54;       // both MCUs
 constexpr uint8_t kMcusrWdrf = 0x08;
-constexpr char kTrigPort = 'A';  // sonar i trigger = PAi
-constexpr char kEchoPort = 'B';  // sonar i echo = PBi (PCINT0..7)
-constexpr char kEncPort = 'D';   // PD0 left A, PD1 left B, PD2 right A, PD3 right B (INT0..3)
-constexpr int kMaxSonars = 8;
 constexpr double kMotorDutyMax = 255.0;  // hal::kMotorDutyMax
 constexpr uint32_t kTriggerMinUs = 10;
 constexpr uint8_t kPaint = 0xC5;  // mcu/ports/avr/system.cpp hm_paint_stack()
 constexpr uint32_t kAvccMv = 5000;
 
-// The world model's quadrature phase order is 00, 10, 11, 01 in (A, B) for forward motion (A
+constexpr PinMap kMegaPins = {"atmega2560",
+                              "mega2560",
+                              8,
+                              'A',
+                              {0, 1, 2, 3, 4, 5, 6, 7},
+                              'B',
+                              0,
+                              "__vector_9" /* PCINT0 */,
+                              'D',
+                              {{0, 1}, {2, 3}},
+                              true,
+                              0xA0 /* TCCR4A */,
+                              {0x80, 0x20},
+                              {0xA8, 0xAA} /* OCR4A/B */,
+                              0x28 /* PORTC */,
+                              {0x80, 0x40} /* PC7, PC6 */,
+                              0x128 /* OCR5A */};
+constexpr PinMap kUnoPins = {"atmega328p",
+                             "uno",
+                             3,
+                             'B',
+                             {0, 2, 3, 0, 0, 0, 0, 0},
+                             'C',
+                             3,
+                             "__vector_4" /* PCINT1 */,
+                             'D',
+                             {{2, 4}, {3, 7}},
+                             false,
+                             0x44 /* TCCR0A */,
+                             {0x80, 0x20},
+                             {0x47, 0x48} /* OCR0A (PD6) / OCR0B (PD5) */,
+                             0x25 /* PORTB */,
+                             {0x10, 0x20} /* PB4, PB5 */,
+                             0x88 /* OCR1A */};
+
+const PinMap& pin_map_of(const std::string& mcu) {
+  if (mcu == kMegaPins.mcu) return kMegaPins;
+  if (mcu == kUnoPins.mcu) return kUnoPins;
+  throw std::runtime_error("no pin map for the MCU '" + mcu + "' (atmega2560, atmega328p)");
+}
+
+// Quadrature: the world model's phase order is 00, 10, 11, 01 in (A, B) for forward motion (A
 // leads); the firmware's quad_step counts 00, 01, 11, 10 as forward (B leads). The harness wires
-// the model's channel A to the firmware's B input and B to A, so forward decodes as forward.
-// A reversed encoder (faults.encoder_reversed) has its channels swapped once more.
-uint8_t encoder_bit(uint8_t wheel, uint8_t model_channel, const WiringFaults& faults) {
-  const bool swapped = (model_channel == 0) != faults.encoder_reversed[wheel & 1u];
-  return static_cast<uint8_t>(wheel * 2 + (swapped ? 1 : 0));
+// the model's channel A to the firmware's B input and B to A, so forward decodes as forward. A
+// reversed encoder (faults.encoder_reversed) has its channels swapped once more. Single channel:
+// the model's channel 0 toggles once per count and drives the firmware's A input.
+// Returns the index into enc_irq_: wheel * 2 + firmware channel (0 = A, 1 = B).
+uint8_t encoder_input(const PinMap& pins, uint8_t wheel, uint8_t model_channel,
+                      const WiringFaults& faults) {
+  const bool reversed = faults.encoder_reversed[wheel & 1u];
+  const bool to_b = pins.quadrature ? (model_channel == 0) != reversed : model_channel != 0;
+  return static_cast<uint8_t>(wheel * 2 + (to_b ? 1 : 0));
 }
 
 /// The world's start pose, after checking that the harness can run @p robot there.
@@ -61,8 +121,10 @@ const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig&
     throw std::runtime_error(world.source_path() + ": the world has no start pose");
   const std::string why = sim::firmware_compatibility(robot);
   if (!why.empty()) throw std::runtime_error(why);
-  if (robot.sonars.size() > static_cast<size_t>(kMaxSonars)) {
-    throw std::runtime_error("the Mega pin map wires at most 8 sonars");
+  const PinMap& pins = pin_map_of(opt.mcu);
+  if (robot.sonars.size() > static_cast<size_t>(pins.max_sonars)) {
+    throw std::runtime_error(std::string("the ") + pins.board + " pin map wires at most " +
+                             std::to_string(pins.max_sonars) + " sonars");
   }
   return *world.start();
 }
@@ -72,6 +134,7 @@ const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig&
 AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
                        const AvrSimOptions& opt)
     : opt_(opt),
+      pins_map_(&pin_map_of(opt.mcu)),
       plant_(world, robot, checked_start(world, robot, opt), opt.seed),
       wire_(opt.step_us) {
   const ElfSymbols syms(opt_.elf_path);
@@ -84,7 +147,7 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
   end_addr_ = data_addr("_end");
   stack_top_addr_ = data_addr("__stack");
   if (const auto p = syms.find("hm_paint_stack")) paint_pc_ = *p;
-  if (const auto p = syms.find("__vector_9")) echo_isr_pc_ = *p;  // PCINT0_vect
+  if (const auto p = syms.find(pins_map_->echo_vector)) echo_isr_pc_ = *p;
   if (end_addr_ > stack_top_addr_)
     throw std::runtime_error(opt_.elf_path + ": static RAM beyond the stack top");
 
@@ -119,12 +182,19 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
     sonars_[i].self = this;
     sonars_[i].index = static_cast<uint8_t>(i);
     avr_irq_register_notify(
-        avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kTrigPort), static_cast<int>(i)),
+        avr_io_getirq(avr_, static_cast<uint32_t>(AVR_IOCTL_IOPORT_GETIRQ(pins_map_->trig_port)),
+                      pins_map_->trig_bit[i]),
         &AvrMission::on_trigger_irq, &sonars_[i]);
-    echo_irq_[i] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEchoPort), static_cast<int>(i));
+    echo_irq_[i] =
+        avr_io_getirq(avr_, static_cast<uint32_t>(AVR_IOCTL_IOPORT_GETIRQ(pins_map_->echo_port)),
+                      static_cast<int>(pins_map_->echo_first_bit + i));
   }
-  for (int b = 0; b < 4; ++b)
-    enc_irq_[b] = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kEncPort), b);
+  for (int w = 0; w < 2; ++w) {
+    for (int ch = 0; ch < 2; ++ch)
+      enc_irq_[w * 2 + ch] =
+          avr_io_getirq(avr_, static_cast<uint32_t>(AVR_IOCTL_IOPORT_GETIRQ(pins_map_->enc_port)),
+                        pins_map_->enc_bit[w][ch]);
+  }
   for (int c = 0; c < 3; ++c)
     adc_irq_[c] = avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + c);
   if (uart_in_irq_ == nullptr || enc_irq_[0] == nullptr || adc_irq_[0] == nullptr) {
@@ -133,7 +203,7 @@ AvrMission::AvrMission(const sim::World& world, const sim::RobotConfig& robot,
   // Encoder inputs start at the wheels' current levels.
   for (uint8_t w = 0; w < 2; ++w) {
     for (uint8_t ch = 0; ch < 2; ++ch)
-      avr_raise_irq(enc_irq_[encoder_bit(w, ch, opt_.faults)],
+      avr_raise_irq(enc_irq_[encoder_input(*pins_map_, w, ch, opt_.faults)],
                     plant_.robot().body.encoder_level(w, ch));
   }
 }
@@ -269,10 +339,14 @@ void AvrMission::run_cpu_until(uint64_t end_cycle) {
 
 void AvrMission::step_world() {
   const uint8_t* d = avr_->data;
-  const bool fwd_l = (d[kAddrPortC] & 0x80u) != 0, fwd_r = (d[kAddrPortC] & 0x40u) != 0;
-  const double mag_l = (d[kAddrTccr4a] & 0x80u) != 0 ? d[kAddrOcr4al] / kMotorDutyMax : 0.0;
-  const double mag_r = (d[kAddrTccr4a] & 0x20u) != 0 ? d[kAddrOcr4bl] / kMotorDutyMax : 0.0;
-  const int32_t servo_ticks = d[kAddrOcr5al] | (d[kAddrOcr5al + 1] << 8);
+  const PinMap& pm = *pins_map_;
+  const bool fwd_l = (d[pm.dir_port] & pm.dir_mask[0]) != 0;
+  const bool fwd_r = (d[pm.dir_port] & pm.dir_mask[1]) != 0;
+  const double mag_l =
+      (d[pm.pwm_tccr] & pm.pwm_com[0]) != 0 ? d[pm.pwm_ocr[0]] / kMotorDutyMax : 0.0;
+  const double mag_r =
+      (d[pm.pwm_tccr] & pm.pwm_com[1]) != 0 ? d[pm.pwm_ocr[1]] / kMotorDutyMax : 0.0;
+  const int32_t servo_ticks = d[pm.servo_ocr] | (d[pm.servo_ocr + 1] << 8);
   // The physics runs one step ahead of the CPU: the edges of [now, now + step) are queued at
   // their own cycles, then the CPU executes that interval.
   // A reversed motor (faults.motor_reversed) turns its wheel against the direction pin.
@@ -283,7 +357,7 @@ void AvrMission::step_world() {
                opt_.step_us);
   for (const sim::EncoderEdge& e : plant_.robot().body.take_edges()) {
     schedule(us_to_cycles(e.t_us), EventKind::EncoderPin,
-             encoder_bit(e.wheel, e.channel, opt_.faults), e.level);
+             encoder_input(*pins_map_, e.wheel, e.channel, opt_.faults), e.level);
   }
   sim::FloorAdc adc;
   if (plant_.sample_floor(now_us_, adc)) {

@@ -58,8 +58,10 @@ nlohmann::ordered_json traffic_json(const AvrMission& m) {
                                   {"min_range_mm", t.sonar_ok ? t.sonar_min_mm : 0},
                                   {"max_range_mm", t.sonar_max_mm}};
   nlohmann::ordered_json enc = {{"edges_driven", p.encoder_edges},
-                                {"true_left_counts", m.robot()->body.encoder_count(0)},
-                                {"true_right_counts", m.robot()->body.encoder_count(1)},
+                                {"true_left_counts", m.robot()->body.encoder_position(0)},
+                                {"true_right_counts", m.robot()->body.encoder_position(1)},
+                                {"true_left_transitions", m.robot()->body.encoder_count(0)},
+                                {"true_right_transitions", m.robot()->body.encoder_count(1)},
                                 {"firmware_left_counts", t.last_telemetry.enc_left_counts},
                                 {"firmware_right_counts", t.last_telemetry.enc_right_counts}};
   nlohmann::ordered_json fw = {
@@ -148,9 +150,11 @@ void AvrMission::tap(const uint8_t* data, size_t n) {
           traffic_.sonar_min_mm = std::min(traffic_.sonar_min_mm, r.range_mm);
           traffic_.sonar_max_mm = std::max(traffic_.sonar_max_mm, r.range_mm);
           if (r.range_mm >= 20 && r.range_mm <= 4000) ++traffic_.sonar_in_range;
-          if (r.sensor_index < sonars_.size()) {
+          // A swept sonar's readings are indexed by servo step: they all come from sonar 0.
+          const size_t pin = sonars_.size() == 1 ? 0 : r.sensor_index;
+          if (pin < sonars_.size()) {
             bool matched = false;
-            for (const Injected& inj : sonars_[r.sensor_index].recent) {
+            for (const Injected& inj : sonars_[pin].recent) {
               const double tol = 0.03 * inj.range_mm + 15.0;
               matched = matched || std::fabs(static_cast<double>(r.range_mm) - inj.range_mm) <= tol;
             }

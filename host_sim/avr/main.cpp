@@ -1,8 +1,9 @@
 // handymap-avrsim: the AVR firmware image on an emulated ATmega2560 (simavr) in the simulated
-// world, its UART connected to the bridge in-process (BridgeCore) or to a pseudo-terminal for the
-// real handymap-bridge. The same run pipeline, options, outputs and exit codes as handymap-sim
-// (report.json, trajectory.csv and, with the bridge, the map files), plus the AVR figures (cycles,
-// emulation speed, stack high-water mark) in the report's "avr" section.
+// world (handymap-avrsim-uno: the Uno's image on an ATmega328P, built with the Uno's firmware
+// configuration), its UART connected to the bridge in-process (BridgeCore) or to a pseudo-terminal
+// for the real handymap-bridge. The same run pipeline, options, outputs and exit codes as
+// handymap-sim (report.json, trajectory.csv and, with the bridge, the map files), plus the AVR
+// figures (cycles, emulation speed, stack high-water mark) in the report's "avr" section.
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -19,7 +20,17 @@ namespace {
 namespace sim = hm::sim;
 using hm::avrsim::AvrMission;
 
+#if defined(HM_AVRSIM_UNO)
+constexpr const char* kProgram = "handymap-avrsim-uno";
+constexpr const char* kMcu = "atmega328p";
+constexpr const char* kPreset = "avr-uno";
+constexpr const char* kDefaultRobot = "handyboard";
+#else
 constexpr const char* kProgram = "handymap-avrsim";
+constexpr const char* kMcu = "atmega2560";
+constexpr const char* kPreset = "avr-mega2560";
+constexpr const char* kDefaultRobot = "thesis";
+#endif
 
 void on_signal(int) {
   sim::request_stop();
@@ -44,12 +55,13 @@ int run(const AvrSettings& s) {
     return rc;
   }
   if (!std::filesystem::exists(s.elf_path)) {
-    std::fprintf(stderr, "%s: %s: firmware image not found (build the avr-mega2560 preset)\n",
-                 kProgram, s.elf_path.c_str());
+    std::fprintf(stderr, "%s: %s: firmware image not found (build the %s preset)\n", kProgram,
+                 s.elf_path.c_str(), kPreset);
     return sim::kExitRuntime;
   }
   hm::avrsim::AvrSimOptions opt;
   opt.elf_path = s.elf_path;
+  opt.mcu = kMcu;
   opt.seed = s.seed;
   if (const std::string why = hm::avrsim::parse_wiring_faults(s.wiring_faults, &opt.faults);
       !why.empty()) {
@@ -83,12 +95,13 @@ int run(const AvrSettings& s) {
 
 int main(int argc, char** argv) {
   AvrSettings s;
-  CLI::App app{
-      "handymap-avrsim: the AVR firmware image on an emulated ATmega2560 (simavr) in a simulated "
-      "world"};
+  s.robot = kDefaultRobot;
+  CLI::App app{std::string(kProgram) + ": the AVR firmware image on an emulated " + kMcu +
+               " (simavr) in a simulated world"};
   const sim::RunOptionHandles h = sim::add_run_options(app, s);
   h.world->required();
-  app.add_option("--elf", s.elf_path, "firmware image (build/avr-mega2560/mcu/app/handymap-fw.elf)")
+  app.add_option("--elf", s.elf_path,
+                 std::string("firmware image (build/") + kPreset + "/mcu/app/handymap-fw.elf)")
       ->required();
   app.add_option("--wiring-faults", s.wiring_faults,
                  "hardware faults of the simulated board, comma-separated: sonarN-unplugged, "

@@ -14,34 +14,19 @@ if [ ! -f "$elf" ]; then
   echo "check: FAIL firmware image $elf not found (build the avr-mega2560 preset first)"; exit 1
 fi
 rm -rf "$out"; mkdir -p "$out"
-run() {  # run NAME FAULTS: the board in the background, the check in the foreground
-  local d="$out/$1"; mkdir -p "$d"
-  "$avrsim" --world "$world" --elf "$elf" --pty --pty-link "$d/tty" --max-sim-s 60 --progress-s 0 \
-    --out "$d/sim" ${2:+--wiring-faults "$2"} >"$d/sim.log" 2>&1 &
-  local pid=$!
-  for _ in $(seq 100); do [ -L "$d/tty" ] && break; sleep 0.1; done
-  "$bridge" --check --port "$d/tty" >"$d/check.txt" 2>"$d/check.err"
-  echo $? >"$d/rc"
-  kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
-}
-run good "" &
-run faulty "sonar3-unplugged,left-encoder-reversed,right-motor-reversed" &
+. "$(dirname "$0")/check_lib.sh"
+run_board good "$elf" "" &
+run_board faulty "$elf" "sonar3-unplugged,left-encoder-reversed,right-motor-reversed" &
 wait
-fail=0
-expect() {  # expect NAME PATTERN WHAT
-  if grep -qE -- "$2" "$out/$1/check.txt"; then echo "  ok    $1: $3"; else echo "  FAIL  $1: $3"; fail=1; fi
-}
-[ "$(cat "$out/good/rc")" = 0 ] && echo "  ok    good: exit 0" || { echo "  FAIL  good: exit $(cat "$out/good/rc")"; fail=1; }
+expect_rc good 0
 expect good "^13 items: 10 PASS, 0 FAIL, 3 SKIP" "10 PASS, 3 SKIP"
 expect good "^left wheel +PASS .*turn clockwise" "left wheel PASS, the robot seen turning clockwise"
 expect good "^right wheel +PASS .*turn counter-clockwise" "right wheel PASS, seen turning counter-clockwise"
-[ "$(cat "$out/faulty/rc")" = 7 ] && echo "  ok    faulty: exit 7" || { echo "  FAIL  faulty: exit $(cat "$out/faulty/rc")"; fail=1; }
+expect_rc faulty 7
 expect faulty "^sonar 3 +FAIL .*no echo in [0-9]+ pings: check ECHO on D50 and TRIG on D25" "sonar 3 unplugged: ECHO on D50"
 expect faulty "^left wheel +FAIL .*ran forwards but its encoder counted backwards: swap encoder left A and B \(D21, D20\)" "left encoder reversed"
 expect faulty "^right wheel +FAIL .*the motor is wired backwards: swap the right motor's two leads.*D31" "right motor reversed"
 expect faulty "^13 items: 7 PASS, 3 FAIL, 3 SKIP" "7 PASS, 3 FAIL, 3 SKIP"
 for s in 0 1 2 4 5 6 7; do expect faulty "^sonar $s +PASS" "sonar $s PASS"; done
-if [ "$fail" != 0 ]; then
-  for n in good faulty; do echo "--- $n"; cat "$out/$n/check.txt" "$out/$n/check.err"; tail -3 "$out/$n/sim.log"; done
-fi
+report_on_failure good faulty
 exit $fail

@@ -20,3 +20,23 @@ if(TARGET handymap-avrsim)
     set_tests_properties(hm_avrsim_board_check PROPERTIES LABELS "avrsim;simavr;no-asan" TIMEOUT 120)
   endif()
 endif()
+
+# The Uno's images on the emulated ATmega328P (handymap-avrsim-uno): a 10 s mission of the mapping
+# image with the HandyBoard robot in the lab arena (the Uno's stack high-water measured), and the
+# board check against the check image and the mapping image (check_uno.sh). About 3 + 10 s.
+if(TARGET handymap-avrsim-uno)
+  add_test(NAME hm_avrsim_uno_mission
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/mission.sh $<TARGET_FILE:handymap-avrsim-uno>
+            ${HM_AVR_UNO_DIR}/mcu/app/handymap-fw.elf
+            ${CMAKE_SOURCE_DIR}/host_sim/worlds/lab_arena.yaml
+            ${CMAKE_BINARY_DIR}/avrsim-uno-mission 10 uno 1)
+  set_tests_properties(hm_avrsim_uno_mission PROPERTIES LABELS "avrsim;simavr;no-asan" TIMEOUT 120)
+  if(TARGET handymap-bridge)
+    add_test(NAME hm_avrsim_uno_board_check
+      COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/check_uno.sh $<TARGET_FILE:handymap-avrsim-uno>
+              $<TARGET_FILE:handymap-bridge> ${HM_AVR_UNO_DIR}
+              ${CMAKE_SOURCE_DIR}/host_sim/worlds/lab_arena.yaml ${CMAKE_BINARY_DIR}/avrsim-uno-check)
+    set_tests_properties(hm_avrsim_uno_board_check PROPERTIES LABELS "avrsim;simavr;no-asan"
+                                                              TIMEOUT 120)
+  endif()
+endif()

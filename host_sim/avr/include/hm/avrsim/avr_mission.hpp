@@ -1,10 +1,14 @@
-// The real AVR firmware image (handymap-fw.elf for the Arduino Mega 2560) running cycle by cycle
-// in Debian's libsimavr, wired to the same plant (sim::Plant: robot, world, sampling schedules,
-// UART pacing) as the native runner:
-//   - HC-SR04s: trigger pins (PORTA) watched; the falling edge of a >= 10 us pulse fires that
-//     sonar in the world model and drives its echo pin (PORTB) high for the flight time;
-//   - encoders: the simulated wheels' quadrature edges toggle INT0..INT3 (PD0..PD3) at their cycle;
-//   - motors: Timer4 OCR4A / OCR4B duty and the PC7 / PC6 direction pins drive the wheels;
+// The real AVR firmware image (handymap-fw.elf of the Arduino Mega 2560 on an ATmega2560, or of
+// the Uno on an ATmega328P) running cycle by cycle in Debian's libsimavr, wired to the same plant
+// (sim::Plant: robot, world, sampling schedules, UART pacing) as the native runner, through the
+// board's pin map (PinMap in avr_mission.cpp, from mcu/boards/BOARD/pins.hpp):
+//   - HC-SR04s: trigger pins watched (Mega PA0..7, Uno PB0/2/3); the falling edge of a >= 10 us
+//     pulse fires that sonar in the world model (at the servo's angle on the Uno) and drives its
+//     echo pin (Mega PB0..7, Uno PC3..5) high for the flight time;
+//   - encoders: the simulated wheels' edges toggle the encoder inputs at their cycle (Mega:
+//     quadrature on INT0..3, PD0..3; Uno: one channel per wheel on PD2 / PD3, pin change);
+//   - motors: the PWM duty (Mega Timer4 OCR4A/B, Uno Timer0 OCR0A/B) and the direction pins (Mega
+//     PC7/PC6, Uno PB4/PB5) drive the wheels; the sweep servo's OCR (Mega OCR5A, Uno OCR1A);
 //   - light / ground sensors (robots that have them): ADC0..ADC2 (millivolts at AVcc = 5 V);
 //   - USART0: bytes to and from a sim::LinkPeer (BridgeCore in-process, a pty, ...), paced at the
 //     wire rate; every frame the firmware sends is also decoded here (FirmwareTraffic).
@@ -50,13 +54,17 @@ struct WiringFaults {
 /// or why the list is bad (an unknown entry, N out of range).
 std::string parse_wiring_faults(const std::string& list, WiringFaults* out);
 
+/// A board's pin map in data-space addresses (avr_mission.cpp: the Mega's and the Uno's).
+struct PinMap;
+
 /// Harness settings.
 struct AvrSimOptions {
-  std::string elf_path;            ///< firmware image (must keep its symbol table)
-  std::string mcu = "atmega2560";  ///< simavr core name (the pin map below is the Mega's)
-  uint32_t f_cpu_hz = 16000000;    ///< CPU clock, Hz
-  uint64_t seed = 1;               ///< seeds every random stream of the simulated robot
-  uint32_t step_us = 1000;         ///< world physics / UART / peer period, us (100..10000)
+  std::string elf_path;  ///< firmware image (must keep its symbol table)
+  /// simavr core name; also picks the board's pin map: atmega2560 (Mega), atmega328p (Uno).
+  std::string mcu = "atmega2560";
+  uint32_t f_cpu_hz = 16000000;  ///< CPU clock, Hz
+  uint64_t seed = 1;             ///< seeds every random stream of the simulated robot
+  uint32_t step_us = 1000;       ///< world physics / UART / peer period, us (100..10000)
   uint32_t echo_rise_delay_us = sim::kEchoRiseDelayUs;  ///< trigger fall -> echo rise
   WiringFaults faults;  ///< hardware faults of the simulated board (none by default)
 };
@@ -107,7 +115,7 @@ struct IsrLatency {
   uint64_t echo_latency_over_100us = 0;  ///< entries more than 100 us after the edge
 };
 
-/// The emulated ATmega2560 in the simulated world, a firmware target of the run pipeline. One
+/// The emulated MCU in the simulated world, a firmware target of the run pipeline. One
 /// instance per process at a time is not required (simavr keeps no globals the harness uses), but
 /// each owns a simavr core of ~300 KB.
 class AvrMission final : public sim::FirmwareTarget {
@@ -186,7 +194,7 @@ class AvrMission final : public sim::FirmwareTarget {
     uint64_t cycle;
     uint64_t order;  // FIFO among equal cycles
     EventKind kind;
-    uint8_t index;  // sensor or port-D bit
+    uint8_t index;  // sensor, or encoder input (wheel * 2 + channel)
     uint8_t level;
     bool operator>(const Event& o) const {
       return cycle != o.cycle ? cycle > o.cycle : order > o.order;
@@ -221,6 +229,7 @@ class AvrMission final : public sim::FirmwareTarget {
   uint64_t us_to_cycles(uint64_t us) const;
 
   AvrSimOptions opt_;
+  const PinMap* pins_map_;  // the board's pins (avr_mission.cpp)
   sim::Plant plant_;
   sim::UartWire wire_;
   avr_t* avr_ = nullptr;

@@ -70,6 +70,9 @@ class RobotSim {
   double counts_per_wheel_rev() const { return counts_per_wheel_rev_; }
   /// Encoder count: signed position for quadrature, number of transitions for single channel.
   int64_t encoder_count(int wheel) const { return count_[wheel]; }
+  /// Signed encoder position in counts (forward positive), for either encoder type: what a
+  /// single-channel encoder's firmware total should follow (it signs counts by the motor command).
+  int64_t encoder_position(int wheel) const { return state_[wheel]; }
   /// Current level of an encoder channel (0 A, 1 B; B is always 0 for single channel).
   uint8_t encoder_level(int wheel, int channel) const;
   /// Edges since the last call, in time order (left before right at equal times).
