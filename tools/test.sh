@@ -36,12 +36,12 @@ ctest --preset host-release
 # The sanitizer pass covers the code that parses or indexes untrusted bytes and fixed buffers:
 # firmware core and app, protocol, link, bridge, fusion, bad inputs. (The libFuzzer targets are
 # built with sanitizers in the host pass already; the whole-system simulations, the browser and
-# the emulators add minutes under ASan and no new code.)
+# the emulators add minutes under ASan and no new code: handymap-avrsim's bad-input case is
+# PENDING in this pass, it runs in the host pass.)
 ASAN_TARGETS=(hm_core_tests hm_shared_tests hm_grid_tests hm_motion_tests hm_firmware_tests
               hm_firmware_reduced_tests hm_link_firmware_tests hm_bridge_tests hm_fusion_tests
               hm_check_tests hm_check_uno_tests
-              hm_badinput_tests hm_sim_tests handymap-sim handymap-sim-uno handymap-bridge
-              handymap-avrsim)
+              hm_badinput_tests hm_sim_tests handymap-sim handymap-sim-uno handymap-bridge)
 step "host build + tests under ASan/UBSan (${ASAN_TARGETS[*]})"
 cmake --preset host-asan >/dev/null
 cmake --build --preset host-asan --target "${ASAN_TARGETS[@]}"
