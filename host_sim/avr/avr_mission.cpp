@@ -103,12 +103,14 @@ const PinMap& pin_map_of(const std::string& mcu) {
 // leads); the firmware's quad_step counts 00, 01, 11, 10 as forward (B leads). The harness wires
 // the model's channel A to the firmware's B input and B to A, so forward decodes as forward. A
 // reversed encoder (faults.encoder_reversed) has its channels swapped once more. Single channel:
-// the model's channel 0 toggles once per count and drives the firmware's A input.
+// the model's channel 0 toggles once per count and drives the firmware's A input (swapped, the B
+// input, which a single-channel firmware does not read).
 // Returns the index into enc_irq_: wheel * 2 + firmware channel (0 = A, 1 = B).
 uint8_t encoder_input(const PinMap& pins, uint8_t wheel, uint8_t model_channel,
                       const WiringFaults& faults) {
   const bool reversed = faults.encoder_reversed[wheel & 1u];
-  const bool to_b = pins.quadrature ? (model_channel == 0) != reversed : model_channel != 0;
+  const bool to_b =
+      pins.quadrature ? (model_channel == 0) != reversed : (model_channel != 0) != reversed;
   return static_cast<uint8_t>(wheel * 2 + (to_b ? 1 : 0));
 }
 
