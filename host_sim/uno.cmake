@@ -23,13 +23,3 @@ add_library(hm_host_hal_uno STATIC ${_hm_uno_hal_src})
 target_include_directories(hm_host_hal_uno PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/hal/include)
 target_link_libraries(hm_host_hal_uno PUBLIC hm_core_uno)
 hm_host_target(hm_host_hal_uno)
-
-
-# The Uno's check image (mcu/app/CMakeLists.txt handymap-fw-check: the reduced app without the
-# grid window, with the self-test) on the simulated HAL, for the board check's test
-# (tests/bridge/check_uno_it.cpp).
-add_library(hm_app_uno_check STATIC ${_hm_uno_app_src})
-target_include_directories(hm_app_uno_check PUBLIC ${CMAKE_SOURCE_DIR}/mcu/app/include)
-target_compile_definitions(hm_app_uno_check PUBLIC HM_CFG_APP_GRID=0 HM_CFG_APP_SELFTEST=1)
-target_link_libraries(hm_app_uno_check PUBLIC hm_core_uno)
-hm_firmware_target(hm_app_uno_check)

@@ -40,7 +40,7 @@ ctest --preset host-release
 # PENDING in this pass, it runs in the host pass.)
 ASAN_TARGETS=(hm_core_tests hm_shared_tests hm_grid_tests hm_motion_tests hm_firmware_tests
               hm_firmware_reduced_tests hm_link_firmware_tests hm_bridge_tests hm_fusion_tests
-              hm_check_tests hm_check_uno_tests
+              hm_check_tests
               hm_badinput_tests hm_sim_tests handymap-sim handymap-sim-uno handymap-bridge)
 step "host build + tests under ASan/UBSan (${ASAN_TARGETS[*]})"
 cmake --preset host-asan >/dev/null

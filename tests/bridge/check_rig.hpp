@@ -1,5 +1,5 @@
-// The board check's session against the real firmware app on the simulated HAL (whichever
-// configuration the test links: the host's Mega mirror, or the Uno's check image).
+// The board check's session against the real firmware app (the host's Mega mirror) on the
+// simulated HAL.
 #pragma once
 #include <gtest/gtest.h>
 

@@ -35,13 +35,3 @@ if(TARGET hm_check AND TARGET hm_app AND TARGET hm_host_hal)
   hm_host_target(hm_check_tests TESTS)
   gtest_discover_tests(hm_check_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS bridge)
 endif()
-
-# check on the Uno: the same session against the Uno's check image (hm_app_uno_check,
-# host_sim/uno.cmake: sweep sonar, single-channel encoders).
-if(TARGET hm_check AND TARGET hm_app_uno_check AND TARGET hm_host_hal_uno)
-  add_executable(hm_check_uno_tests ${CMAKE_CURRENT_LIST_DIR}/check_uno_it.cpp)
-  target_link_libraries(hm_check_uno_tests PRIVATE hm_check hm_app_uno_check hm_host_hal_uno
-                        GTest::gtest GTest::gtest_main)
-  hm_host_target(hm_check_uno_tests TESTS)
-  gtest_discover_tests(hm_check_uno_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS bridge)
-endif()

@@ -39,7 +39,9 @@ if(TARGET handymap-sim)
     add_test(NAME sim.runner_pty_bridge
              COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/runner_pty_check.sh $<TARGET_FILE:handymap-sim>
                      $<TARGET_FILE:handymap-bridge> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/runner_pty)
-    set_tests_properties(sim.runner_pty_bridge PROPERTIES LABELS sim TIMEOUT 60)
+    # Real time (20 s) in the Release pass only: under ASan the bridge binary's serial path is
+    # LinkFirmware.RealBridgeBinaryOverPty's.
+    set_tests_properties(sim.runner_pty_bridge PROPERTIES LABELS "sim;no-asan" TIMEOUT 60)
   endif()
 endif()
 
