@@ -11,30 +11,26 @@ if(NOT TARGET hm_sim OR NOT HM_SIMAVR_FOUND)
   return()
 endif()
 find_package(CLI11 CONFIG REQUIRED)
-add_library(hm_avrsim STATIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_mission.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_observe.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/avr/elf_symbols.cpp)
-target_include_directories(hm_avrsim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/avr/include)
-target_link_libraries(hm_avrsim PUBLIC hm_sim PkgConfig::HM_SIMAVR)
-hm_host_target(hm_avrsim)
+# hm_avrsim_variant(lib exe sim_lib): the harness library and its CLI against one firmware
+# configuration (hm_sim: the host's Mega mirror; hm_sim_uno: the Uno's).
+function(hm_avrsim_variant lib exe sim_lib)
+  add_library(${lib} STATIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_mission.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_observe.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_pins.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/avr/elf_symbols.cpp)
+  target_include_directories(${lib} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/avr/include)
+  target_link_libraries(${lib} PUBLIC ${sim_lib} PkgConfig::HM_SIMAVR)
+  hm_host_target(${lib})
+  add_executable(${exe} ${CMAKE_CURRENT_SOURCE_DIR}/avr/main.cpp)
+  target_link_libraries(${exe} PRIVATE ${lib} CLI11::CLI11)
+  hm_host_target(${exe})
+endfunction()
 
-add_executable(handymap-avrsim ${CMAKE_CURRENT_SOURCE_DIR}/avr/main.cpp)
-target_link_libraries(handymap-avrsim PRIVATE hm_avrsim CLI11::CLI11)
-hm_host_target(handymap-avrsim)
-
+hm_avrsim_variant(hm_avrsim handymap-avrsim hm_sim)
 # The Uno's image (avr-uno preset) on the emulated ATmega328P: the same harness built against the
 # Uno's firmware configuration (hm_sim_uno: robot checks, drive geometry), the Uno's pin map.
 if(TARGET hm_sim_uno)
-  add_library(hm_avrsim_uno STATIC
-    ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_mission.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/avr/avr_observe.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/avr/elf_symbols.cpp)
-  target_include_directories(hm_avrsim_uno PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/avr/include)
-  target_link_libraries(hm_avrsim_uno PUBLIC hm_sim_uno PkgConfig::HM_SIMAVR)
-  hm_host_target(hm_avrsim_uno)
-  add_executable(handymap-avrsim-uno ${CMAKE_CURRENT_SOURCE_DIR}/avr/main.cpp)
-  target_link_libraries(handymap-avrsim-uno PRIVATE hm_avrsim_uno CLI11::CLI11)
+  hm_avrsim_variant(hm_avrsim_uno handymap-avrsim-uno hm_sim_uno)
   target_compile_definitions(handymap-avrsim-uno PRIVATE HM_AVRSIM_UNO=1)
-  hm_host_target(handymap-avrsim-uno)
 endif()

@@ -1,6 +1,8 @@
 // The firmware image in simavr, wired to the simulated world (see avr_mission.hpp).
 #include "hm/avrsim/avr_mission.hpp"
 
+#include "avr_pins.hpp"
+
 #include <simavr/avr_adc.h>
 #include <simavr/avr_ioport.h>
 #include <simavr/avr_uart.h>
@@ -21,35 +23,12 @@
 
 namespace hm::avrsim {
 
-/// Where one board's firmware drives and senses (the servo: 0.5 us ticks, 3000 = centre, +-1000 =
-/// +-90 deg on both).
-struct PinMap {
-  const char* mcu;    ///< simavr core
-  const char* board;  ///< Hello::board_name
-  int max_sonars;     ///< sonars the pin map wires
-  char trig_port;     ///< sonar i's trigger is trig_bit[i] of this port
-  uint8_t trig_bit[8];
-  char echo_port;  ///< sonar i's echo is bit echo_first_bit + i of this port
-  uint8_t echo_first_bit;
-  const char* echo_vector;  ///< the echo pin-change ISR's symbol (latency probe)
-  char enc_port;            ///< wheel w's channel A / B inputs: enc_bit[w][0] / enc_bit[w][1]
-  uint8_t enc_bit[2][2];
-  bool quadrature;      ///< A/B decoded by the firmware; else single channel on A
-  uint16_t pwm_tccr;    ///< timer control register with the COM bits of both PWM outputs
-  uint8_t pwm_com[2];   ///< COMxA1 / COMxB1 mask of the left / right output
-  uint16_t pwm_ocr[2];  ///< their compare registers (8-bit duty)
-  uint16_t dir_port;    ///< direction pins (high = forward)
-  uint8_t dir_mask[2];
-  uint16_t servo_ocr;  ///< 16-bit compare register of the servo output
-};
-
 namespace {
 
 using geo::kPi;
 
-// The pin maps of mcu/boards/mega2560/pins.hpp and mcu/boards/uno/pins.hpp in data-space addresses
-// (the firmware headers include <avr/io.h>, so the values are repeated here; Hello's board name
-// is checked).
+// Data-space addresses the harness reads (the firmware headers include <avr/io.h>, so the
+// values are repeated here).
 constexpr uint32_t kDataOffset = 0x800000;  // AVR data addresses in the ELF
 constexpr uint16_t kAddrMcusr = 0x54;       // both MCUs
 constexpr uint8_t kMcusrWdrf = 0x08;
@@ -57,62 +36,6 @@ constexpr double kMotorDutyMax = 255.0;  // hal::kMotorDutyMax
 constexpr uint32_t kTriggerMinUs = 10;
 constexpr uint8_t kPaint = 0xC5;  // mcu/ports/avr/system.cpp hm_paint_stack()
 constexpr uint32_t kAvccMv = 5000;
-
-constexpr PinMap kMegaPins = {"atmega2560",
-                              "mega2560",
-                              8,
-                              'A',
-                              {0, 1, 2, 3, 4, 5, 6, 7},
-                              'B',
-                              0,
-                              "__vector_9" /* PCINT0 */,
-                              'D',
-                              {{0, 1}, {2, 3}},
-                              true,
-                              0xA0 /* TCCR4A */,
-                              {0x80, 0x20},
-                              {0xA8, 0xAA} /* OCR4A/B */,
-                              0x28 /* PORTC */,
-                              {0x80, 0x40} /* PC7, PC6 */,
-                              0x128 /* OCR5A */};
-constexpr PinMap kUnoPins = {"atmega328p",
-                             "uno",
-                             3,
-                             'B',
-                             {0, 2, 3, 0, 0, 0, 0, 0},
-                             'C',
-                             3,
-                             "__vector_4" /* PCINT1 */,
-                             'D',
-                             {{2, 4}, {3, 7}},
-                             false,
-                             0x44 /* TCCR0A */,
-                             {0x80, 0x20},
-                             {0x47, 0x48} /* OCR0A (PD6) / OCR0B (PD5) */,
-                             0x25 /* PORTB */,
-                             {0x10, 0x20} /* PB4, PB5 */,
-                             0x88 /* OCR1A */};
-
-const PinMap& pin_map_of(const std::string& mcu) {
-  if (mcu == kMegaPins.mcu) return kMegaPins;
-  if (mcu == kUnoPins.mcu) return kUnoPins;
-  throw std::runtime_error("no pin map for the MCU '" + mcu + "' (atmega2560, atmega328p)");
-}
-
-// Quadrature: the world model's phase order is 00, 10, 11, 01 in (A, B) for forward motion (A
-// leads); the firmware's quad_step counts 00, 01, 11, 10 as forward (B leads). The harness wires
-// the model's channel A to the firmware's B input and B to A, so forward decodes as forward. A
-// reversed encoder (faults.encoder_reversed) has its channels swapped once more. Single channel:
-// the model's channel 0 toggles once per count and drives the firmware's A input (swapped, the B
-// input, which a single-channel firmware does not read).
-// Returns the index into enc_irq_: wheel * 2 + firmware channel (0 = A, 1 = B).
-uint8_t encoder_input(const PinMap& pins, uint8_t wheel, uint8_t model_channel,
-                      const WiringFaults& faults) {
-  const bool reversed = faults.encoder_reversed[wheel & 1u];
-  const bool to_b =
-      pins.quadrature ? (model_channel == 0) != reversed : (model_channel != 0) != reversed;
-  return static_cast<uint8_t>(wheel * 2 + (to_b ? 1 : 0));
-}
 
 /// The world's start pose, after checking that the harness can run @p robot there.
 const sim::Pose2& checked_start(const sim::World& world, const sim::RobotConfig& robot,
@@ -414,29 +337,6 @@ void AvrMission::finish(sim::StopReason why) {
   if (over_) return;
   over_ = true;
   reason_ = why;
-}
-
-std::string parse_wiring_faults(const std::string& list, WiringFaults* out) {
-  WiringFaults f;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (item == "left-encoder-reversed" || item == "right-encoder-reversed") {
-      f.encoder_reversed[item[0] == 'r' ? 1 : 0] = true;
-    } else if (item == "left-motor-reversed" || item == "right-motor-reversed") {
-      f.motor_reversed[item[0] == 'r' ? 1 : 0] = true;
-    } else if (item.size() == 16 && item.compare(0, 5, "sonar") == 0 &&
-               item.compare(6, 10, "-unplugged") == 0 && item[5] >= '0' && item[5] <= '9') {
-      const int n = item[5] - '0';
-      if (n >= 8) return "'" + item + "': the harness wires sonars 0..7";
-      f.unplugged_sonars |= 1u << n;
-    } else {
-      return "unknown wiring fault '" + item +
-             "' (sonarN-unplugged, left|right-encoder-reversed, left|right-motor-reversed)";
-    }
-  }
-  *out = f;
-  return "";
 }
 
 }  // namespace hm::avrsim
