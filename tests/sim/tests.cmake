@@ -19,6 +19,11 @@ if(TARGET handymap-sim)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/rest_stops_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/rest_stops)
   set_tests_properties(sim.rest_stops PROPERTIES LABELS "sim;no-asan" TIMEOUT 240)
+  # Map-based correction (issue 13): corridor_loop, thesis robot, seed 3, --slam off and on.
+  add_test(NAME sim.slam
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/slam_check.sh $<TARGET_FILE:handymap-sim>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/slam)
+  set_tests_properties(sim.slam PROPERTIES LABELS "sim;no-asan" TIMEOUT 240)
   # Issue 15: exploration through a 0.6 m door must not end "done" with the second room unknown
   # (coverage >= 0.95, done, 0 collisions; about 25 s in the Debug build). It failed before the
   # firmware's VFH smoothing went from l = 5 to l = 2 (done at 501 s, coverage 0.673).

@@ -2,18 +2,15 @@
 // metre driven, scale error) drives two laps; its readings, at the fused pose, build the map and
 // are matched against it. The corrected estimate must end nearer the truth than the odometry.
 //
-// DISABLED: this is issue 13's acceptance test for the map-based correction and it fails today
-// (release build, 2026-12-18). Without slam the run ends 0.45 m off. With the first version
-// (headings left unobserved accepted, every occupied cell in the field) it ended 0.82 m off:
-// matches against the robot's own sonar map were 7-30 cm off while their covariance claimed
-// 3-7 cm, and the EKF's position-heading correlation turned each wrong translation into a
-// heading error. Now (field from cells at p >= 0.85, unobserved headings refused) it ends 0.30 m
-// off, but with 1 match applied of 44 pseudo-scans (21 refused as degenerate): the heading of a
-// sonar pseudo-scan is rarely observed. Enable it when the matcher observes the heading; it takes
-// 5 s in Release and about 30 s in Debug, so shorten it to one lap then.
+// Measured (release build, 2026-12-25): without slam the run ends 0.45 m off; with it 0.14 m, 8 of
+// 14 pseudo-scans applied. History: over 0.5 m stretches it was 1 match applied of 44 (most
+// refused as degenerate in heading: a sonar pseudo-scan's heading rests on the stretch's lever
+// arm); 3 m stretches and matches applied at any gain made it pass (map_correction.cpp,
+// rationale). It takes 3.5 s in Release; under ASan it is skipped (the Release pass runs it).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "hm/bridge/fusion/odometry_fusion.hpp"
@@ -92,7 +89,10 @@ RunResult drive(bool slam_on) {
   return r;
 }
 
-TEST(MapCorrection, DISABLED_TwoLapsEndNearerTheTruthThanTheOdometry) {
+TEST(MapCorrection, TwoLapsEndNearerTheTruthThanTheOdometry) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "3.5 s in Release, minutes under ASan: the Release pass runs it";
+#endif
   const RunResult off = drive(false);
   const RunResult on = drive(true);
   ASSERT_GT(off.end_m, 0.15) << "the odometry must drift for the test to mean something";
@@ -108,6 +108,9 @@ TEST(MapCorrection, DISABLED_TwoLapsEndNearerTheTruthThanTheOdometry) {
   EXPECT_LT(on.max_m, off.max_m);
   RecordProperty("end_off_m", std::to_string(off.end_m));
   RecordProperty("end_on_m", std::to_string(on.end_m));
+  std::printf("end off %.3f m on %.3f m, max off %.3f m on %.3f m, %llu of %llu applied\n",
+              off.end_m, on.end_m, off.max_m, on.max_m, (unsigned long long)c.matches_applied,
+              (unsigned long long)c.pseudo_scans);
 }
 
 }  // namespace

@@ -175,10 +175,8 @@ void BridgeCore::on_scan(const proto::SonarScan& s) {
   if (hold_.active && !keep_first_at_rest(readings)) return;
   const mapping::Pose2 fw = firmware_pose(s.x_mm, s.y_mm, s.heading_bam);
   if (slam_.enabled() && fusion_.started()) {
-    counters_.sonar_readings_used +=
-        slam_.on_batch(s.time_ms / 1000.0, registration_.fused_at(s.time_ms, fw),
-                       registration_.mounts(), readings.data(), readings.size(), map_);
-    return;
+    slam_.on_batch(s.time_ms / 1000.0, registration_.fused_at(s.time_ms, fw),
+                   registration_.mounts(), readings.data(), readings.size(), map_);
   }
   counters_.sonar_readings_used +=
       registration_.integrate(map_, s.time_ms, fw, readings.data(), readings.size());

@@ -26,6 +26,12 @@ void KeyframeMap::render_all(mapping::GlobalMap& map) {
   for (uint32_t i = 0; i < frames_.size(); ++i) integrate(i, map);
 }
 
+void KeyframeMap::render_readings(mapping::GlobalMap& map) const {
+  map.clear_logodds();
+  for (const Keyframe& k : frames_)
+    for (const StoredReading& r : k.readings) map.integrate_sonar(world_reading(k.pose, r));
+}
+
 uint32_t KeyframeMap::owner(mapping::Cell c) const {
   const auto it = owner_.find(key(c));
   return it == owner_.end() ? kNoOwner : it->second;

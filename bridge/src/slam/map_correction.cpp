@@ -54,6 +54,7 @@ size_t MapCorrection::on_batch(double t_s, const Pose2& robot,
                                const std::vector<mapping::SonarMount>& mounts,
                                const mapping::RangeReading* readings, size_t n,
                                mapping::GlobalMap& map) {
+  if (!match_map_) match_map_ = std::make_unique<mapping::GlobalMap>(map.config());
   window_.add(t_s, robot, mounts, readings, n);
   if (window_.full()) close_window(map);
   return size_t(std::count_if(readings, readings + n, [&](const mapping::RangeReading& r) {
@@ -62,6 +63,7 @@ size_t MapCorrection::on_batch(double t_s, const Pose2& robot,
 }
 
 void MapCorrection::flush(mapping::GlobalMap& map) {
+  if (!match_map_) match_map_ = std::make_unique<mapping::GlobalMap>(map.config());
   if (!window_.empty()) close_window(map);
 }
 
@@ -154,7 +156,7 @@ void MapCorrection::close_window(mapping::GlobalMap& map) {
   bool applied = false;
   last_match_ = MatchResult{};
   if (keyframes_.size() > 0) {
-    last_match_ = try_match(scan, map);
+    last_match_ = try_match(scan, *match_map_);
     if (last_match_.status == MatchStatus::Ok) {
       applied = apply_match(scan, last_match_, pose);
     } else {
@@ -165,7 +167,7 @@ void MapCorrection::close_window(mapping::GlobalMap& map) {
       if (last_match_.partial) ++counters_.matches_partial;
     }
   }
-  const uint32_t id = keyframes_.add(scan, pose, map);
+  const uint32_t id = keyframes_.add(scan, pose, *match_map_);
   graph_.add_node(pose);
   if (have_prev_) graph_.add_edge(id - 1, id, odom_rel, odometry_cov(scan, odom_rel), false);
   prev_anchor_ = pose;
@@ -216,7 +218,8 @@ void MapCorrection::close_loop(uint32_t id, mapping::GlobalMap& map) {
   if (!r.ok) return;
   for (uint32_t i = 0; i < keyframes_.size(); ++i) keyframes_.set_pose(i, graph_.pose(i));
   const auto t0 = std::chrono::steady_clock::now();
-  keyframes_.render_all(map);
+  keyframes_.render_all(*match_map_);
+  keyframes_.render_readings(map);
   ++counters_.renders;
   add_time(ms_since(t0), counters_.render_ms_total, counters_.render_ms_max);
   // The current pose follows the newest keyframe.
@@ -265,9 +268,19 @@ nlohmann::ordered_json MapCorrection::report_json() const {
 }  // namespace hm::slam
 
 // Rationale
-// - Readings enter the map only when their pseudo-scan closes, at the matched pose: the scan is
-//   matched against a map that never held its own readings (a scan always fits itself), and the
-//   map is drawn at the corrected pose. The map lags the robot by one stretch (about 0.5 m).
+// - Two layers. The matcher's layer holds a stretch's readings only once its pseudo-scan closed,
+//   at the matched pose: the scan is matched against a layer that never held its own readings (a
+//   scan always fits itself). The exported map and the explorer take every reading at once, at
+//   its fused pose: a map lagging one stretch starves the explorer (with 3 m stretches it found
+//   no frontier and stopped after 4 s). A loop closure re-renders both from the keyframes.
+// - Stretch length: sonar arcs turned about their sensor still touch the same walls, so a
+//   pseudo-scan's heading, and with it its position, rests on the lever arm of the stretch
+//   driven. Over 0.5 m nearly every match came out degenerate in heading (long_lab seed 2: 708
+//   of 784 refused as degenerate, 0 applied); over 3 m the wheels and gyro are still good to a
+//   few millimetres and a tenth of a degree, and matches are applied (docs/slam.md).
+// - Gain: a match that agrees with the prior is information too (it bounds the pose against the
+//   map); refusing matches that gain little left only the ones that moved the pose far, most of
+//   them wrong. The other tests (inliers, edge, degeneracy) and the filter's gate stay.
 // - The filter has the last word on a match: it may still gate it against its own covariance;
 //   a gated match leaves the keyframe at the fused pose.
 // - Odometry edges use the fused relative motion with the jumps removed (prev_anchor_ moves with

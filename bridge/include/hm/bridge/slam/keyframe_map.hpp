@@ -36,6 +36,10 @@ class KeyframeMap {
   /// order of the first integration, so unchanged poses give the same layer); owners start over.
   void render_all(mapping::GlobalMap& map);
 
+  /// Clears map's log-odds layer and integrates every keyframe's readings at its pose (owners
+  /// untouched): the same rendering for a second map.
+  void render_readings(mapping::GlobalMap& map) const;
+
   size_t size() const { return frames_.size(); }
   const Keyframe& at(uint32_t i) const { return frames_[i]; }
   /// Moves keyframe i (the map follows at the next render_all()).

@@ -1,16 +1,20 @@
 /// @file
 /// MapCorrection: the bridge's map-based pose correction and loop closure (issue 13).
+///   0. Readings enter the exported map at once, at their fused poses (ScanRegistration), as
+///      without matching; the matcher keeps a second log-odds layer of its own, drawn at the
+///      keyframes' poses, which never holds the readings of the stretch being matched.
 ///   1. Sonar batches (at their fused poses) are gathered into pseudo-scans (pseudo_scan.hpp).
 ///   2. Each pseudo-scan is matched against the map as it stood before its own readings
 ///      (scan_matcher.hpp); an accepted match enters the filter as a pose measurement with the
 ///      match's covariance (OdometryFusion::on_pose_measurement, gated by the filter too).
-///   3. Its readings then enter the map at the corrected anchor pose, and it becomes a keyframe
+///   3. Its readings then enter the matcher's layer at the corrected anchor pose; it becomes a
+///   keyframe
 ///      (keyframe_map.hpp): a node of the pose graph (pose_graph.hpp) with an odometry edge from
 ///      the previous keyframe and, when matched, an edge from the keyframe that owns the cells it
 ///      matched.
 ///   4. A match against cells owned by a keyframe far back along the path that moved the pose
 ///      noticeably is a loop closure: the graph is optimised, the log-odds layer re-rendered along
-///      the corrected keyframes, and the current pose moved with the newest keyframe.
+///      the corrected keyframes (both layers), and the current pose moved with the newest keyframe.
 /// Every jump of the fused pose (a match, a loop closure) is reported through the jump callback
 /// so the pose history of ScanRegistration follows.
 #pragma once
@@ -18,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -31,9 +36,15 @@ namespace hm::slam {
 
 /// Tuning of MapCorrection (distances m, angles rad, times s).
 struct SlamConfig {
-  bool enabled = false;  ///< false: readings go straight into the map (no matching)
-  WindowConfig window;
-  MatchConfig match;
+  bool enabled = false;  ///< false: no matching (the map is drawn at the fused poses either way)
+  /// Pseudo-scans of 3 m or half a turn (rationale in map_correction.cpp, stretch length).
+  WindowConfig window = WindowConfig{3.0, geo::kPi, 30.0, 600};
+  /// Matches are applied at any gain (rationale, gain).
+  MatchConfig match = [] {
+    MatchConfig m;
+    m.min_gain = 0.0;
+    return m;
+  }();
   int32_t field_subdiv = 2;       ///< distance field cells per map cell
   double field_max_dist_m = 0.5;  ///< distance field truncation
   /// Cells enter the distance field from this probability up (at least the map's own threshold):
@@ -54,7 +65,7 @@ struct SlamConfig {
   double odom_var_theta_per_s = 4e-6;
   double odom_var_theta_floor_rad2 = 4e-6;
   // Loop closure.
-  bool loop_closure = true;
+  bool loop_closure = false;            ///< measured to hurt (docs/slam.md): off until it helps
   uint32_t loop_min_keyframes = 25;     ///< owner at least this many keyframes back ...
   double loop_min_path_m = 5.0;         ///< ... and this far back along the path
   size_t loop_min_cells = 6;            ///< matched cells owned by it
@@ -132,6 +143,7 @@ class MapCorrection {
   bool have_prev_ = false;
   Pose2 prev_anchor_;  ///< previous keyframe's pose, moved with every later jump (fused frame)
   uint32_t last_optimised_ = 0;
+  std::unique_ptr<mapping::GlobalMap> match_map_;  ///< readings at keyframe poses, lagged
 };
 
 }  // namespace hm::slam
