@@ -295,6 +295,9 @@ int main(int argc, char** argv) {
 
   auto do_export = [&](const char* why) {
     hm::link::BridgeCore& c = core;
+    // The map with its walls known from the start (the live layer goes on from it after a
+    // SIGUSR1 export).
+    c.refine_map();
     nlohmann::ordered_json extra;
     extra["wall_time_s"] = monotonic_s() - start_s;
     hm::mapping::IoResult r = c.export_to(out_dir, {}, extra);

@@ -266,6 +266,7 @@ int run_pipeline(const RunSettings& s, const RunPlan& plan, FirmwareTarget& targ
     return kExitRuntime;
   }
 
+  if (core != nullptr) core->refine_map();
   const nlohmann::ordered_json rep = build_report(o);
   nlohmann::ordered_json full =
       core != nullptr ? core->report_json() : nlohmann::ordered_json::object();

@@ -225,6 +225,35 @@ TEST_P(AngledWall, ComesOutAtMostTwoCellsThickWithoutGaps) {
   EXPECT_GE(found, int(0.9 * stations)) << "stations where the wall was found";
 }
 
+// A wall met at grazing incidence returns no echo: a reading taken before the wall was mapped
+// clears through it (here the far wall at 2.5 m answers). Mapped later head-on, the wall then
+// blocks only the readings after it; the re-render at the run's end knows it from the start.
+TEST(SonarIntegration, RerenderKnowingWallsClosesTheLeakBehindAGrazedWall) {
+  GlobalMap map;
+  map.keep_readings(true);
+  for (int i = 0; i < 8; ++i) map.integrate_sonar(reading(0.0, 0.8, 10.0 * kDeg, 2.5, true));
+  for (int k = 0; k < 6; ++k) {
+    for (double x = -0.2; x <= 2.6; x += 0.05) {
+      map.integrate_sonar(reading(x, 0.3, 90.0 * kDeg, 0.7, true));
+    }
+  }
+  const Cell behind = map.cell_of(1.5, 1.12);
+  const Cell before = map.cell_of(0.6, 0.88);
+  ASSERT_EQ(map.cell_class(map.cell_of(1.5, 1.02)), CellClass::Occupied) << "the wall is mapped";
+  ASSERT_EQ(map.cell_class(behind), CellClass::Free) << "the scenario's leak";
+  const size_t kept = map.kept_readings();
+  EXPECT_EQ(kept, 8u + 6u * 57u);
+  map.rerender_knowing_walls();
+  EXPECT_NE(map.cell_class(behind), CellClass::Free) << "cleared behind a known wall";
+  EXPECT_EQ(map.cell_class(before), CellClass::Free) << "the free floor before it stays";
+  int wall = 0;
+  for (double x = 0.0; x <= 2.4; x += 0.05) {
+    wall += map.cell_class(map.cell_of(x, 1.02)) == CellClass::Occupied ? 1 : 0;
+  }
+  EXPECT_GE(wall, 45) << "the wall stays mapped";
+  EXPECT_EQ(map.kept_readings(), kept) << "the re-render keeps the readings for another";
+}
+
 INSTANTIATE_TEST_SUITE_P(Angles, AngledWall, ::testing::Values(30.0, 45.0, 60.0));
 
 }  // namespace

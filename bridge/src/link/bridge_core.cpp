@@ -50,9 +50,15 @@ BridgeCore::BridgeCore(BridgeConfig cfg, fusion::ImuSource* imu)
               registration_.on_fused_pose_jumped(before, after);
             }),
       corrections_(cfg_.pose_correction_hz, cfg_.odom_quantum_rad),
-      exploration_(exploration_config(cfg_)) {}
+      exploration_(exploration_config(cfg_)) {
+  map_.keep_readings(cfg_.refine_map);
+}
 
 BridgeCore::~BridgeCore() = default;
+
+void BridgeCore::refine_map() {
+  if (cfg_.refine_map) map_.rerender_knowing_walls();
+}
 
 void BridgeCore::log(const std::string& line) const {
   if (cfg_.log) cfg_.log(line);

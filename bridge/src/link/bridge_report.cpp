@@ -117,7 +117,9 @@ nlohmann::ordered_json BridgeCore::report_json() const {
   const mapping::SonarModelParams& sm = map_.config().sonar;
   j["sonar_model"] = {{"range_sigma_frac", sm.range_sigma_frac},
                       {"range_sigma_min_m", sm.range_sigma_min_m},
-                      {"max_range_m", sm.max_range_m}};
+                      {"max_range_m", sm.max_range_m},
+                      {"refined_at_end", cfg_.refine_map},
+                      {"readings_kept", map_.kept_readings()}};
   return j;
 }
 

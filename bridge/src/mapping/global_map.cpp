@@ -184,6 +184,7 @@ void GlobalMap::clear_logodds() {
   std::fill(seen_.begin(), seen_.end(), uint8_t{0});
   changes_.clear();
   changes_overflowed_ = true;
+  kept_.clear();  // the readings integrated next are kept again
 }
 
 void GlobalMap::add_logodds(Cell c, double delta) {

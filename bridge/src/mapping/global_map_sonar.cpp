@@ -53,7 +53,8 @@ void GlobalMap::clip_row(const Beam& b, double dx0, double dy, double half, int3
   k1 = static_cast<int32_t>(hi);
 }
 
-GlobalMap::Incidence GlobalMap::wall_incidence(Cell c, double ux, double uy) const {
+GlobalMap::Incidence GlobalMap::wall_incidence(Cell c, double ux, double uy,
+                                               const float* logodds) const {
   double sw = 0.0;
   double sx = 0.0;
   double sy = 0.0;
@@ -68,7 +69,7 @@ GlobalMap::Incidence GlobalMap::wall_incidence(Cell c, double ux, double uy) con
       if (!whole && !inside(Cell{c.x + dx, c.y + dy})) {
         continue;
       }
-      const double l = double(logodds_[size_t(centre + int64_t(dy) * width_ + dx)]);
+      const double l = double(logodds[size_t(centre + int64_t(dy) * width_ + dx)]);
       if (l <= 0.0) {
         continue;
       }
@@ -130,7 +131,30 @@ void GlobalMap::cover_sector(const SonarReading& reading, double extent_m, Cell&
   ensure_contains(lo, hi);
 }
 
+void GlobalMap::rerender_knowing_walls() {
+  if (kept_.empty()) return;
+  prior_walls_.assign(classes_.size(), 0);
+  for (size_t i = 0; i < classes_.size(); ++i)
+    prior_walls_[i] = classes_[i] == static_cast<uint8_t>(CellClass::Occupied) ? 1 : 0;
+  prior_logodds_ = logodds_;
+  const std::vector<SonarReading> readings = std::move(kept_);
+  kept_.clear();
+  const uint64_t version = geometry_version_;
+  const uint64_t counted = sonar_readings_;
+  clear_logodds();
+  for (const SonarReading& r : readings) {
+    if (geometry_version_ != version) break;  // cannot happen: every reading fitted before
+    integrate_sonar(r);
+  }
+  sonar_readings_ = counted;
+  prior_walls_.clear();
+  prior_logodds_.clear();
+  prior_walls_.shrink_to_fit();
+  prior_logodds_.shrink_to_fit();
+}
+
 void GlobalMap::integrate_sonar(const SonarReading& reading) {
+  if (keep_readings_) kept_.push_back(reading);
   const SonarModelParams& p = cfg_.sonar;
   const double res = cfg_.resolution_m;
   const double beta = reading.half_angle_rad;
@@ -226,15 +250,18 @@ void GlobalMap::collect_cone(const Beam& b, Cell lo, Cell hi) {
                  0.0f,
                  static_cast<uint8_t>(Incidence::NoWall)};
       const double l = double(logodds_[size_t(i)]);
-      if (l > 0.0 && r > 0.0) {
+      const bool wall = prior_wall(i);
+      if ((l > 0.0 || wall) && r > 0.0) {
         // Known obstacles and grazed walls block the bins their footprint (a circle of half a
         // cell's diagonal) covers. A grazed wall gets nothing itself; a known obstacle met
         // nearer to the normal still takes this reading's evidence but shields what lies behind.
-        const Incidence inc = wall_incidence(cell, (along * b.c - across * b.s) / r,
-                                             (along * b.s + across * b.c) / r);
+        // During a re-render the walls of the first pass count as known, with their direction.
+        const Incidence inc =
+            wall_incidence(cell, (along * b.c - across * b.s) / r, (along * b.s + across * b.c) / r,
+                           wall ? prior_logodds_.data() : logodds_.data());
         k.incidence = static_cast<uint8_t>(inc);
         const bool grazed = inc == Incidence::Grazing;
-        if (grazed || l >= free_stop_logodds_) {
+        if (grazed || l >= free_stop_logodds_ || wall) {
           const float from = grazed ? k.range_m : k.range_m + static_cast<float>(half);
           const double h = 0.7072 * res / std::max(along, half);
           for (int32_t bin = bin_of(ts - h); bin <= bin_of(ts + h); ++bin) {
@@ -327,7 +354,7 @@ void GlobalMap::integrate_no_echo(const SonarReading& reading, double extent_m) 
       }
       const Cell cell{x, y};
       const int64_t i = local_index(cell);
-      if (logodds_[size_t(i)] > 0.0f) {
+      if (logodds_[size_t(i)] > 0.0f || prior_wall(i)) {
         stop_m = std::min(stop_m, static_cast<float>(along));
       }
       free_cells_.push_back(
@@ -359,3 +386,14 @@ void GlobalMap::integrate_no_echo(const SonarReading& reading, double extent_m) 
 //   the result does not depend on the order in which the cone's cells are visited.
 // - The wall test reads occupied evidence in a 5 x 5 block (a 25 cm square at 5 cm cells): enough
 //   cells to tell a line from a corner, small enough that the two walls of a corner do not merge.
+// - Re-render knowing the walls (rerender_knowing_walls). A wall met past the critical incidence
+//   returns nothing, so a reading whose echo came from farther away clears straight through it,
+//   and until the wall is mapped (head-on, from elsewhere) nothing stops that: the blocking above
+//   only shields what comes after. The cells behind stay cleared, since no later beam reaches
+//   them (thesis_room, noise-free robot: wedges of free floor inside the wall blocks, walls as
+//   free 0.080). Replaying every reading in its order with the end's Occupied cells, and their
+//   wall directions from the end's layer, blocking from the first reading on closes those leaks
+//   (0.034 there; the suite's noise-free mean 0.035 -> 0.016, the thesis robot's 0.226 -> 0.175,
+//   at 0.002-0.005 of coverage and accuracy: tools/quality --seeds 1 2 3). Walls the first
+//   pass cleared entirely stay cleared; phantom walls of the end block too, which is the
+//   coverage the re-render costs.

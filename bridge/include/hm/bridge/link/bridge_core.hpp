@@ -74,6 +74,9 @@ struct BridgeConfig {
   /// Map-based correction and loop closure (slam.enabled false: readings go straight into the map
   /// at the fused pose, as before issue 13).
   slam::SlamConfig slam;
+  /// Keep every reading and re-render the map at the run's end with its walls known
+  /// (refine_map()).
+  bool refine_map = true;
   /// Log sink (one line, no newline). Default: none (the program sets stderr).
   std::function<void(const std::string&)> log;
 };
@@ -132,6 +135,10 @@ class BridgeCore final : private LinkHandler {
   /// Counters of every part (a snapshot, valid until the next call).
   const LinkStats& stats() const;
   const mapping::GlobalMap& map() const { return map_; }
+  /// The run is over: re-renders the map's log-odds layer from every reading with the walls
+  /// mapped by now known from the start (GlobalMap::rerender_knowing_walls; a no-op unless
+  /// BridgeConfig::refine_map). Call once, before scoring and exporting the map.
+  void refine_map();
   /// The map-based correction (its counters, keyframes and graph).
   const slam::MapCorrection& map_correction() const { return slam_; }
   /// The explorer (null for explore "none").

@@ -105,6 +105,17 @@ class GlobalMap {
   /// trajectory. The class-change log is marked overflowed (its consumer recomputes from
   /// class_view()).
   void clear_logodds();
+  /// Keeps every reading integrate_sonar() takes from now on (off by default), for
+  /// rerender_knowing_walls(). Memory: about 56 B per reading.
+  void keep_readings(bool on) { keep_readings_ = on; }
+  /// Readings kept so far.
+  size_t kept_readings() const { return kept_.size(); }
+  /// Re-renders the log-odds layer from the kept readings, in their order, with the cells
+  /// Occupied now (and their wall directions) known from the first reading on: a reading taken
+  /// before a wall was mapped no longer clears what lies behind it (the walls it met at grazing
+  /// incidence return no echo and hid nothing from the first pass). The counts layer and the
+  /// allocation are kept. Does nothing without kept readings. Rationale: global_map_sonar.cpp.
+  void rerender_knowing_walls();
   /// Adds delta to the log-odds of cell c (clamped), growing the map; logs class changes.
   void add_logodds(Cell c, double delta);
   /// Log-odds of cell c; 0 (p = 0.5) outside the allocation.
@@ -165,7 +176,9 @@ class GlobalMap {
   /// Whether the occupied cells around cell c form a wall (a line) and, if so, whether a ray
   /// along world direction (ux, uy) (unit) meets it within the critical incidence (Facing) or
   /// beyond it (Grazing).
-  Incidence wall_incidence(Cell c, double ux, double uy) const;
+  Incidence wall_incidence(Cell c, double ux, double uy, const float* logodds) const;
+  /// True when cell i was Occupied before rerender_knowing_walls() started.
+  bool prior_wall(int64_t i) const { return !prior_walls_.empty() && prior_walls_[size_t(i)] != 0; }
   /// Grows the map over the sector of half-angle beta_rad and radius extent_m at the reading's
   /// sensor; returns its bounding cells (padded by one) in lo, hi.
   void cover_sector(const SonarReading& reading, double extent_m, Cell& lo, Cell& hi);
@@ -198,7 +211,11 @@ class GlobalMap {
   std::vector<Cell> changes_;
   bool changes_overflowed_ = false;
   std::optional<SonarTable> sonar_table_;  ///< for the last half-angle seen
-  std::vector<ConeCell> free_cells_;       ///< scratch of integrate_sonar
+  bool keep_readings_ = false;
+  std::vector<SonarReading> kept_;    ///< readings for rerender_knowing_walls()
+  std::vector<uint8_t> prior_walls_;  ///< during a re-render: 1 = Occupied before it
+  std::vector<float> prior_logodds_;  ///< during a re-render: the layer before it
+  std::vector<ConeCell> free_cells_;  ///< scratch of integrate_sonar
   std::vector<ConeCell> arc_cells_;
   std::vector<float> block_m_;  ///< per angular bin: range where free evidence stops
 };
