@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,7 +43,8 @@ struct SensorRecord {
 /// The whole stream plus its header (key=value pairs: step_us, seed, world, robot, explore, ...).
 struct SensorLog {
   std::map<std::string, std::string> meta;
-  std::vector<SensorRecord> records;  ///< in time order (ties in recording order)
+  std::deque<SensorRecord>
+      records;  ///< in time order (ties in recording order; a deque: no copy as it grows)
 };
 
 /// Writes @p log to @p path. Returns "" or an error naming the file.
