@@ -133,9 +133,6 @@ void GlobalMap::cover_sector(const SonarReading& reading, double extent_m, Cell&
 
 void GlobalMap::rerender_knowing_walls() {
   if (kept_.empty()) return;
-  prior_walls_.assign(classes_.size(), 0);
-  for (size_t i = 0; i < classes_.size(); ++i)
-    prior_walls_[i] = classes_[i] == static_cast<uint8_t>(CellClass::Occupied) ? 1 : 0;
   prior_logodds_ = logodds_;
   const std::vector<SonarReading> readings = std::move(kept_);
   kept_.clear();
@@ -147,9 +144,7 @@ void GlobalMap::rerender_knowing_walls() {
     integrate_sonar(r);
   }
   sonar_readings_ = counted;
-  prior_walls_.clear();
   prior_logodds_.clear();
-  prior_walls_.shrink_to_fit();
   prior_logodds_.shrink_to_fit();
 }
 

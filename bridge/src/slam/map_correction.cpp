@@ -54,7 +54,6 @@ size_t MapCorrection::on_batch(double t_s, const Pose2& robot,
                                const std::vector<mapping::SonarMount>& mounts,
                                const mapping::RangeReading* readings, size_t n,
                                mapping::GlobalMap& map) {
-  if (!match_map_) match_map_ = std::make_unique<mapping::GlobalMap>(map.config());
   window_.add(t_s, robot, mounts, readings, n);
   if (window_.full()) close_window(map);
   return size_t(std::count_if(readings, readings + n, [&](const mapping::RangeReading& r) {
@@ -63,7 +62,6 @@ size_t MapCorrection::on_batch(double t_s, const Pose2& robot,
 }
 
 void MapCorrection::flush(mapping::GlobalMap& map) {
-  if (!match_map_) match_map_ = std::make_unique<mapping::GlobalMap>(map.config());
   if (!window_.empty()) close_window(map);
 }
 
@@ -149,6 +147,8 @@ bool MapCorrection::apply_match(const PseudoScan& scan, const MatchResult& m,
 }
 
 void MapCorrection::close_window(mapping::GlobalMap& map) {
+  // The matcher's layer, built like the exported map (created with the first stretch).
+  if (!match_map_) match_map_ = std::make_unique<mapping::GlobalMap>(map.config());
   const PseudoScan scan = window_.take();
   ++counters_.pseudo_scans;
   const Pose2 odom_rel = have_prev_ ? geo::relative(prev_anchor_, scan.anchor) : Pose2{};

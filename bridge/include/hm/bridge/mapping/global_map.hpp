@@ -178,7 +178,9 @@ class GlobalMap {
   /// beyond it (Grazing).
   Incidence wall_incidence(Cell c, double ux, double uy, const float* logodds) const;
   /// True when cell i was Occupied before rerender_knowing_walls() started.
-  bool prior_wall(int64_t i) const { return !prior_walls_.empty() && prior_walls_[size_t(i)] != 0; }
+  bool prior_wall(int64_t i) const {
+    return !prior_logodds_.empty() && double(prior_logodds_[size_t(i)]) >= occ_logodds_;
+  }
   /// Grows the map over the sector of half-angle beta_rad and radius extent_m at the reading's
   /// sensor; returns its bounding cells (padded by one) in lo, hi.
   void cover_sector(const SonarReading& reading, double extent_m, Cell& lo, Cell& hi);
@@ -213,7 +215,6 @@ class GlobalMap {
   std::optional<SonarTable> sonar_table_;  ///< for the last half-angle seen
   bool keep_readings_ = false;
   std::vector<SonarReading> kept_;    ///< readings for rerender_knowing_walls()
-  std::vector<uint8_t> prior_walls_;  ///< during a re-render: 1 = Occupied before it
   std::vector<float> prior_logodds_;  ///< during a re-render: the layer before it
   std::vector<ConeCell> free_cells_;  ///< scratch of integrate_sonar
   std::vector<ConeCell> arc_cells_;
