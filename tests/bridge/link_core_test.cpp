@@ -91,6 +91,7 @@ TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
   // the robot stands) with a final heading, which the firmware only takes as a Goal.
   Harness h(quiet_config("frontier"));
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::ring()), 0.0);
   for (const RxFrame& f : h.poll(0.0)) {
     if (is_command(f)) h.feed(h.fw.frame(ack_of(f)), 0.0);
   }
@@ -119,6 +120,28 @@ TEST(LinkCore, ExplorerFinalHeadingGoesOutAsGoalWithHeading) {
   // The same sweep is not re-sent every plan (that would restart the turn).
   EXPECT_LT(goals.size(), size_t(h.core.stats().plans));
   EXPECT_TRUE(h.core.report_json().contains("exploration"));
+}
+
+TEST(LinkCore, NoPlanBeforeTheSonarMountsAreKnown) {
+  // The SonarMounts after the Hello lost on the link: every scan is dropped until it comes, so
+  // the explorer must not plan (its sweeps would look at an empty map and end in "done").
+  Harness h(quiet_config("frontier"));
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  auto run = [&](int from, int to) {
+    for (int i = from; i <= to; ++i) {
+      const double t = 0.1 * i;
+      h.feed(h.fw.frame(FakeFirmware::telemetry(uint32_t(100 * i), 1000, 500, 0)), t);
+      for (const RxFrame& f : h.poll(t)) {
+        if (is_command(f)) h.feed(h.fw.frame(ack_of(f)), t);
+      }
+    }
+  };
+  run(1, 60);
+  EXPECT_EQ(h.core.stats().plans, 0u) << "planned without sonar mounts";
+  EXPECT_FALSE(h.core.exploration_done());
+  h.feed(h.fw.frame(FakeFirmware::ring()), 6.05);
+  run(61, 120);
+  EXPECT_GE(h.core.stats().plans, 1u) << "no plan once the mounts arrived";
 }
 
 TEST(LinkCore, UnackedCommandIsSentAgain) {

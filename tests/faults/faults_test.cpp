@@ -180,20 +180,15 @@ TEST(FaultMissionTest, FaultFreeBaselineIsClean) {
   EXPECT_GT(r.coverage, 0.3) << "the mission is too short to test anything";
 }
 
-/// One mission with byte faults at @p rate both ways; @p check_strips: also the strip checks.
-void byte_fault_run(double rate, double coverage_margin, bool check_strips) {
-  SCOPED_TRACE("rate " + std::to_string(rate));
-  const FaultRunResult r =
-      run_fault_mission(mission(FaultConfig::uniform(rate), FaultConfig::uniform(rate)));
+/// One mission with byte faults at @p rate both ways (robot and fault seed @p seed): every check
+/// of expect_complete, strips included, and resynchronisation within a frame.
+void byte_fault_run(double rate, double coverage_margin, uint64_t seed = 21) {
+  SCOPED_TRACE("rate " + std::to_string(rate) + ", seed " + std::to_string(seed));
+  FaultMission m = mission(FaultConfig::uniform(rate), FaultConfig::uniform(rate));
+  m.seed = seed;
+  const FaultRunResult r = run_fault_mission(m);
   EXPECT_GT(r.up.faults(), 0u);  // (the downlink carries ~10 kB: at 1e-4 it may see no fault)
-  if (check_strips) {
-    expect_complete(r, coverage_margin);
-  } else {
-    EXPECT_EQ(r.stop_reason, "max-sim-s") << "the run ended early (watchdog = a firmware hang)";
-    EXPECT_EQ(r.loop_overruns, 0);
-    EXPECT_GE(r.coverage, baseline().coverage - coverage_margin);
-    EXPECT_TRUE(r.bridge.at("linked").get<bool>());
-  }
+  expect_complete(r, coverage_margin);
   EXPECT_GT(bstat(r, "resyncs"), 0u);
   // Resynchronisation within one frame: one byte fault costs at most the frame it hits and,
   // when it destroys or forges a delimiter, its neighbour. A decoder that stayed out of step
@@ -205,13 +200,17 @@ void byte_fault_run(double rate, double coverage_margin, bool check_strips) {
 }
 
 TEST(FaultMissionTest, ByteFaultsAt1em4And1em3) {
-  byte_fault_run(1e-4, 0.02, true);
-  byte_fault_run(1e-3, 0.05, true);
+  byte_fault_run(1e-4, 0.02);
+  byte_fault_run(1e-3, 0.05);
 }
 
-// At 1e-2 the run, the resynchronisation and the coverage hold; the strip checks do not (below).
-TEST(FaultMissionTest, ByteFaultsAt1em2NoHangAndCoverage) {
-  byte_fault_run(1e-2, 0.15, false);
+// At 1e-2 (one frame in three or four damaged) every strip of the boot is still applied exactly
+// once, after the fault-free settle. Three seeds: with seed 4 the SonarMounts after the Hello was
+// lost, every scan was dropped until it came, and the explorer planned on the empty map meanwhile:
+// its final sweep saw nothing new and it reported "done" at 0.27 coverage (the bridge now plans
+// only once the mounts are known).
+TEST(FaultMissionTest, ByteFaultsAt1em2EveryStripExactlyOnce) {
+  for (const uint64_t seed : {21u, 4u, 9u}) byte_fault_run(1e-2, 0.15, seed);
 }
 
 // A reset under byte faults once lost the new boot's first strips: the re-registering

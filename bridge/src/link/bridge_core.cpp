@@ -353,7 +353,11 @@ void BridgeCore::poll(double now_s, std::vector<uint8_t>& tx_out) {
       if (!exploration_.waypoints().empty()) send_waypoints();
     }
     session_.ping_if_due(now_s);
-    if (!rest_hold(now_s) && fusion_.started() && exploration_.due(now_s)) plan(now_s);
+    // No plan before the sonar mounts are known: until then every scan is dropped, and a plan
+    // (with its sweeps in place) would take the empty map for a look at the robot's surroundings.
+    if (!rest_hold(now_s) && fusion_.started() && have_mounts_ && exploration_.due(now_s)) {
+      plan(now_s);
+    }
     resend_unacked(now_s);
   }
   if (cfg_.stats_log_period_s > 0.0 && now_s >= next_stats_s_) {
