@@ -3,7 +3,9 @@
 # Prints flash and static RAM of an AVR ELF (avr-size -C) and fails (exit 1) when
 #  - static RAM (.data + .bss + .noinit) leaves fewer than STACK_RESERVE_BYTES of RAM_BYTES free;
 #  - the ELF contains the heap (malloc, free, operator new/delete);
-#  - the ELF contains soft-float routines (the firmware is integer-only).
+#  - the ELF contains soft-float routines (the firmware is integer-only);
+#  - a variable the firmware keeps across a watchdog reset (g_last_assert_id, g_strips: the strips
+#    not yet acked) is not in .noinit, where the C runtime would leave it alone at start-up.
 set -euo pipefail
 elf=$1 mcu=$2 ram=$3 reserve=$4
 size_out=$(avr-size -C --mcu="$mcu" "$elf")
@@ -22,4 +24,10 @@ heap=$(echo "$syms" | grep -E '^(malloc|free|calloc|realloc|operator new.*|opera
 if [ -n "$heap" ]; then echo "avr-size-check: FAIL heap symbols in ELF: $(echo $heap)" >&2; fail=1; fi
 flt=$(echo "$syms" | grep -E '^__(addsf3|subsf3|mulsf3|divsf3|fixsfsi|fixunssfsi|floatsisf|floatunsisf|adddf3|muldf3)$' || true)
 if [ -n "$flt" ]; then echo "avr-size-check: FAIL soft-float in ELF: $(echo $flt)" >&2; fail=1; fi
+misplaced=$(avr-objdump -t "$elf" | grep -E ' O .*(g_last_assert_id|g_strips)' |
+            grep -v ' O \.noinit' | awk '{print $NF}' || true)
+if [ -n "$misplaced" ]; then
+  echo "avr-size-check: FAIL not in .noinit (a reset would clear them): $(echo $misplaced)" >&2
+  fail=1
+fi
 exit $fail

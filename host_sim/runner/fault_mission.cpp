@@ -92,11 +92,21 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
   lo.max_sim_s = m.sim_s;
   lo.trajectory_period_s = m.trajectory_period_s;
   LoopHooks hooks;
+  bool blackout = false;
   hooks.after_step = [&] {
     const double t = r.now_s();
     if (faults_on && t >= faults_end_s) {
       fp.set_faults(FaultConfig{}, FaultConfig{});
       faults_on = false;
+    }
+    bool dark = false;
+    for (const auto& [from_s, to_s] : m.link_cuts_s) dark = dark || (t >= from_s && t < to_s);
+    if (dark != blackout) {
+      FaultConfig up = faults_on ? m.up : FaultConfig{};
+      FaultConfig down = faults_on ? m.down : FaultConfig{};
+      if (dark) up.drop_rate = down.drop_rate = 1.0;
+      fp.set_faults(up, down);
+      blackout = dark;
     }
     if (next_reset < resets.size() && t >= resets[next_reset]) {
       ++next_reset;
@@ -107,8 +117,9 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
             res.in_flight_at_reset.end())
           res.in_flight_at_reset.push_back(st);
       }
+      res.queued_at_reset += app::app_status().strips_queued;
       r.reset_firmware(m.reset_watchdog);
-      fp.on_firmware_reset();
+      fp.on_firmware_reset(app::app_status().strips_continued);
     }
     if (next_restart < restarts.size() && t >= restarts[next_restart]) {
       ++next_restart;

@@ -40,10 +40,12 @@ void FaultPeer::set_faults(const FaultConfig& up, const FaultConfig& down) {
   burst_left_up_ = burst_left_down_ = 0;
 }
 
-void FaultPeer::on_firmware_reset() {
-  ++boot_;
-  sent_ext_ = SeqExt{};
-  delivered_ext_ = SeqExt{};
+void FaultPeer::on_firmware_reset(bool numbering_continues) {
+  if (!numbering_continues) {
+    ++boot_;
+    sent_ext_ = SeqExt{};
+    delivered_ext_ = SeqExt{};
+  }
   up_tap_.clean.reset();  // the clean stream restarts with the firmware's delimiter
 }
 

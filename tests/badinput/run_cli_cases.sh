@@ -66,7 +66,7 @@ def cobs(data):
         else:
             block.append(b)
     return bytes(out + bytes([len(block) + 1]) + block)
-payload = struct.pack("<HIB12sHHHBBIBH", version, 0xDEADBEEF, 1, b"fakefw", 96, 96, 50, 14, 8, 0, 0, 0)
+payload = struct.pack("<HIB12sHHHBBIBHB", version, 0xDEADBEEF, 1, b"fakefw", 96, 96, 50, 14, 8, 0, 0, 0, 0)
 m1, s1 = os.openpty()
 m2, s2 = os.openpty()
 m3, s3 = os.openpty()

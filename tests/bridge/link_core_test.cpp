@@ -272,9 +272,18 @@ TEST(LinkCore, BoardResetKeepsMapAndReregistersPose) {
   EXPECT_EQ(c.x_mm, 1000);
   EXPECT_EQ(c.y_mm, 0);
   ASSERT_EQ(of_type(out, proto::MsgType::Mode).size(), 1u);  // state resent
-  // The strip counter restarted: strip 0 of the new boot is new, not a duplicate.
+  // The bridge asks the new boot how it numbers its strips; until its Hello says, a strip is
+  // neither applied nor acked (the board sends it again).
+  EXPECT_EQ(of_type(out, proto::MsgType::HelloRequest).size(), 1u);
   s.strip_seq = 0;
   s.origin_x_cells = 40;
+  h.feed(h.fw.frame(s), 1.25);
+  EXPECT_EQ(h.core.stats().strips_deferred, 1u);
+  EXPECT_EQ(h.core.map().count_code(mapping::Cell{40, -1}), 0);
+  EXPECT_TRUE(of_type(h.poll(1.26), proto::MsgType::StripAck).empty());
+  h.feed(h.fw.frame(FakeFirmware::hello()), 1.28);  // the answer: numbering from 0
+  EXPECT_EQ(h.core.stats().boots_restarting_strips, 1u);
+  // The strip counter restarted: strip 0 of the new boot is new, not a duplicate.
   h.feed(h.fw.frame(s), 1.3);
   EXPECT_EQ(h.core.stats().strips_duplicate, 0u);
   EXPECT_EQ(h.core.map().count_code(mapping::Cell{40, -1}), 5);
@@ -291,6 +300,7 @@ TEST(LinkCore, StripsLostRightAfterAResetAreCountedMissing) {
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.2);
   h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.21);
   ASSERT_EQ(h.core.stats().board_resets, 1u);
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.25);  // answers the bridge's HelloRequest
   proto::GridStrip s{};
   s.strip_seq = 3;
   s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
@@ -301,6 +311,38 @@ TEST(LinkCore, StripsLostRightAfterAResetAreCountedMissing) {
   s.strip_seq = 1;  // a late resend fills one gap
   h.feed(h.fw.frame(s), 0.4);
   EXPECT_EQ(h.core.stats().strips_missing, 2u);
+}
+
+TEST(LinkCore, ABootThatKeptItsStripsIsNotCountedMissingAndNoStripIsAppliedTwice) {
+  // A watchdog reset with strips 4 and 5 unacked (5 never arrived): the new boot's Hello says its
+  // numbering continues, it resends 4 and 5 and goes on with 6.
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
+  proto::GridStrip s{};
+  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
+  s.length_cells = 1;
+  s.cells_packed[0] = 0x02;
+  for (uint16_t k = 0; k <= 4; ++k) {
+    s.strip_seq = k;
+    h.feed(h.fw.frame(s), 0.11 + 0.01 * k);
+  }
+  h.fw.reset();
+  proto::Hello kept = FakeFirmware::hello();
+  kept.strip_flags = proto::kHelloStripsContinue;
+  kept.reset_cause_flags = proto::kResetWatchdog;
+  h.feed(h.fw.frame(kept), 0.2);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.21);
+  ASSERT_EQ(h.core.stats().board_resets, 1u);
+  h.feed(h.fw.frame(kept), 0.25);  // answers the HelloRequest
+  for (uint16_t k = 4; k <= 6; ++k) {
+    s.strip_seq = k;
+    h.feed(h.fw.frame(s), 0.3 + 0.01 * k);
+  }
+  EXPECT_EQ(h.core.stats().boots_continuing_strips, 1u);
+  EXPECT_EQ(h.core.stats().strips_applied, 7u);  // 0..6, strip 4 once
+  EXPECT_EQ(h.core.stats().strips_duplicate, 1u);
+  EXPECT_EQ(h.core.stats().strips_missing, 0u);
 }
 
 TEST(LinkCore, AcksEveryStripAndAppliesEachOnce) {

@@ -56,6 +56,24 @@ INSTANTIATE_TEST_SUITE_P(
         StripCase{"missing_kept_over_reset", {0, 2, -1, 0}, {true, true, true}, 1, 1, 0}),
     [](const ::testing::TestParamInfo<StripCase>& i) { return std::string(i.param.name); });
 
+// A new boot that kept its unacked strips numbers on from the old boot's: a resent strip already
+// applied is a duplicate, one never received is new, and nothing counts as missing; a boot that
+// restarts at 0 starts a fresh numbering.
+TEST(StripTracker, ABootThatContinuesTheNumberingKeepsItsHistory) {
+  StripTracker t;
+  for (uint16_t s = 0; s < 10; ++s) EXPECT_TRUE(t.on_strip(s));
+  t.on_board_reset(true);
+  EXPECT_FALSE(t.on_strip(8));  // acked before the reset, ack lost: resent, not applied twice
+  EXPECT_TRUE(t.on_strip(10));  // queued, never received
+  EXPECT_TRUE(t.on_strip(11));  // the new boot's first own strip
+  EXPECT_EQ(t.missing(), 0u);
+  EXPECT_EQ(t.duplicates(), 1u);
+  t.on_board_reset(false);
+  EXPECT_TRUE(t.on_strip(0));  // numbering from 0: a different strip than the old 0
+  EXPECT_TRUE(t.on_strip(1));
+  EXPECT_EQ(t.missing(), 0u);
+}
+
 TEST(StripTracker, NumbersFarBehindTheWindowCountAsMissingForGood) {
   StripTracker t;
   t.on_strip(0);

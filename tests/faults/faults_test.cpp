@@ -216,31 +216,61 @@ TEST(FaultMissionTest, ByteFaultsAt1em2EveryStripExactlyOnce) {
 // A reset under byte faults once lost the new boot's first strips: the re-registering
 // PoseCorrection moved the pose far from the new origin and the window evicted a burst of strips
 // into the full queue. The firmware now restarts its window on such a jump and defers scrolls
-// while the queue is full, and the bridge counts strips 0..k-1 missing when a new boot's first
-// strip is k.
-// A board reset loses only the strips that were on the wire (sent, not yet received intact) at
-// that moment: the firmware's queue does not survive a reset (issue 16 is to keep it in .noinit
-// RAM). Every strip evicted before or after is delivered and applied exactly once. Three reset
-// times, since whether a strip is in flight at the reset is a matter of timing.
-TEST(FaultMissionTest, BoardResetLosesOnlyTheStripsInFlight) {
+// while the queue is full.
+// A watchdog reset loses no strip (issue 16): the queue lives in .noinit RAM, sealed by a
+// checksum, so the strips not yet acked survive the reset and are sent again, numbered on from
+// the old boot (Hello::strip_flags), and the bridge applies each exactly once. The link is cut for
+// 1.5 s before each reset so that the queue holds strips the bridge never got when it comes. Three
+// reset times, since what is queued and on the wire at the reset is a matter of timing.
+TEST(FaultMissionTest, WatchdogResetLosesNoStrip) {
+  size_t queued = 0;
   for (double at_s : {29.0, 30.0, 32.0}) {
     FaultMission m = mission(FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3));
     m.reset_at_s = {at_s};
+    m.link_cuts_s = {{at_s - 1.5, at_s}};
     const FaultRunResult r = run_fault_mission(m);
     EXPECT_GE(bstat(r, "board_resets"), 1u) << at_s;
+    EXPECT_EQ(bstat(r, "boots_continuing_strips"), 1u) << at_s << ": the queue was not kept";
+    EXPECT_EQ(bstat(r, "boots_restarting_strips"), 0u) << at_s;
     EXPECT_EQ(r.stop_reason, "max-sim-s") << at_s;
     EXPECT_GT(r.strips_sent, 0u);
     EXPECT_EQ(r.strips_never_sent, 0u) << at_s;
-    EXPECT_EQ(r.lost_not_in_flight, 0u)
-        << at_s << ": a strip not on the wire at the reset was lost";
-    EXPECT_LE(r.strips_never_delivered, r.in_flight_at_reset.size()) << at_s;
-    EXPECT_EQ(r.bridge_strips_applied_total + r.strips_never_delivered, r.strips_sent)
-        << at_s << ": every strip delivered applied exactly once";
+    EXPECT_EQ(r.strips_never_delivered, 0u) << at_s << ": a strip was lost across the reset";
+    EXPECT_EQ(bstat(r, "strips_missing"), 0u) << at_s;
+    EXPECT_EQ(r.bridge_strips_applied_total, r.strips_sent)
+        << at_s << ": every strip applied exactly once";
     EXPECT_EQ(r.loop_overruns, 0);
     EXPECT_GE(r.coverage, baseline().coverage - 0.15);
-    std::printf("reset at %.1f s: %zu strips sent, %zu in flight at the reset, %zu lost\n", at_s,
-                r.strips_sent, r.in_flight_at_reset.size(), r.strips_never_delivered);
+    queued += r.queued_at_reset;
+    std::printf(
+        "watchdog reset at %.1f s: %zu strips sent, %zu queued unacked at the reset, "
+        "%zu lost\n",
+        at_s, r.strips_sent, r.queued_at_reset, r.strips_never_delivered);
   }
+  EXPECT_GT(queued, 0u) << "no reset came with unacked strips: the test tests nothing";
+}
+
+// A power-on reset clears RAM: the queue's checksum (and the reset cause) make the new boot start
+// an empty queue numbered from 0, and the strips it held are lost (at most those).
+TEST(FaultMissionTest, PowerOnResetLosesOnlyTheQueuedStrips) {
+  FaultMission m = mission(FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3));
+  m.reset_at_s = {30.0};
+  m.reset_watchdog = false;
+  m.link_cuts_s = {{28.5, 30.0}};
+  const FaultRunResult r = run_fault_mission(m);
+  EXPECT_GE(bstat(r, "board_resets"), 1u);
+  EXPECT_EQ(bstat(r, "boots_continuing_strips"), 0u);
+  EXPECT_EQ(bstat(r, "boots_restarting_strips"), 1u)
+      << "the report does not say strips may be lost";
+  EXPECT_EQ(r.stop_reason, "max-sim-s");
+  EXPECT_EQ(r.strips_never_sent, 0u);
+  EXPECT_GT(r.queued_at_reset, 0u) << "nothing queued at the reset: the test tests nothing";
+  EXPECT_LE(r.strips_never_delivered, r.queued_at_reset);
+  EXPECT_EQ(r.bridge_strips_applied_total + r.strips_never_delivered, r.strips_sent)
+      << "every strip delivered applied exactly once";
+  EXPECT_GE(r.coverage, baseline().coverage - 0.15);
+  std::printf("power-on reset at 30.0 s: %zu strips sent, %zu queued unacked, %zu lost\n",
+              r.strips_sent, r.queued_at_reset, r.strips_never_delivered);
 }
 
 TEST(FaultMissionTest, BridgeRestartRelinksAndMapsAgain) {

@@ -3,6 +3,8 @@
 // window's observed cells.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <map>
 #include <random>
 #include <utility>
@@ -29,6 +31,7 @@ hm::EvictedStrip make_strip(int16_t x0, uint8_t len, uint8_t axis, uint8_t fill)
 
 TEST(StripQueue, ResendUntilAck) {
   StripQueue q;
+  q.clear();
   uint16_t dropped = 0;
   ASSERT_EQ(q.push(make_strip(5, 7, hm::kStripAlongY, 0xAB), &dropped), hm::Status::Ok);
   const QueuedStrip* s = q.due(0, 500);
@@ -53,8 +56,67 @@ TEST(StripQueue, ResendUntilAck) {
   EXPECT_EQ(q.size(), 0u);
 }
 
+// The queue across a reset (it lives in .noinit RAM on the board): a watchdog reset keeps its
+// strips, all to be sent again, and its numbering; a power-on, a damaged byte or RAM never written
+// give an empty queue numbered from 0.
+TEST(StripQueue, RestoreKeepsStripsAndNumberingOnlyWhenIntactAfterAWatchdogReset) {
+  StripQueue q;
+  q.clear();
+  uint16_t dropped = 0;
+  ASSERT_EQ(q.push(make_strip(5, 7, hm::kStripAlongY, 0xAB), &dropped), hm::Status::Ok);
+  ASSERT_EQ(q.push(make_strip(6, 9, hm::kStripAlongX, 0x12), &dropped), hm::Status::Ok);
+  ASSERT_EQ(q.push(make_strip(7, 4, hm::kStripAlongX, 0x34), &dropped), hm::Status::Ok);
+  EXPECT_TRUE(q.ack(1));
+  q.mark_sent(q.due(0, 500), 100);  // strip 0 sent: a restored queue sends it again anyway
+  const StripQueue before = q;
+  EXPECT_TRUE(q.restore(hm::proto::kResetWatchdog));
+  EXPECT_EQ(q.size(), 2u);
+  EXPECT_EQ(q.next_seq(), 3u);
+  const QueuedStrip* s = q.due(100, 500);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->seq, 0u);  // resent at once, oldest first
+  EXPECT_EQ(s->packed[2], 0xABu);
+  q.mark_sent(s, 100);
+  s = q.due(100, 500);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->seq, 2u);
+  ASSERT_EQ(q.push(make_strip(8, 4, hm::kStripAlongX, 0x56), &dropped), hm::Status::Ok);
+  EXPECT_EQ(q.next_seq(), 4u);  // numbering goes on
+
+  StripQueue power = before;
+  EXPECT_FALSE(power.restore(hm::proto::kResetPowerOn | hm::proto::kResetBrownOut));
+  EXPECT_EQ(power.size(), 0u);
+  EXPECT_EQ(power.next_seq(), 0u);
+
+  // One flipped bit anywhere in the stored content is caught.
+  bool caught_all = true;
+  for (size_t i = 0; i < sizeof(StripQueue); ++i) {
+    StripQueue t = before;
+    uint8_t* raw = reinterpret_cast<uint8_t*>(&t);
+    raw[i] = static_cast<uint8_t>(raw[i] ^ 0x01u);  // bit 0: a bool stays a valid bool
+    const bool kept = t.restore(hm::proto::kResetWatchdog);
+    // Bytes the checksum does not cover (send times, padding, unused slots) may change freely;
+    // whatever is kept must be the original content.
+    if (kept && (t.size() != 2u || t.next_seq() != 3u)) caught_all = false;
+    if (kept) {
+      const QueuedStrip* a = t.due(0, 500);
+      ASSERT_NE(a, nullptr);
+      if (a->seq != 0u || a->packed[2] != 0xABu || a->len != 7u || a->x0_cells != 5) {
+        caught_all = false;
+      }
+    }
+  }
+  EXPECT_TRUE(caught_all) << "a damaged queue was restored with wrong content";
+
+  StripQueue never;
+  memset(&never, 0, sizeof(never));  // .noinit after a reset of a board that never wrote it
+  EXPECT_FALSE(never.restore(hm::proto::kResetWatchdog));
+  EXPECT_EQ(never.size(), 0u);
+}
+
 TEST(StripQueue, FullDropsOldestAndFreshStripsGoFirst) {
   StripQueue q;
+  q.clear();
   uint16_t dropped = 0xFFFF;
   const uint8_t n = hm::app::kStripQueueLen;
   for (uint8_t i = 0; i < n; ++i) {

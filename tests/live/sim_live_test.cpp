@@ -223,7 +223,11 @@ TEST(SimLive, ServesTheRunThenTheFinalReportDuringTheLinger) {
   EXPECT_GT(during_known, 50u) << "the map gained no known cells while the run was going";
   EXPECT_GT(moved_m, 0.05) << "the robot marker did not move";
   EXPECT_TRUE(saw_truth) << "no true pose in simulation";
-  EXPECT_GE(known_cells(final_state["map"]["cells"].get<std::string>()), during_known);
+  // The final map is the run's map re-rendered with its walls known (BridgeCore::refine_map):
+  // cells cleared only through a wall not yet mapped drop back to unknown, so it may know a few
+  // per cent fewer cells than the last live frame, never a stale or empty map.
+  EXPECT_GE(double(known_cells(final_state["map"]["cells"].get<std::string>())),
+            0.9 * double(during_known));
   EXPECT_GT(final_state["traj"].size(), 2u);
   EXPECT_GT(final_state["truth_traj"].size(), 2u);
 

@@ -19,7 +19,7 @@ if(TARGET handymap-sim)
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/rest_stops_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/rest_stops)
   set_tests_properties(sim.rest_stops PROPERTIES LABELS "sim;no-asan" TIMEOUT 240)
-  # Map-based correction (issue 13): corridor_loop, thesis robot, seed 3, --slam off and on.
+  # Map-based correction (issue 13): corridor_loop, thesis robot, seeds 1-3, --slam off and on.
   add_test(NAME sim.slam
            COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/slam_check.sh $<TARGET_FILE:handymap-sim>
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/slam)

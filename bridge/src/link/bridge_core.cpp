@@ -89,6 +89,16 @@ void BridgeCore::on_hello(const proto::Hello& h, double /*now_s*/) {
   // A Hello on a live link: the board reset (confirmed in on_telemetry when its clock restarts)
   // or it answers our HelloRequest. Either way mode and path are sent again.
   mode_sent_ = false;
+  if (strips_await_hello_) {
+    // The first Hello since the reset was detected says how the new boot numbers its strips.
+    const bool continues = (h.strip_flags & proto::kHelloStripsContinue) != 0;
+    strips_.on_board_reset(continues);
+    strips_await_hello_ = false;
+    counters_.boots_continuing_strips += continues ? 1u : 0u;
+    counters_.boots_restarting_strips += continues ? 0u : 1u;
+    log(continues ? "firmware: the new boot kept its unacked strips and continues their numbering"
+                  : "firmware: the new boot numbers its strips from 0 (unacked strips lost)");
+  }
   snapshot_requested_ = false;
 }
 
@@ -115,7 +125,11 @@ void BridgeCore::board_reset() {
   fusion_.on_board_reset();
   registration_.clear();
   corrections_.on_board_reset();
-  strips_.on_board_reset();
+  // Strips wait for a Hello of the new boot (asked for here: the one it sent at boot may have come
+  // before the clock restart gave the reset away, or been lost), which says whether their
+  // numbering restarted; until then they are neither applied nor acked, so the board resends them.
+  strips_await_hello_ = true;
+  session_.request_hello(last_now_s_);
   mode_sent_ = false;
 }
 
@@ -190,6 +204,10 @@ void BridgeCore::on_scan(const proto::SonarScan& s) {
 
 void BridgeCore::on_strip(const proto::GridStrip& s) {
   ++counters_.strips_received;
+  if (strips_await_hello_) {
+    ++counters_.strips_deferred;
+    return;
+  }
   proto::StripAck ack;
   ack.strip_seq = s.strip_seq;
   session_.send(ack);
@@ -338,6 +356,7 @@ void BridgeCore::resend_unacked(double now_s) {
 
 void BridgeCore::poll(double now_s, std::vector<uint8_t>& tx_out) {
   session_.request_hello_if_due(now_s);
+  if (strips_await_hello_) session_.request_hello(now_s);  // rate-limited: until one arrives
   if (session_.linked()) {
     if (!snapshot_requested_) {
       proto::MapSnapshotRequest m;

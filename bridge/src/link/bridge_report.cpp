@@ -39,6 +39,9 @@ const LinkStats& BridgeCore::stats() const {
   s.scans_without_mounts = c.scans_without_mounts;
   s.grid_deltas = c.grid_deltas;
   s.strips_received = c.strips_received;
+  s.strips_deferred = c.strips_deferred;
+  s.boots_continuing_strips = c.boots_continuing_strips;
+  s.boots_restarting_strips = c.boots_restarting_strips;
   s.strips_applied = c.strips_applied;
   s.strips_acked = c.strips_acked;
   s.strips_dropped_by_firmware = c.strips_dropped_by_firmware;

@@ -40,7 +40,8 @@ bool StripTracker::on_strip(uint16_t seq) {
   return true;
 }
 
-void StripTracker::on_board_reset() {
+void StripTracker::on_board_reset(bool numbering_continues) {
+  if (numbering_continues) return;
   missing_pruned_ += missing_.size();
   missing_.clear();
   seen_.clear();

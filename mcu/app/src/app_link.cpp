@@ -151,7 +151,7 @@ void on_frame(const proto::Frame& f) {
       ok = handle<proto::StripAck>(
           f,
           [](const proto::StripAck& s) {
-            g_app.strips.ack(s.strip_seq);
+            strips().ack(s.strip_seq);
             return Status::Ok;
           },
           false);
@@ -236,6 +236,10 @@ void send_hello() {
   h.build_id = HM_CFG_BUILD_ID;
   h.reset_cause_flags = a.boot.reset_cause_flags;
   h.last_assert_id = a.boot.last_assert_id;
+#if HM_CFG_APP_GRID
+  h.strip_flags =
+      a.status.strips_continued ? static_cast<uint8_t>(proto::kHelloStripsContinue) : 0u;
+#endif
   link_send(h);
   a.mounts_due = true;
   send_mounts_if_due();

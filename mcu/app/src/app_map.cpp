@@ -16,10 +16,11 @@ void bump(uint16_t& c) {
 #if HM_CFG_APP_GRID
 uint8_t g_cells[kGridW / 2u * kGridH];
 GridView g_view(g_cells, kGridW, kGridH);
+HM_NOINIT StripQueue g_strips;  // survives a watchdog reset: strip_queue.hpp
 
 Status strip_sink(void* /*ctx*/, const EvictedStrip& strip) {
   uint16_t dropped_seq = 0;
-  if (g_app.strips.push(strip, &dropped_seq) == Status::Full) {
+  if (strips().push(strip, &dropped_seq) == Status::Full) {
     bump(g_app.status.strips_dropped);
     post_event(proto::EventId::StripDropped, dropped_seq);
   }
@@ -56,6 +57,10 @@ uint8_t slot_of(const BearingReading& r) {
 GridView& grid() {
   return g_view;
 }
+
+StripQueue& strips() {
+  return g_strips;
+}
 #endif
 
 void map_init(uint32_t now_us) {
@@ -64,7 +69,7 @@ void map_init(uint32_t now_us) {
   const PoseMm p = current_pose();
   g_view = GridView(g_cells, kGridW, kGridH, static_cast<int16_t>(cell_of_mm(p.x_mm) - kGridW / 2),
                     static_cast<int16_t>(cell_of_mm(p.y_mm) - kGridH / 2));
-  a.strips.clear();
+  a.status.strips_continued = strips().restore(a.boot.reset_cause_flags);
 #endif
 #if HM_CFG_APP_DELTAS
   a.deltas.reset();
@@ -198,7 +203,7 @@ void map_follow_and_vfh() {
                                                                       : g_view.origin_x() - nx);
   const int16_t evict_y = static_cast<int16_t>(ny > g_view.origin_y() ? ny - g_view.origin_y()
                                                                       : g_view.origin_y() - ny);
-  const int16_t free_slots = static_cast<int16_t>(kStripQueueLen - a.strips.size());
+  const int16_t free_slots = static_cast<int16_t>(kStripQueueLen - strips().size());
   if ((evict_x != 0 || evict_y != 0) && evict_x + evict_y > free_slots) {
     const int16_t ex = static_cast<int16_t>(cx - g_view.origin_x());
     const int16_t ey = static_cast<int16_t>(cy - g_view.origin_y());
@@ -246,15 +251,16 @@ void map_tx() {
 #if HM_CFG_APP_GRID
   App& a = g_app;
   // Strips first (they are the only copy of evicted cells), one per tick.
-  const QueuedStrip* q = a.strips.due(a.now_ms, kStripResendMs);
+  const QueuedStrip* q = strips().due(a.now_ms, kStripResendMs);
   if (q != nullptr && link_has_room()) {
     proto::GridStrip m;
     StripQueue::to_message(*q, &m);
     if (link_send(m)) {
-      a.strips.mark_sent(q, a.now_ms);
+      strips().mark_sent(q, a.now_ms);
       bump(a.status.strips_sent);
     }
   }
+  a.status.strips_queued = strips().size();
 #endif
   flush_events();
 #if HM_CFG_APP_DELTAS

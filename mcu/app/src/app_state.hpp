@@ -138,9 +138,6 @@ struct App {
 #if HM_CFG_APP_VFH
   Vfh vfh;
 #endif
-#if HM_CFG_APP_GRID
-  StripQueue strips;
-#endif
 #if HM_CFG_APP_DELTAS
   DeltaTracker deltas;
 #endif
@@ -163,6 +160,8 @@ extern App g_app;
 #if HM_CFG_APP_GRID
 /// The grid window (owned by app_map.cpp).
 GridView& grid();
+/// The evicted strips not yet acked (app_map.cpp; kept across resets, see strip_queue.hpp).
+StripQueue& strips();
 #endif
 
 // app_link.cpp

@@ -5,13 +5,43 @@
 #include <string.h>
 
 #include "hm/core/assert.hpp"
+#include "hm/proto/crc.hpp"
 
 namespace hm {
 namespace app {
+namespace {
+
+/// "SQ": a queue written by this firmware (any other value: RAM never written, or lost).
+constexpr uint16_t kQueueMagic = 0x5351u;
+
+}  // namespace
 
 void StripQueue::clear() {
   memset(q_, 0, sizeof(q_));
   next_seq_ = 0;
+  magic_ = kQueueMagic;
+  seal();
+}
+
+bool StripQueue::restore(uint8_t reset_cause_flags) {
+  if ((reset_cause_flags & proto::kResetPowerOn) != 0 || magic_ != kQueueMagic ||
+      crc_ != checksum()) {
+    clear();
+    return false;
+  }
+  for (uint8_t i = 0; i < kStripQueueLen; ++i) {
+    q_[i].sent = false;  // the old boot's transmissions may not have arrived: send them all again
+    q_[i].sent_ms = 0;
+  }
+  seal();
+  return true;
+}
+
+uint16_t StripQueue::checksum() const {
+  // Every byte from magic_ up to crc_ (no padding on the AVR; on the host clear() zeroes it and
+  // fields are only ever assigned one by one, or the whole queue copied).
+  const uint8_t* first = reinterpret_cast<const uint8_t*>(&magic_);
+  return proto::crc16(first, static_cast<size_t>(reinterpret_cast<const uint8_t*>(&crc_) - first));
 }
 
 Status StripQueue::push(const EvictedStrip& s, uint16_t* dropped_seq) {
@@ -45,6 +75,7 @@ Status StripQueue::push(const EvictedStrip& s, uint16_t* dropped_seq) {
   e.sent_ms = 0;
   e.used = true;
   e.sent = false;
+  seal();
   return result;
 }
 
@@ -72,12 +103,14 @@ void StripQueue::mark_sent(const QueuedStrip* s, uint32_t now_ms) {
   QueuedStrip* e = &q_[s - q_];
   e->sent = true;
   e->sent_ms = now_ms;
+  seal();
 }
 
 bool StripQueue::ack(uint16_t seq) {
   for (uint8_t i = 0; i < kStripQueueLen; ++i) {
     if (q_[i].used && q_[i].seq == seq) {
       q_[i].used = false;
+      seal();
       return true;
     }
   }
@@ -106,3 +139,9 @@ void StripQueue::to_message(const QueuedStrip& s, proto::GridStrip* out) {
 // Rationale: a strip lost for good costs the bridge one row of cells it had already seen, while a
 // window that cannot scroll maps the robot's surroundings into the wrong cells; so a full queue
 // drops the oldest strip (reported as EventId::StripDropped) rather than blocking the scroll.
+// Retention: the checksum covers the whole queue, numbering included (a queue restored with a
+// wrong number would make the bridge take a new strip for a duplicate), so every change reseals
+// it: one CRC over at most kStripQueueLen * (11 + kStripPackedBytes) bytes per strip queued, sent
+// or acked (Mega: 6 x 51 B, about 6,000 cycles; a few strips a second). Checking the power-on bit
+// as well keeps a queue out of RAM whose content after power-up is undefined (a 1 in 65536
+// chance of a matching checksum is not zero).

@@ -86,7 +86,7 @@ Status encode_payload(const M& m, uint8_t* buf, size_t cap_bytes, size_t* len_by
 constexpr size_t max_payload_bytes(MsgType t) {
   switch (t) {
     case MsgType::Hello:
-      return 34;
+      return 35;
     case MsgType::Telemetry:
       return 33;
     case MsgType::SonarScan:

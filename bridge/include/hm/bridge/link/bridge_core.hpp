@@ -198,6 +198,9 @@ class BridgeCore final : private LinkHandler {
     uint64_t sonar_readings_used = 0;
     uint64_t grid_deltas = 0;
     uint64_t strips_received = 0;
+    uint64_t strips_deferred = 0;
+    uint64_t boots_continuing_strips = 0;
+    uint64_t boots_restarting_strips = 0;
     uint64_t strips_applied = 0;
     uint64_t strips_acked = 0;
     uint64_t strips_dropped_by_firmware = 0;
@@ -252,6 +255,7 @@ class BridgeCore final : private LinkHandler {
   bool mode_sent_ = false;
   bool snapshot_requested_ = false;
   bool have_mounts_ = false;
+  bool strips_await_hello_ = false;  ///< a board reset seen, its Hello (strip numbering) not yet
   RestHold hold_;
   PendingCommand mode_cmd_;  ///< the last Mode
   PendingCommand path_cmd_;  ///< the last Goal or Waypoints

@@ -35,7 +35,12 @@ struct LinkStats {
   uint64_t sonar_readings_used = 0;
   uint64_t scans_without_mounts = 0;  ///< SonarScans dropped before the SonarMounts arrived
   uint64_t grid_deltas = 0;
-  uint64_t strips_received = 0;   ///< GridStrip frames, retransmissions included
+  uint64_t strips_received = 0;  ///< GridStrip frames, retransmissions included
+  uint64_t strips_deferred = 0;  ///< received after a board reset, before its Hello (not acked)
+  uint64_t boots_continuing_strips = 0;  ///< new boots that kept their unacked strips
+  /// New boots that numbered their strips from 0: after a power loss the strips the old boot had
+  /// not got acked are lost (a watchdog reset keeps them).
+  uint64_t boots_restarting_strips = 0;
   uint64_t strips_applied = 0;    ///< distinct strips written to the counts layer
   uint64_t strips_duplicate = 0;  ///< retransmissions of a strip already applied
   uint64_t strips_acked = 0;

@@ -11,7 +11,8 @@
 
 namespace hm::link {
 
-/// Strip bookkeeping of one firmware boot (reset by on_board_reset()). Not thread-safe.
+/// Strip bookkeeping of one firmware numbering (a boot, or boots that continue it; see
+/// on_board_reset()). Not thread-safe.
 class StripTracker {
  public:
   /// Strip numbers remembered behind the newest (older ones leave the sets and, if still missing,
@@ -21,9 +22,12 @@ class StripTracker {
   /// Records strip number @p seq (the firmware's 16-bit strip_seq). Returns true when this strip is
   /// new (apply it), false for a retransmission of one already seen.
   bool on_strip(uint16_t seq);
-  /// The firmware rebooted: its numbering restarts at 0, so a first strip k > 0 means 0..k-1 were
-  /// lost. Strips missing from the old boot stay counted in missing().
-  void on_board_reset();
+  /// The firmware rebooted. With @p numbering_continues (Hello::strip_flags: it kept its unacked
+  /// strips across the reset) nothing changes: its strips are numbered on from the old boot's and
+  /// a resent one already seen is a duplicate. Otherwise its numbering restarts at 0, so a first
+  /// strip k > 0 means 0..k-1 were lost; strips missing from the old boot stay counted in
+  /// missing().
+  void on_board_reset(bool numbering_continues = false);
 
   /// Strips skipped and never received so far (current window plus those that left it or belong
   /// to earlier boots).

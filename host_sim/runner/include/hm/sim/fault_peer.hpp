@@ -86,8 +86,9 @@ class FaultPeer final : public LinkPeer {
   void set_inner(LinkPeer* inner) { inner_ = inner; }
   /// Changes the faults from now on (e.g. none for a settle period).
   void set_faults(const FaultConfig& up, const FaultConfig& down);
-  /// Tells the watch that the firmware rebooted: its strip numbers restart at 0 from here.
-  void on_firmware_reset();
+  /// Tells the watch that the firmware rebooted: its strip numbers restart at 0 from here, or,
+  /// with @p numbering_continues (it kept its unacked strips), go on as one stream.
+  void on_firmware_reset(bool numbering_continues = false);
 
   const FaultCounters& up() const { return up_; }
   const FaultCounters& down() const { return down_; }
@@ -95,7 +96,7 @@ class FaultPeer final : public LinkPeer {
   const StreamWatch& down_watch() const { return down_watch_; }
 
   /// Distinct GridStrip numbers (boot, extended sequence) the firmware sent / that reached the
-  /// peer intact. Boot counts on_firmware_reset() calls.
+  /// peer intact. Boot counts the on_firmware_reset() calls that restarted the numbering.
   const std::set<std::pair<uint32_t, int64_t>>& strips_sent() const { return strips_sent_; }
   const std::set<std::pair<uint32_t, int64_t>>& strips_delivered() const {
     return strips_delivered_;
@@ -150,7 +151,10 @@ struct FaultMission {
   double settle_s = 10.0;          ///< at the end: faults off for this long before the checks
   FaultConfig up, down;            ///< faults during the mission (before the settle period)
   std::vector<double> reset_at_s;  ///< firmware resets at these simulated times
-  bool reset_watchdog = true;      ///< reset cause: watchdog (else power-on)
+  /// Link cuts [start, end) in simulated s: every byte either way is dropped (strips evicted then
+  /// are neither delivered nor acked, so they queue up), e.g. just before a reset.
+  std::vector<std::pair<double, double>> link_cuts_s;
+  bool reset_watchdog = true;               ///< reset cause: watchdog (else power-on)
   std::vector<double> bridge_restart_at_s;  ///< bridge replaced by a fresh one at these times
   double sample_period_s = 0.0;             ///< memory sample period, simulated s (0 = none)
   double trajectory_period_s = 1.0;         ///< the loop's trajectory sample period (memory)
@@ -181,9 +185,11 @@ struct FaultRunResult {
   size_t strips_never_delivered = 0;
   size_t strips_never_sent = 0;  ///< evicted strips the firmware dropped unsent (lost cells)
   std::vector<std::pair<uint32_t, int64_t>> unsent;  ///< their (boot, strip number)
-  /// Strips sent and not yet delivered intact when a board reset came (boot, strip number):
-  /// the firmware's queue does not survive a reset, so these are the ones a reset can lose.
+  /// Strips sent and not yet delivered intact when a board reset came (boot, strip number).
   std::vector<std::pair<uint32_t, int64_t>> in_flight_at_reset;
+  /// Strips in the firmware's queue (not yet acked) when a board reset came, summed over resets:
+  /// a watchdog reset keeps and resends them, a power-on reset loses them.
+  size_t queued_at_reset = 0;
   /// Strips never delivered that were not in flight at a reset (must be none).
   size_t lost_not_in_flight = 0;
   uint64_t bridges = 1;                      ///< bridge instances (1 + restarts)

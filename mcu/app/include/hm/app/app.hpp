@@ -52,6 +52,8 @@ struct AppStatus {
   uint16_t sonar_rejected;    ///< readings rejected (range limits, outside window)
   uint16_t strips_sent;       ///< GridStrip frames (with retransmissions)
   uint16_t strips_dropped;    ///< strips dropped unacknowledged from a full queue
+  bool strips_continued;      ///< this boot kept the last boot's unacked strips and numbering
+  uint8_t strips_queued;      ///< strips waiting for their ack (as of the last map_tx tick)
   uint16_t scrolls_deferred;  ///< grid ticks a scroll waited for room in the strip queue
   uint16_t window_restarts;   ///< windows discarded after a re-registering pose jump
   uint16_t deltas_sent;       ///< GridDelta frames

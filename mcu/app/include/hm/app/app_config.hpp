@@ -11,6 +11,15 @@
 #include "hm/core/grid_config.hpp"
 #include "hm/proto/messages.hpp"
 
+/// Places a variable in RAM the C runtime leaves alone at start-up, so that it survives a watchdog
+/// or external reset (AVR: .noinit, garbage after power-on). Elsewhere a plain zeroed global: the
+/// host simulator keeps it across its firmware resets by not touching it.
+#if defined(__AVR__)
+#define HM_NOINIT __attribute__((section(".noinit")))
+#else
+#define HM_NOINIT
+#endif
+
 /// 1: reduced defaults for 2 KB parts. Defaults to 1 on the ATmega328P (HM_CFG_MCU_ID 2) so that
 /// the uno build fits without board-file changes; a board file may set it explicitly.
 #ifndef HM_CFG_APP_REDUCED
@@ -223,7 +232,7 @@ constexpr uint16_t max_u16(uint16_t a, uint16_t b) {
   return a > b ? a : b;
 }
 constexpr uint16_t kMaxTxPayloadBytes =
-    max_u16(max_u16(34u /*Hello*/, 33u /*Telemetry*/),
+    max_u16(max_u16(35u /*Hello*/, 33u /*Telemetry*/),
             max_u16(max_u16(26u /*StatusLog*/, 15u + 4u * kScanReadings /*SonarScan*/),
                     max_u16(max_u16(HM_CFG_APP_DELTAS ? 5u + 3u * kDeltaCells /*GridDelta*/ : 0u,
                                     HM_CFG_APP_GRID ? 8u + kStripPackedBytes /*GridStrip*/ : 0u),

@@ -5,6 +5,10 @@
 /// no room (see map_follow_and_vfh); only a forced scroll near the window's edge fills the queue,
 /// and then the oldest strip is dropped (and reported) so that mapping goes on while the link is
 /// down, at the cost of the bridge losing the oldest evicted cells.
+/// The app keeps its one queue in RAM the C runtime does not clear at start-up (HM_NOINIT), sealed
+/// with a checksum: after a watchdog or external reset restore() keeps the strips not yet acked
+/// and the numbering, so they are sent again and the new boot's strips continue the old boot's
+/// numbers (Hello::strip_flags tells the bridge). A power loss still loses them.
 #pragma once
 #include <stdint.h>
 
@@ -29,12 +33,18 @@ struct QueuedStrip {
   bool sent;  ///< sent at least once
 };
 
-/// Fixed-capacity queue of kStripQueueLen strips.
+/// Fixed-capacity queue of kStripQueueLen strips. Trivially constructible on purpose (no
+/// constructor: a start-up constructor would clear the retained copy); call clear() or restore()
+/// before use.
 class StripQueue {
  public:
-  StripQueue() { clear(); }
   /// Empties the queue; the next strip gets sequence number 0.
   void clear();
+  /// At start-up after a reset that kept RAM (anything but a power-on, @p reset_cause_flags as in
+  /// Hello): keeps the queue and its numbering when its magic and checksum are intact, every strip
+  /// marked to be sent again, and returns true. Otherwise (power-on, damaged or never written)
+  /// clears it and returns false.
+  bool restore(uint8_t reset_cause_flags);
   /// Queues @p s (its len must be <= kStripMaxCells, else Status::Invalid and nothing queued).
   /// Returns Ok, or Full when the oldest strip had to be dropped to make room (its sequence
   /// number in *@p dropped_seq; the new strip is queued either way).
@@ -50,12 +60,20 @@ class StripQueue {
   bool ack(uint16_t seq);
   /// Strips queued.
   uint8_t size() const;
+  /// Sequence number the next queued strip gets.
+  uint16_t next_seq() const { return next_seq_; }
   /// Fills the wire message for @p s.
   static void to_message(const QueuedStrip& s, proto::GridStrip* out);
 
  private:
-  QueuedStrip q_[kStripQueueLen];
+  /// CRC-16 over every member before crc_ (magic, numbering, slots).
+  uint16_t checksum() const;
+  void seal() { crc_ = checksum(); }
+
+  uint16_t magic_;
   uint16_t next_seq_;
+  QueuedStrip q_[kStripQueueLen];
+  uint16_t crc_;
 };
 
 }  // namespace app
