@@ -157,9 +157,12 @@ TEST_P(ProbeTest, ADoorSeenButNotMappedIsTriedWhenTheRobotFits) {
 INSTANTIATE_TEST_SUITE_P(
     Doors, ProbeTest,
     ::testing::Values(ProbeCase{0.6, 0, true},    // a door, unresolved
-                      ProbeCase{0.25, 0, false},  // narrower than robot + 2 cells
+                      ProbeCase{0.25, 0, false},  // painted 4 cells (0.2 m): no chord at its
+                                                  // jambs holds the robot's 0.2 m
+                      ProbeCase{0.15, 0, false},  // narrower than the robot
                       ProbeCase{0.6, 1, true},    // one lone phantom cell in the gap
-                      ProbeCase{0.6, 2, false}),  // two side by side: 0.25 m left each side
+                      ProbeCase{0.6, 2, true}),   // two side by side: 0.25 m left each side,
+                                                  // the robot's 0.2 m fits
     [](const ::testing::TestParamInfo<ProbeCase>& i) {
       return "door_" + std::to_string(int(i.param.door_m * 100)) + "cm_" +
              std::to_string(i.param.phantom_cells) + "_phantom";

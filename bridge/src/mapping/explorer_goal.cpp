@@ -169,16 +169,20 @@ ExploreStep FrontierExplorer::goal_step(const ViewGoal& g, const Pose2& pose) {
 
 bool FrontierExplorer::probe_passable(Cell from, Cell to) const {
   // At every point of the segment, every chord through it between Occupied cells (Unknown
-  // passes) must hold the robot with a cell to spare on each side. The shortest chord is the
-  // gap's width whatever the segment's angle: across a corridor, along the wall in a doorway (a
-  // chord across the segment alone leaves a thin wall crossed obliquely through its gap).
+  // passes) must hold the robot's width. The shortest chord is the gap's width whatever the
+  // segment's angle: across a corridor, along the wall in a doorway (a chord across the segment
+  // alone leaves a thin wall crossed obliquely through its gap). No cell to spare: sonar arcs
+  // thicken the walls of a gap inwards (narrow_passages, noise-free robot: a 0.5 m passage maps
+  // 0.225 m wide at its mouth, and with a cell to spare on each side no probe ever went in; the
+  // explorer called it done at coverage 0.38), and a probe is an attempt under the firmware's
+  // own avoidance, which steers on the real gap, given up like any goal when it stalls.
   const Point2 a = map_centre(from);
   const Point2 b = map_centre(to);
   const double len = geo::distance_m(a, b);
   if (len < 1e-6) return true;
   const double ux = (b.x_m - a.x_m) / len;
   const double uy = (b.y_m - a.y_m) / len;
-  const double need_m = 2.0 * (cfg_.robot_radius_m + res_m_);
+  const double need_m = 2.0 * cfg_.robot_radius_m;
   const double step = 0.5 * res_m_;
   // Lone Occupied cells do not narrow the gap (solid_occupied, viewpoints.hpp).
   auto occupied = [&](double x, double y) {
@@ -199,7 +203,7 @@ bool FrontierExplorer::probe_passable(Cell from, Cell to) const {
         while (width + e < need_m && !occupied(px + side * e * cx, py + side * e * cy)) e += step;
         width += e;
       }
-      if (width < need_m) return false;
+      if (width < need_m - 1e-9) return false;  // (the widths are sums of half cells)
     }
   }
   return true;

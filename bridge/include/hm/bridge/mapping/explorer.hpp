@@ -165,8 +165,8 @@ class FrontierExplorer : public Explorer {
   /// Moves the last of wps (a visit's frontier cell) up to visit_overshoot_m further along the
   /// last leg, stopping where the robot's disc would hold an Occupied cell.
   void overshoot(const Pose2& pose, std::vector<Point2>& wps) const;
-  /// True when the segment between the centres of from and to is at least the robot's width plus
-  /// a cell on each side clear of Occupied cells (obst_view_) all along: a probe may try it.
+  /// True when the segment between the centres of from and to is at least the robot's width
+  /// clear of solid Occupied cells (obst_view_) all along: a probe may try it.
   bool probe_passable(Cell from, Cell to) const;
   /// Marks trodden_ on the line from the last step's robot cell to robot (not across a jump of
   /// more than a metre: a pose correction, not a drive).
