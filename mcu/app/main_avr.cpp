@@ -12,13 +12,18 @@ namespace hm {
 /// Set by the AVR assert hook (mcu/ports/avr/assert.cpp) just before its watchdog reset; lives in
 /// .noinit, so it is garbage after power-on and only meaningful after a watchdog reset.
 extern uint16_t g_last_assert_id;
+namespace avr {
+/// MCUSR as the port's .init3 code found it, before it cleared the register and stopped the
+/// watchdog (mcu/ports/avr/system.cpp): by main() MCUSR itself reads 0.
+extern uint8_t g_reset_flags;
+}  // namespace avr
 }  // namespace hm
 
 int main() {
-  // After a watchdog reset the watchdog stays armed at its shortest timeout: disarm it first.
-  const uint8_t mcusr = MCUSR;
-  MCUSR = 0;
-  wdt_disable();
+  // The reset cause from the port's early copy: reading MCUSR here gave 0 after every reset (the
+  // board reported no cause, and an assert's id never, since WDRF was never seen).
+  const uint8_t mcusr = hm::avr::g_reset_flags;
+  wdt_disable();  // already off (.init3); kept so that main() alone is safe after a watchdog reset
 
   hm::app::BootInfo boot;
   boot.reset_cause_flags = static_cast<uint8_t>(mcusr & 0x1Fu);
