@@ -324,6 +324,13 @@ uint32_t AvrMission::stack_high_water_bytes() const {
 
 bool AvrMission::step() {
   if (over_) return false;
+  if (now_us_ >= watchdog_reset_at_us_) {
+    watchdog_reset_at_us_ = UINT64_MAX;
+    const uint64_t cycle = avr_->cycle;
+    avr_reset(avr_);
+    avr_->cycle = cycle;  // the harness's clock is the cycle count: it goes on across the reset
+    avr_->data[kAddrMcusr] = static_cast<uint8_t>(avr_->data[kAddrMcusr] | kMcusrWdrf);
+  }
   step_world();
   run_cpu_until(us_to_cycles(now_us_ + opt_.step_us));
   now_us_ += opt_.step_us;

@@ -40,6 +40,7 @@ void on_signal(int) {
 struct AvrSettings : sim::RunSettings {
   std::string elf_path;
   std::string wiring_faults;
+  double watchdog_reset_at_s = -1.0;  ///< < 0: none
 };
 
 int run(const AvrSettings& s) {
@@ -75,6 +76,9 @@ int run(const AvrSettings& s) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     return sim::kExitRuntime;
   }
+  if (s.watchdog_reset_at_s >= 0.0) {
+    mission->schedule_watchdog_reset(static_cast<uint64_t>(s.watchdog_reset_at_s * 1e6));
+  }
   sim::RunPlan plan;
   plan.program = kProgram;
   plan.mode = s.pty ? "avrsim-pty" : "avrsim";
@@ -106,6 +110,10 @@ int main(int argc, char** argv) {
   app.add_option("--wiring-faults", s.wiring_faults,
                  "hardware faults of the simulated board, comma-separated: sonarN-unplugged, "
                  "left|right-encoder-reversed, left|right-motor-reversed (for --check)");
+  app.add_option("--watchdog-reset-at", s.watchdog_reset_at_s,
+                 "reset the emulated CPU as its watchdog would at this simulated time, s (SRAM "
+                 "kept, MCUSR.WDRF set)")
+      ->check(CLI::NonNegativeNumber);
   if (const int rc = sim::parse_run_options(app, argc, argv); rc >= 0) return rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

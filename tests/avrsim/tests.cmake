@@ -10,6 +10,15 @@ if(TARGET handymap-avrsim)
             ${CMAKE_BINARY_DIR}/avrsim-mission 10)
   # Not under ASan: libsimavr is not instrumented and keeps its allocations until exit.
   set_tests_properties(hm_avrsim_mission PROPERTIES LABELS "avrsim;simavr;no-asan" TIMEOUT 120)
+  # The strip queue across a watchdog reset of the real image (reset.sh says what is checked):
+  # 20 simulated s, reset at 10 s. About 6 s wall time.
+  add_test(NAME hm_avrsim_watchdog_reset
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/reset.sh $<TARGET_FILE:handymap-avrsim>
+            ${HM_AVR_MEGA_DIR}/mcu/app/handymap-fw.elf
+            ${CMAKE_SOURCE_DIR}/host_sim/worlds/thesis_room.yaml
+            ${CMAKE_BINARY_DIR}/avrsim-reset 20 10)
+  set_tests_properties(hm_avrsim_watchdog_reset PROPERTIES LABELS "avrsim;simavr;no-asan"
+                                                           TIMEOUT 120)
   # handymap-bridge --check against the emulated board over a pty, a good board and one with three
   # wiring faults at once (check.sh says what is checked). Real time: about 10 s.
   if(TARGET handymap-bridge)

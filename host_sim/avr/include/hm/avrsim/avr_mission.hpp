@@ -159,6 +159,10 @@ class AvrMission final : public sim::FirmwareTarget {
   uint32_t boots() const { return boots_; }
   /// Boots after a watchdog reset (MCUSR.WDRF set at .init1).
   uint32_t watchdog_resets() const { return watchdog_resets_; }
+  /// Resets the CPU as its watchdog would at simulated time @p at_us (first step at or after
+  /// it): simavr's avr_reset (I/O registers and peripherals, SRAM kept) with MCUSR.WDRF set, so
+  /// the firmware boots as after a watchdog timeout and finds its .noinit RAM as it left it.
+  void schedule_watchdog_reset(uint64_t at_us) { watchdog_reset_at_us_ = at_us; }
 
   /// RAM layout from the ELF: static data (.data + .bss + .noinit, __data_start.._end), the
   /// painted region (_end..__stack) and the whole SRAM.
@@ -252,6 +256,7 @@ class AvrMission final : public sim::FirmwareTarget {
   std::string cpu_error_;
 
   uint64_t now_us_ = 0;
+  uint64_t watchdog_reset_at_us_ = UINT64_MAX;  ///< schedule_watchdog_reset (UINT64_MAX: none)
   sim::StopReason reason_ = sim::StopReason::MaxTime;
   bool over_ = false;
   std::vector<uint8_t> up_bytes_;
