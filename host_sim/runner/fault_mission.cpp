@@ -95,17 +95,16 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
   bool blackout = false;
   hooks.after_step = [&] {
     const double t = r.now_s();
-    if (faults_on && t >= faults_end_s) {
-      fp.set_faults(FaultConfig{}, FaultConfig{});
-      faults_on = false;
-    }
+    // Faults until the settle period, and every byte dropped inside a link cut.
+    const bool faults_now = t < faults_end_s;
     bool dark = false;
     for (const auto& [from_s, to_s] : m.link_cuts_s) dark = dark || (t >= from_s && t < to_s);
-    if (dark != blackout) {
-      FaultConfig up = faults_on ? m.up : FaultConfig{};
-      FaultConfig down = faults_on ? m.down : FaultConfig{};
+    if (faults_now != faults_on || dark != blackout) {
+      FaultConfig up = faults_now ? m.up : FaultConfig{};
+      FaultConfig down = faults_now ? m.down : FaultConfig{};
       if (dark) up.drop_rate = down.drop_rate = 1.0;
       fp.set_faults(up, down);
+      faults_on = faults_now;
       blackout = dark;
     }
     if (next_reset < resets.size() && t >= resets[next_reset]) {
@@ -117,9 +116,11 @@ FaultRunResult run_fault_mission(const FaultMission& m) {
             res.in_flight_at_reset.end())
           res.in_flight_at_reset.push_back(st);
       }
-      res.queued_at_reset += app::app_status().strips_queued;
+      res.queued_at_reset += app::app_strips_queued();
       r.reset_firmware(m.reset_watchdog);
-      fp.on_firmware_reset(app::app_status().strips_continued);
+      // A watchdog reset keeps the strip numbering (RAM kept), a power-on restarts it: the watch
+      // knows it from the reset it made, not from the firmware it checks.
+      fp.on_firmware_reset(m.reset_watchdog);
     }
     if (next_restart < restarts.size() && t >= restarts[next_restart]) {
       ++next_restart;

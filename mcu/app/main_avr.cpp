@@ -1,7 +1,6 @@
 // Firmware entry point for the AVR boards: read the reset cause, bring the board up, then run
 // the app forever. Everything else lives in hm_app (hm/app/app.hpp), which host_sim runs natively.
 #include <avr/io.h>
-#include <avr/wdt.h>
 
 #include "hm/app/app.hpp"
 #include "hm/hal/system.hpp"
@@ -20,10 +19,8 @@ extern uint8_t g_reset_flags;
 }  // namespace hm
 
 int main() {
-  // The reset cause from the port's early copy: reading MCUSR here gave 0 after every reset (the
-  // board reported no cause, and an assert's id never, since WDRF was never seen).
+  // The reset cause from the port's early copy (MCUSR itself was cleared by then).
   const uint8_t mcusr = hm::avr::g_reset_flags;
-  wdt_disable();  // already off (.init3); kept so that main() alone is safe after a watchdog reset
 
   hm::app::BootInfo boot;
   boot.reset_cause_flags = static_cast<uint8_t>(mcusr & 0x1Fu);

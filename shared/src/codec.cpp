@@ -94,7 +94,7 @@ void write_payload(Writer& w, const Hello& m) {
   w.put_u32(m.build_id);
   w.put_u8(m.reset_cause_flags);
   w.put_u16(m.last_assert_id);
-  w.put_u8(m.strip_flags);
+  w.put_u8(m.strip_epoch);
 }
 
 Status decode_payload(const uint8_t* buf, size_t len, Hello* out) {
@@ -112,7 +112,7 @@ Status decode_payload(const uint8_t* buf, size_t len, Hello* out) {
   out->build_id = r.get_u32();
   out->reset_cause_flags = r.get_u8();
   out->last_assert_id = r.get_u16();
-  out->strip_flags = r.get_u8();
+  out->strip_epoch = r.get_u8();
   return finish(r);
 }
 

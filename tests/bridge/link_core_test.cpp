@@ -257,9 +257,13 @@ TEST(LinkCore, BoardResetKeepsMapAndReregistersPose) {
   const mapping::Pose2 before = h.core.fused_pose();
   EXPECT_NEAR(before.x_m, 1.0, 1e-6);
 
-  // Reset: new Hello with sequence 0, firmware clock restarted at its origin.
+  // Reset: new Hello with sequence 0, firmware clock restarted at its origin; a power-on, so its
+  // strips are numbered from 0 under a new epoch.
   h.fw.reset();
-  h.feed(h.fw.frame(FakeFirmware::hello()), 1.2);
+  proto::Hello fresh = FakeFirmware::hello();
+  fresh.strip_epoch = 1;
+  fresh.reset_cause_flags = proto::kResetPowerOn;
+  h.feed(h.fw.frame(fresh), 1.2);
   h.feed(h.fw.frame(FakeFirmware::telemetry(7, 0, 0, 0)), 1.21);
   EXPECT_EQ(h.core.stats().board_resets, 1u);
   EXPECT_EQ(h.core.map().count_code(mapping::Cell{30, -2}), 7);  // map kept
@@ -281,7 +285,7 @@ TEST(LinkCore, BoardResetKeepsMapAndReregistersPose) {
   EXPECT_EQ(h.core.stats().strips_deferred, 1u);
   EXPECT_EQ(h.core.map().count_code(mapping::Cell{40, -1}), 0);
   EXPECT_TRUE(of_type(h.poll(1.26), proto::MsgType::StripAck).empty());
-  h.feed(h.fw.frame(FakeFirmware::hello()), 1.28);  // the answer: numbering from 0
+  h.feed(h.fw.frame(fresh), 1.28);  // the answer: numbering from 0
   EXPECT_EQ(h.core.stats().boots_restarting_strips, 1u);
   // The strip counter restarted: strip 0 of the new boot is new, not a duplicate.
   h.feed(h.fw.frame(s), 1.3);
@@ -297,10 +301,12 @@ TEST(LinkCore, StripsLostRightAfterAResetAreCountedMissing) {
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
   h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
   h.fw.reset();
-  h.feed(h.fw.frame(FakeFirmware::hello()), 0.2);
+  proto::Hello fresh = FakeFirmware::hello();
+  fresh.strip_epoch = 1;  // numbering from 0
+  h.feed(h.fw.frame(fresh), 0.2);
   h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.21);
   ASSERT_EQ(h.core.stats().board_resets, 1u);
-  h.feed(h.fw.frame(FakeFirmware::hello()), 0.25);  // answers the bridge's HelloRequest
+  h.feed(h.fw.frame(fresh), 0.25);  // answers the bridge's HelloRequest
   proto::GridStrip s{};
   s.strip_seq = 3;
   s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
@@ -328,8 +334,7 @@ TEST(LinkCore, ABootThatKeptItsStripsIsNotCountedMissingAndNoStripIsAppliedTwice
     h.feed(h.fw.frame(s), 0.11 + 0.01 * k);
   }
   h.fw.reset();
-  proto::Hello kept = FakeFirmware::hello();
-  kept.strip_flags = proto::kHelloStripsContinue;
+  proto::Hello kept = FakeFirmware::hello();  // the same strip epoch as the boot before
   kept.reset_cause_flags = proto::kResetWatchdog;
   h.feed(h.fw.frame(kept), 0.2);
   h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.21);
@@ -343,6 +348,40 @@ TEST(LinkCore, ABootThatKeptItsStripsIsNotCountedMissingAndNoStripIsAppliedTwice
   EXPECT_EQ(h.core.stats().strips_applied, 7u);  // 0..6, strip 4 once
   EXPECT_EQ(h.core.stats().strips_duplicate, 1u);
   EXPECT_EQ(h.core.stats().strips_missing, 0u);
+}
+
+TEST(LinkCore, ABootThatContinuesAnUnseenBootsNumberingIsNotTakenForTheOldOne) {
+  // Boot 0 sends strips 0..4. Boot 1 (a power-on: numbers from 0 under epoch 1) dies before its
+  // Hello reaches the bridge; boot 2 (a watchdog reset) keeps boot 1's queue and says epoch 1.
+  // Its strips 0 and 1 are boot 1's, not boot 0's: new, applied, not duplicates.
+  Harness h;
+  h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
+  proto::GridStrip s{};
+  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
+  s.length_cells = 1;
+  s.cells_packed[0] = 0x02;
+  for (uint16_t k = 0; k <= 4; ++k) {
+    s.strip_seq = k;
+    h.feed(h.fw.frame(s), 0.11 + 0.01 * k);
+  }
+  h.fw.reset();  // boot 1: its Hello is lost
+  h.feed(h.fw.frame(FakeFirmware::telemetry(50, 0, 0, 0)), 0.2);
+  ASSERT_EQ(h.core.stats().board_resets, 1u);
+  h.fw.reset();  // boot 2
+  proto::Hello second = FakeFirmware::hello();
+  second.strip_epoch = 1;
+  second.reset_cause_flags = proto::kResetWatchdog;
+  h.feed(h.fw.frame(second), 0.3);
+  h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.31);
+  h.feed(h.fw.frame(second), 0.35);  // answers the HelloRequest
+  for (uint16_t k = 0; k <= 1; ++k) {
+    s.strip_seq = k;
+    h.feed(h.fw.frame(s), 0.4 + 0.01 * k);
+  }
+  EXPECT_GE(h.core.stats().boots_restarting_strips, 1u);  // boot 0's numbering was left
+  EXPECT_EQ(h.core.stats().strips_applied, 7u);
+  EXPECT_EQ(h.core.stats().strips_duplicate, 0u);
 }
 
 TEST(LinkCore, AcksEveryStripAndAppliesEachOnce) {

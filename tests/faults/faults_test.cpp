@@ -219,9 +219,10 @@ TEST(FaultMissionTest, ByteFaultsAt1em2EveryStripExactlyOnce) {
 // while the queue is full.
 // A watchdog reset loses no strip (issue 16): the queue lives in .noinit RAM, sealed by a
 // checksum, so the strips not yet acked survive the reset and are sent again, numbered on from
-// the old boot (Hello::strip_flags), and the bridge applies each exactly once. The link is cut for
-// 1.5 s before each reset so that the queue holds strips the bridge never got when it comes. Three
-// reset times, since what is queued and on the wire at the reset is a matter of timing.
+// the old boot under the same Hello::strip_epoch, and the bridge applies each exactly once. The
+// link is cut for 1.5 s before each reset so that the queue holds strips the bridge never got when
+// it comes. Three reset times, since what is queued and on the wire at the reset is a matter of
+// timing.
 TEST(FaultMissionTest, WatchdogResetLosesNoStrip) {
   size_t queued = 0;
   for (double at_s : {29.0, 30.0, 32.0}) {
@@ -236,6 +237,7 @@ TEST(FaultMissionTest, WatchdogResetLosesNoStrip) {
     EXPECT_GT(r.strips_sent, 0u);
     EXPECT_EQ(r.strips_never_sent, 0u) << at_s;
     EXPECT_EQ(r.strips_never_delivered, 0u) << at_s << ": a strip was lost across the reset";
+    EXPECT_EQ(r.lost_not_in_flight, 0u) << at_s;
     EXPECT_EQ(bstat(r, "strips_missing"), 0u) << at_s;
     EXPECT_EQ(r.bridge_strips_applied_total, r.strips_sent)
         << at_s << ": every strip applied exactly once";
@@ -250,8 +252,9 @@ TEST(FaultMissionTest, WatchdogResetLosesNoStrip) {
   EXPECT_GT(queued, 0u) << "no reset came with unacked strips: the test tests nothing";
 }
 
-// A power-on reset clears RAM: the queue's checksum (and the reset cause) make the new boot start
-// an empty queue numbered from 0, and the strips it held are lost (at most those).
+// A power-on reset: the reset cause makes the new boot start an empty queue numbered from 0 under a
+// new epoch (on a board the RAM's content is undefined after power-up, and the checksum would
+// refuse it as well), and the strips it held are lost (at most those).
 TEST(FaultMissionTest, PowerOnResetLosesOnlyTheQueuedStrips) {
   FaultMission m = mission(FaultConfig::uniform(1e-3), FaultConfig::uniform(1e-3));
   m.reset_at_s = {30.0};

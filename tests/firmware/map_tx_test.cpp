@@ -88,25 +88,17 @@ TEST(StripQueue, RestoreKeepsStripsAndNumberingOnlyWhenIntactAfterAWatchdogReset
   EXPECT_EQ(power.size(), 0u);
   EXPECT_EQ(power.next_seq(), 0u);
 
-  // One flipped bit anywhere in the stored content is caught.
-  bool caught_all = true;
-  for (size_t i = 0; i < sizeof(StripQueue); ++i) {
+  // One flipped bit in any byte the queue seals (everything up to and including its CRC) is
+  // caught; only trailing padding, if the host has any, may change freely.
+  const size_t sealed = StripQueue::sealed_bytes();
+  size_t kept_damaged = 0;
+  for (size_t i = 0; i < sealed; ++i) {
     StripQueue t = before;
     uint8_t* raw = reinterpret_cast<uint8_t*>(&t);
     raw[i] = static_cast<uint8_t>(raw[i] ^ 0x01u);  // bit 0: a bool stays a valid bool
-    const bool kept = t.restore(hm::proto::kResetWatchdog);
-    // Bytes the checksum does not cover (send times, padding, unused slots) may change freely;
-    // whatever is kept must be the original content.
-    if (kept && (t.size() != 2u || t.next_seq() != 3u)) caught_all = false;
-    if (kept) {
-      const QueuedStrip* a = t.due(0, 500);
-      ASSERT_NE(a, nullptr);
-      if (a->seq != 0u || a->packed[2] != 0xABu || a->len != 7u || a->x0_cells != 5) {
-        caught_all = false;
-      }
-    }
+    kept_damaged += t.restore(hm::proto::kResetWatchdog) ? 1u : 0u;
   }
-  EXPECT_TRUE(caught_all) << "a damaged queue was restored with wrong content";
+  EXPECT_EQ(kept_damaged, 0u) << "a queue with a flipped bit was restored";
 
   StripQueue never;
   memset(&never, 0, sizeof(never));  // .noinit after a reset of a board that never wrote it

@@ -89,10 +89,18 @@ void BridgeCore::on_hello(const proto::Hello& h, double /*now_s*/) {
   // A Hello on a live link: the board reset (confirmed in on_telemetry when its clock restarts)
   // or it answers our HelloRequest. Either way mode and path are sent again.
   mode_sent_ = false;
+  if (!have_strip_epoch_) {
+    strip_epoch_ = h.strip_epoch;  // the numbering the tracker starts with
+    have_strip_epoch_ = true;
+  }
   if (strips_await_hello_) {
-    // The first Hello since the reset was detected says how the new boot numbers its strips.
-    const bool continues = (h.strip_flags & proto::kHelloStripsContinue) != 0;
+    // The first Hello since the reset was detected says how the new boot numbers its strips: on
+    // with the tracker's numbering only under the same epoch (a boot that restarted at 0 and
+    // reset again before its Hello got here has a new one) and not after a power-on.
+    const bool continues =
+        h.strip_epoch == strip_epoch_ && (h.reset_cause_flags & proto::kResetPowerOn) == 0;
     strips_.on_board_reset(continues);
+    strip_epoch_ = h.strip_epoch;
     strips_await_hello_ = false;
     counters_.boots_continuing_strips += continues ? 1u : 0u;
     counters_.boots_restarting_strips += continues ? 0u : 1u;
@@ -128,8 +136,7 @@ void BridgeCore::board_reset() {
   // Strips wait for a Hello of the new boot (asked for here: the one it sent at boot may have come
   // before the clock restart gave the reset away, or been lost), which says whether their
   // numbering restarted; until then they are neither applied nor acked, so the board resends them.
-  strips_await_hello_ = true;
-  session_.request_hello(last_now_s_);
+  strips_await_hello_ = true;  // poll() asks for the Hello until it comes
   mode_sent_ = false;
 }
 

@@ -201,9 +201,9 @@ ExploreStep FrontierExplorer::step(GlobalMap& map, const Pose2& pose) {
 // any sonar reading (a silent ring) there are no visits: nothing was looked at.
 // Probes. A Blocked frontier is in sight through a gap that the inflated grid closes (a 0.6 m
 // door whose jambs the cone smeared inward). Once its nearest reachable place has been reached,
-// the robot may try the gap itself, if it is at least the robot's width plus a cell each side
-// clear of Occupied cells all along (probe_passable()): it drives from that place to the
-// frontier cell and the firmware's VFH finds the real door. A probe that arrives or is given up
+// the robot may try the gap itself, if it is at least the robot's width clear of solid Occupied
+// cells all along (probe_passable(), which says why no spare cell): it drives from that place to
+// the frontier cell and the firmware's VFH finds the real door. A probe that arrives or is given up
 // marks probe_radius_m around its target as probed.
 // Swept and trodden cells. Cells under the robot's body at any step are never obstacles for
 // planning or sight, and the line its centre drove is never blocked on the cost grid: the robot

@@ -237,8 +237,7 @@ void send_hello() {
   h.reset_cause_flags = a.boot.reset_cause_flags;
   h.last_assert_id = a.boot.last_assert_id;
 #if HM_CFG_APP_GRID
-  h.strip_flags =
-      a.status.strips_continued ? static_cast<uint8_t>(proto::kHelloStripsContinue) : 0u;
+  h.strip_epoch = strips().epoch();
 #endif
   link_send(h);
   a.mounts_due = true;

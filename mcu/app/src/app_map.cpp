@@ -260,7 +260,6 @@ void map_tx() {
       bump(a.status.strips_sent);
     }
   }
-  a.status.strips_queued = strips().size();
 #endif
   flush_events();
 #if HM_CFG_APP_DELTAS
@@ -270,6 +269,14 @@ void map_tx() {
     if (!a.deltas.next_delta(g_view, kDeltaScanBlocks, &d)) break;
     if (link_send(d)) bump(a.status.deltas_sent);
   }
+#endif
+}
+
+uint8_t app_strips_queued() {
+#if HM_CFG_APP_GRID
+  return strips().size();
+#else
+  return 0;
 #endif
 }
 

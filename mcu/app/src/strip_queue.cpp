@@ -2,6 +2,7 @@
 // HM_ASSERT ids of this file: 0x0A41 mark_sent() with a pointer not from due().
 #include "hm/app/strip_queue.hpp"
 
+#include <stddef.h>
 #include <string.h>
 
 #include "hm/core/assert.hpp"
@@ -17,10 +18,16 @@ constexpr uint16_t kQueueMagic = 0x5351u;
 }  // namespace
 
 void StripQueue::clear() {
-  memset(q_, 0, sizeof(q_));
-  next_seq_ = 0;
+  // A new name for the new numbering: after a power-on epoch_ held whatever the RAM came up with.
+  const uint8_t epoch = static_cast<uint8_t>(epoch_ + 1u);
+  memset(this, 0, sizeof(*this));  // padding included: the checksum reads every byte
   magic_ = kQueueMagic;
+  epoch_ = epoch;
   seal();
+}
+
+size_t StripQueue::sealed_bytes() {
+  return offsetof(StripQueue, crc_) + sizeof(uint16_t);
 }
 
 bool StripQueue::restore(uint8_t reset_cause_flags) {
@@ -40,8 +47,8 @@ bool StripQueue::restore(uint8_t reset_cause_flags) {
 uint16_t StripQueue::checksum() const {
   // Every byte from magic_ up to crc_ (no padding on the AVR; on the host clear() zeroes it and
   // fields are only ever assigned one by one, or the whole queue copied).
-  const uint8_t* first = reinterpret_cast<const uint8_t*>(&magic_);
-  return proto::crc16(first, static_cast<size_t>(reinterpret_cast<const uint8_t*>(&crc_) - first));
+  static_assert(offsetof(StripQueue, magic_) == 0, "the checksum starts at magic_");
+  return proto::crc16(reinterpret_cast<const uint8_t*>(this), offsetof(StripQueue, crc_));
 }
 
 Status StripQueue::push(const EvictedStrip& s, uint16_t* dropped_seq) {
@@ -139,9 +146,14 @@ void StripQueue::to_message(const QueuedStrip& s, proto::GridStrip* out) {
 // Rationale: a strip lost for good costs the bridge one row of cells it had already seen, while a
 // window that cannot scroll maps the robot's surroundings into the wrong cells; so a full queue
 // drops the oldest strip (reported as EventId::StripDropped) rather than blocking the scroll.
-// Retention: the checksum covers the whole queue, numbering included (a queue restored with a
-// wrong number would make the bridge take a new strip for a duplicate), so every change reseals
-// it: one CRC over at most kStripQueueLen * (11 + kStripPackedBytes) bytes per strip queued, sent
-// or acked (Mega: 6 x 51 B, about 6,000 cycles; a few strips a second). Checking the power-on bit
-// as well keeps a queue out of RAM whose content after power-up is undefined (a 1 in 65536
-// chance of a matching checksum is not zero).
+// Retention: the checksum covers the whole queue, epoch and numbering included (a queue restored
+// with a wrong number would make the bridge take a new strip for a duplicate), so every change
+// reseals it: one CRC over 5 + kStripQueueLen * (14 + kStripPackedBytes) bytes per strip queued,
+// sent or acked (Mega: 329 B; a few strips a second). The epoch lets the bridge tell "this boot
+// goes on with the last boot's numbers" from "with the numbers of a boot before that one, which
+// restarted them and died before it could say so". Eight bits: each clear() moves it on by one,
+// and after a power-on (where it starts from whatever the RAM holds) the reset cause tells the
+// bridge as well; only a power-on whose numbering a later watchdog reset continues before the
+// bridge heard it, with an epoch that came up equal to the old one (1 in 256), fools it. Checking
+// the power-on bit as well keeps a queue out of RAM whose content after power-up is undefined (a 1
+// in 65536 chance of a matching checksum is not zero).

@@ -163,14 +163,11 @@ struct Hello {
   uint32_t build_id;                 ///< firmware build identifier (e.g. git hash prefix)
   uint8_t reset_cause_flags;         ///< ResetCauseBit set
   uint16_t last_assert_id;           ///< HM_ASSERT id that caused the last reset, 0 = none
-  uint8_t strip_flags;               ///< HelloStripFlag set
-};
-
-/// Hello::strip_flags bits.
-enum HelloStripFlag : uint8_t {
-  /// This boot's GridStrip numbers continue the previous boot's: its strips not yet acked were
-  /// kept across the reset and are sent again with their old numbers. Clear: numbering from 0.
-  kHelloStripsContinue = 0x01,
+  /// Names this boot's GridStrip numbering: the same value as the boot before when that boot's
+  /// unacked strips were kept across the reset (they are sent again and the numbers go on), the
+  /// next value whenever the numbering starts from 0 (a damaged queue; after a power-on the RAM's
+  /// content is undefined, and reset_cause_flags says so).
+  uint8_t strip_epoch;
 };
 
 /// Periodic pose and drive state (firmware's own odometry estimate).
@@ -427,7 +424,7 @@ struct Ping {
 constexpr char kSchemaText[] =
     "Hello=0x01{protocol_version:u16,schema_hash:u32,mcu_id:u8,board_name:u8[12],"
     "grid_w_cells:u16,grid_h_cells:u16,cell_mm:u16,count_max:u8,sonar_count:u8,build_id:u32,"
-    "reset_cause_flags:u8,last_assert_id:u16,strip_flags:u8};"
+    "reset_cause_flags:u8,last_assert_id:u16,strip_epoch:u8};"
     "Telemetry=0x02{time_ms:u32,x_mm:i32,y_mm:i32,heading_bam:u16,enc_left_counts:i32,"
     "enc_right_counts:i32,motor_left_permille:i16,motor_right_permille:i16,behaviour_id:u8,"
     "mode:u8,obstacle_flags:u8,v_mm_s:i16,omega_mrad_s:i16};"

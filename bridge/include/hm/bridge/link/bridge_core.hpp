@@ -256,6 +256,8 @@ class BridgeCore final : private LinkHandler {
   bool snapshot_requested_ = false;
   bool have_mounts_ = false;
   bool strips_await_hello_ = false;  ///< a board reset seen, its Hello (strip numbering) not yet
+  bool have_strip_epoch_ = false;
+  uint8_t strip_epoch_ = 0;  ///< Hello::strip_epoch of the numbering strips_ holds
   RestHold hold_;
   PendingCommand mode_cmd_;  ///< the last Mode
   PendingCommand path_cmd_;  ///< the last Goal or Waypoints

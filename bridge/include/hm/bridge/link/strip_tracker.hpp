@@ -22,10 +22,10 @@ class StripTracker {
   /// Records strip number @p seq (the firmware's 16-bit strip_seq). Returns true when this strip is
   /// new (apply it), false for a retransmission of one already seen.
   bool on_strip(uint16_t seq);
-  /// The firmware rebooted. With @p numbering_continues (Hello::strip_flags: it kept its unacked
-  /// strips across the reset) nothing changes: its strips are numbered on from the old boot's and
-  /// a resent one already seen is a duplicate. Otherwise its numbering restarts at 0, so a first
-  /// strip k > 0 means 0..k-1 were lost; strips missing from the old boot stay counted in
+  /// The firmware rebooted. With @p numbering_continues (same Hello::strip_epoch: it kept its
+  /// unacked strips across the reset) nothing changes: its strips are numbered on from the old
+  /// boot's and a resent one already seen is a duplicate. Otherwise its numbering restarts at 0, so
+  /// a first strip k > 0 means 0..k-1 were lost; strips missing from the old boot stay counted in
   /// missing().
   void on_board_reset(bool numbering_continues = false);
 

@@ -53,7 +53,6 @@ struct AppStatus {
   uint16_t strips_sent;       ///< GridStrip frames (with retransmissions)
   uint16_t strips_dropped;    ///< strips dropped unacknowledged from a full queue
   bool strips_continued;      ///< this boot kept the last boot's unacked strips and numbering
-  uint8_t strips_queued;      ///< strips waiting for their ack (as of the last map_tx tick)
   uint16_t scrolls_deferred;  ///< grid ticks a scroll waited for room in the strip queue
   uint16_t window_restarts;   ///< windows discarded after a re-registering pose jump
   uint16_t deltas_sent;       ///< GridDelta frames
@@ -78,6 +77,8 @@ Status app_set_landmarks(const Landmark* table, uint8_t count);
 
 /// Current counters and state.
 const AppStatus& app_status();
+/// Strips waiting for their StripAck in the queue kept across resets (0 without the grid).
+uint8_t app_strips_queued();
 
 }  // namespace app
 }  // namespace hm

@@ -8,8 +8,10 @@
 /// The app keeps its one queue in RAM the C runtime does not clear at start-up (HM_NOINIT), sealed
 /// with a checksum: after a watchdog or external reset restore() keeps the strips not yet acked
 /// and the numbering, so they are sent again and the new boot's strips continue the old boot's
-/// numbers (Hello::strip_flags tells the bridge). A power loss still loses them.
+/// numbers under the same epoch (Hello::strip_epoch tells the bridge). A power loss still loses
+/// them.
 #pragma once
+#include <stddef.h>
 #include <stdint.h>
 
 #include "hm/app/app_config.hpp"
@@ -38,7 +40,7 @@ struct QueuedStrip {
 /// before use.
 class StripQueue {
  public:
-  /// Empties the queue; the next strip gets sequence number 0.
+  /// Empties the queue; the next strip gets sequence number 0, under a new epoch.
   void clear();
   /// At start-up after a reset that kept RAM (anything but a power-on, @p reset_cause_flags as in
   /// Hello): keeps the queue and its numbering when its magic and checksum are intact, every strip
@@ -62,16 +64,21 @@ class StripQueue {
   uint8_t size() const;
   /// Sequence number the next queued strip gets.
   uint16_t next_seq() const { return next_seq_; }
+  /// Names the numbering: kept by restore(), changed by clear() (Hello::strip_epoch).
+  uint8_t epoch() const { return epoch_; }
+  /// Bytes from the queue's start that its checksum protects, the checksum included.
+  static size_t sealed_bytes();
   /// Fills the wire message for @p s.
   static void to_message(const QueuedStrip& s, proto::GridStrip* out);
 
  private:
-  /// CRC-16 over every member before crc_ (magic, numbering, slots).
+  /// CRC-16 over every member before crc_ (magic, epoch, numbering, slots).
   uint16_t checksum() const;
   void seal() { crc_ = checksum(); }
 
-  uint16_t magic_;
+  uint16_t magic_;  // first member: checksum() starts here
   uint16_t next_seq_;
+  uint8_t epoch_;
   QueuedStrip q_[kStripQueueLen];
   uint16_t crc_;
 };
