@@ -21,8 +21,8 @@
 
 // --- Mapping core (HIMM grid, sonar rays, VFH; see mcu/core/docs/grid.md) ---
 /// Active window 16 x 16 cells of 50 mm (0.8 m square), mapped on board: 128 B of cells + 23 B
-/// GridView, 52 B strip queue (2 strips of 16 cells, sealed and kept across a watchdog reset in
-/// .noinit), 20 B delta tracker (16 blocks of 2 x 8 cells, 8-bit sums) = 223 B. The whole image:
+/// GridView, 51 B strip queue (2 strips of 16 cells, sealed and kept across a watchdog reset in
+/// .noinit), 20 B delta tracker (16 blocks of 2 x 8 cells, 8-bit sums) = 222 B. The whole image:
 /// 1498 B static RAM, 550 B left for the stack (reserve 512 B; 305 B high-water measured in
 /// emulation, hm_avrsim_uno_mission), 30.6 KB of the 32 KB flash (with LTO,
 /// cmake/boards/uno.cmake). 18 x 18 would need ~50 B more RAM and break the reserve; 32 x 32 is 1.9
