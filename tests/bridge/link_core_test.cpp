@@ -319,20 +319,25 @@ TEST(LinkCore, StripsLostRightAfterAResetAreCountedMissing) {
   EXPECT_EQ(h.core.stats().strips_missing, 2u);
 }
 
+/// Feeds one-cell column strips numbered first..last, 10 ms apart from t0_s.
+void feed_strips(Harness& h, uint16_t first, uint16_t last, double t0_s) {
+  proto::GridStrip s{};
+  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
+  s.length_cells = 1;
+  s.cells_packed[0] = 0x02;
+  for (uint16_t k = first; k <= last; ++k) {
+    s.strip_seq = k;
+    h.feed(h.fw.frame(s), t0_s + 0.01 * (k - first));
+  }
+}
+
 TEST(LinkCore, ABootThatKeptItsStripsIsNotCountedMissingAndNoStripIsAppliedTwice) {
   // A watchdog reset with strips 4 and 5 unacked (5 never arrived): the new boot's Hello says its
   // numbering continues, it resends 4 and 5 and goes on with 6.
   Harness h;
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
   h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
-  proto::GridStrip s{};
-  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
-  s.length_cells = 1;
-  s.cells_packed[0] = 0x02;
-  for (uint16_t k = 0; k <= 4; ++k) {
-    s.strip_seq = k;
-    h.feed(h.fw.frame(s), 0.11 + 0.01 * k);
-  }
+  feed_strips(h, 0, 4, 0.11);
   h.fw.reset();
   proto::Hello kept = FakeFirmware::hello();  // the same strip epoch as the boot before
   kept.reset_cause_flags = proto::kResetWatchdog;
@@ -340,10 +345,7 @@ TEST(LinkCore, ABootThatKeptItsStripsIsNotCountedMissingAndNoStripIsAppliedTwice
   h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.21);
   ASSERT_EQ(h.core.stats().board_resets, 1u);
   h.feed(h.fw.frame(kept), 0.25);  // answers the HelloRequest
-  for (uint16_t k = 4; k <= 6; ++k) {
-    s.strip_seq = k;
-    h.feed(h.fw.frame(s), 0.3 + 0.01 * k);
-  }
+  feed_strips(h, 4, 6, 0.3);
   EXPECT_EQ(h.core.stats().boots_continuing_strips, 1u);
   EXPECT_EQ(h.core.stats().strips_applied, 7u);  // 0..6, strip 4 once
   EXPECT_EQ(h.core.stats().strips_duplicate, 1u);
@@ -357,14 +359,7 @@ TEST(LinkCore, ABootThatContinuesAnUnseenBootsNumberingIsNotTakenForTheOldOne) {
   Harness h;
   h.feed(h.fw.frame(FakeFirmware::hello()), 0.0);
   h.feed(h.fw.frame(FakeFirmware::telemetry(100, 0, 0, 0)), 0.1);
-  proto::GridStrip s{};
-  s.axis = static_cast<uint8_t>(proto::StripAxis::Column);
-  s.length_cells = 1;
-  s.cells_packed[0] = 0x02;
-  for (uint16_t k = 0; k <= 4; ++k) {
-    s.strip_seq = k;
-    h.feed(h.fw.frame(s), 0.11 + 0.01 * k);
-  }
+  feed_strips(h, 0, 4, 0.11);
   h.fw.reset();  // boot 1: its Hello is lost
   h.feed(h.fw.frame(FakeFirmware::telemetry(50, 0, 0, 0)), 0.2);
   ASSERT_EQ(h.core.stats().board_resets, 1u);
@@ -375,10 +370,7 @@ TEST(LinkCore, ABootThatContinuesAnUnseenBootsNumberingIsNotTakenForTheOldOne) {
   h.feed(h.fw.frame(second), 0.3);
   h.feed(h.fw.frame(FakeFirmware::telemetry(5, 0, 0, 0)), 0.31);
   h.feed(h.fw.frame(second), 0.35);  // answers the HelloRequest
-  for (uint16_t k = 0; k <= 1; ++k) {
-    s.strip_seq = k;
-    h.feed(h.fw.frame(s), 0.4 + 0.01 * k);
-  }
+  feed_strips(h, 0, 1, 0.4);
   EXPECT_GE(h.core.stats().boots_restarting_strips, 1u);  // boot 0's numbering was left
   EXPECT_EQ(h.core.stats().strips_applied, 7u);
   EXPECT_EQ(h.core.stats().strips_duplicate, 0u);
