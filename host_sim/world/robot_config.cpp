@@ -120,7 +120,7 @@ class Section {
 }  // namespace
 
 std::vector<std::string> robot_preset_names() {
-  return {"thesis", "thesis_ideal", "handyboard"};
+  return {"thesis", "thesis_ideal", "handyboard", "handyboard_ideal"};
 }
 
 std::string default_robots_dir() {

@@ -225,8 +225,10 @@ TEST(BadInput, RobotConfigsGiveExactErrors) {
       "0.1, counts_per_rev: 10, max_motor_rpm: 100}\n";
   const std::string sonar = "sonar: {mounts: [[0, 0, 0]]}\n";
   const RobotCase cases[] = {
-      {"tank", "", "tank", "unknown robot preset (known: thesis, thesis_ideal, handyboard)"},
-      {"Thesis", "", "Thesis", "unknown robot preset (known: thesis, thesis_ideal, handyboard)"},
+      {"tank", "", "tank",
+       "unknown robot preset (known: thesis, thesis_ideal, handyboard, handyboard_ideal)"},
+      {"Thesis", "", "Thesis",
+       "unknown robot preset (known: thesis, thesis_ideal, handyboard, handyboard_ideal)"},
       {"missing.yaml", "", "missing.yaml", "cannot open file"},
       {"negative_wheel", "name: r\ndrive: {wheel_diameter_m: -1}\n" + sonar, "",
        "bad value for 'drive.wheel_diameter_m': -1 is outside [0.001, 1]"},

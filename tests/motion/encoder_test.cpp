@@ -2,6 +2,7 @@
 // independent Gray-code reference.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -79,7 +80,7 @@ TEST(EncoderTracker, QuadratureRandomWalkAcrossManyWrapsMatchesTruePosition) {
       raw.invalid = static_cast<uint16_t>(raw.invalid + 1);
       ++expected_invalid;
     }
-    t.update(raw);
+    t.update(raw, uint32_t(tick) * 10u);
   }
   EXPECT_EQ(decoded_left, true_left);
   EXPECT_EQ(t.total().left, true_left);
@@ -93,11 +94,11 @@ TEST(EncoderTracker, WrapAroundAtSixteenBits) {
   hm::EncoderTracker t(true);
   t.reset(hm::hal::EncoderCounts{65530, 5, 0});
   const hm::WheelCounts d =
-      t.update(hm::hal::EncoderCounts{4, 65531, 0});  // +10 and -10 across the wrap
+      t.update(hm::hal::EncoderCounts{4, 65531, 0}, 10);  // +10 and -10 across the wrap
   EXPECT_EQ(d.left, 10);
   EXPECT_EQ(d.right, -10);
   const hm::WheelCounts d2 =
-      t.update(hm::hal::EncoderCounts{static_cast<uint16_t>(4 + 32767), 65531, 0});
+      t.update(hm::hal::EncoderCounts{static_cast<uint16_t>(4 + 32767), 65531, 0}, 20);
   EXPECT_EQ(d2.left, 32767);  // the largest unambiguous step
   EXPECT_EQ(t.total().left, 32777);
 }
@@ -106,19 +107,66 @@ TEST(EncoderTracker, SingleChannelTakesDirectionFromLastMotorCommand) {
   hm::EncoderTracker t(false);
   t.reset(hm::hal::EncoderCounts{65500, 100, 0});
   t.set_motor_direction(100, -100);
-  hm::WheelCounts d = t.update(hm::hal::EncoderCounts{65535, 130, 0});
+  hm::WheelCounts d = t.update(hm::hal::EncoderCounts{65535, 130, 0}, 10);
   EXPECT_EQ(d.left, 35);
   EXPECT_EQ(d.right, -30);
-  t.set_motor_direction(0, 0);                      // coasting: keep the last direction
-  d = t.update(hm::hal::EncoderCounts{9, 140, 0});  // wrapped: 10 edges
+  t.set_motor_direction(0, 0);                          // coasting: keep the last direction
+  d = t.update(hm::hal::EncoderCounts{9, 140, 0}, 20);  // wrapped: 10 edges
   EXPECT_EQ(d.left, 10);
   EXPECT_EQ(d.right, -10);
   t.set_motor_direction(-50, 80);
-  d = t.update(hm::hal::EncoderCounts{19, 150, 0});
+  d = t.update(hm::hal::EncoderCounts{19, 150, 0}, 30);
   EXPECT_EQ(d.left, -10);
   EXPECT_EQ(d.right, 10);
   EXPECT_EQ(t.total().left, 35);
   EXPECT_EQ(t.total().right, -30);
+}
+
+// A wheel told to reverse keeps turning the old way while its motor slows down. The plant below
+// is host_sim's first-order lag (tau 80 ms) integrated in 1 ms steps; a single-channel encoder of
+// 11 mm per edge counts |travel|. Taking the direction from the command at once counts the
+// coasting edges backwards; the tracker's lag model gives them the right sign.
+TEST(EncoderTracker, SingleChannelEdgesFollowTheMotorLagThroughReversals) {
+  constexpr double kTauS = 0.080;
+  constexpr double kEdgeM = 0.011;
+  constexpr double kFullSpeedMps = 0.35;
+  constexpr int16_t kDuty = 200;  // of kMotorDutyMax-style units; the sign is what matters
+  hm::EncoderTracker lag(false, 80);
+  hm::EncoderTracker naive(false, 0);
+  hm::hal::EncoderCounts raw{0, 0, 0};
+  lag.reset(raw, 0);
+  naive.reset(raw, 0);
+  double v_mps = 0.0;
+  double pos_m = 0.0;   // signed travel of the left wheel
+  double path_m = 0.0;  // |travel|, what the encoder counts
+  uint16_t edges = 0;
+  for (uint32_t ms = 0; ms < 60000; ms += 10) {
+    // Chatter as behaviours do when their inputs flicker: forward 60 ms, back 40 ms. The wheel
+    // never reaches full speed and its direction lags the command by a large part of each phase.
+    const int16_t duty = ms % 100 < 60 ? kDuty : static_cast<int16_t>(-kDuty);
+    lag.set_motor_direction(duty, 0);
+    naive.set_motor_direction(duty, 0);
+    const double target = kFullSpeedMps * (duty > 0 ? 1.0 : -1.0);
+    for (int k = 0; k < 10; ++k) {  // 1 ms plant steps
+      const double dv = (target - v_mps) * (0.001 / kTauS);
+      const double ds = (v_mps + 0.5 * dv) * 0.001;
+      v_mps += dv;
+      pos_m += ds;
+      path_m += std::fabs(ds);
+    }
+    edges = static_cast<uint16_t>(path_m / kEdgeM);
+    raw.left = edges;
+    lag.update(raw, ms + 10);
+    naive.update(raw, ms + 10);
+  }
+  const double truth_edges = pos_m / kEdgeM;
+  const double lag_err = std::fabs(double(lag.total().left) - truth_edges);
+  const double naive_err = std::fabs(double(naive.total().left) - truth_edges);
+  EXPECT_GT(edges, 300);  // the wheel went a long way back and forth
+  // Measured: 7 edges off after 1200 reversals (the edges of a 10 ms update that straddles the
+  // zero crossing share one sign); the command's sign alone is 255 edges off.
+  EXPECT_LT(lag_err, 15.0);
+  EXPECT_GT(naive_err, 100.0);
 }
 
 }  // namespace

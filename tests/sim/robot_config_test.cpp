@@ -150,8 +150,9 @@ TEST(RobotConfig, BadConfigsGiveExactErrors) {
     load_robot("roomba");
     ADD_FAILURE() << "unknown preset loaded";
   } catch (const SimError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "roomba: unknown robot preset (known: thesis, thesis_ideal, handyboard)");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "roomba: unknown robot preset (known: thesis, thesis_ideal, handyboard, handyboard_ideal)");
   }
   try {
     load_robot(d + "absent.yaml");

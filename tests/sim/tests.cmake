@@ -57,4 +57,10 @@ if(TARGET handymap-sim-uno)
             sh $<TARGET_FILE:handymap-sim-uno> ${CMAKE_BINARY_DIR}/test-tmp/handyboard_uno
             ${CMAKE_SOURCE_DIR}/host_sim/worlds/lab_arena.yaml)
   set_tests_properties(sim.handyboard_on_uno_firmware PROPERTIES LABELS sim TIMEOUT 120)
+  # The noise-free HandyBoard robot: the Uno's single-channel odometry within 0.15 m / 8 deg.
+  add_test(NAME sim.handyboard_noise_free_odometry
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/handyboard_odometry_check.sh
+                   $<TARGET_FILE:handymap-sim-uno> ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/test-tmp/handyboard_odometry)
+  set_tests_properties(sim.handyboard_noise_free_odometry PROPERTIES LABELS "sim;no-asan" TIMEOUT 120)
 endif()

@@ -321,7 +321,7 @@ void stage_grid_odometry(Fnv64& h) {
       for (uint8_t i = 0; i < plan.count; ++i) {
         raw.left = static_cast<uint16_t>(raw.left + static_cast<uint16_t>(plan.seg[i].left));
         raw.right = static_cast<uint16_t>(raw.right + static_cast<uint16_t>(plan.seg[i].right));
-        const hm::WheelCounts d = enc.update(raw);
+        const hm::WheelCounts d = enc.update(raw, 0);
         odo.update(d.left, d.right);
         h.add_i32(d.left);
         h.add_i32(d.right);

@@ -82,7 +82,7 @@ void task_sense(void* /*ctx*/, uint32_t now_ms) {
   a.odo_ms = now_ms;
   hal::EncoderCounts raw;
   hal::encoder_read(&raw);
-  const WheelCounts d = a.enc.update(raw);
+  const WheelCounts d = a.enc.update(raw, now_ms);
   a.odo.update(d.left, d.right);
 #if HM_CFG_APP_SQUARE
   a.control_delta.left += d.left;
@@ -271,10 +271,10 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
             : static_cast<int16_t>(
                   static_cast<uint16_t>(static_cast<uint32_t>(i) * 65536u / kSonarCount));
   }
-  a.enc = EncoderTracker(kEncoderQuadrature);
+  a.enc = EncoderTracker(kEncoderQuadrature, kMotorTauMs);
   hal::EncoderCounts raw;
   hal::encoder_read(&raw);
-  a.enc.reset(raw);
+  a.enc.reset(raw, a.now_ms);
   a.odo = Odometry(kOdoParams);
   memset(a.history, 0, sizeof(a.history));
   a.history_next = 0;

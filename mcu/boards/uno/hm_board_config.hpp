@@ -14,6 +14,9 @@
 #define HM_CFG_SONAR_EDGE_QUEUE 8
 /// 1: quadrature (A/B) encoders; 0: single-channel, direction from the last motor command.
 #define HM_CFG_ENCODER_QUADRATURE 0
+/// The gear motors' time constant (host_sim/robots/handyboard.yaml: motor_tau_s 0.08): a reversed
+/// wheel's edges keep the old direction until the modelled wheel has slowed through zero.
+#define HM_CFG_MOTOR_TAU_MS 80
 /// UART to the bridge: default baud and ring buffer sizes (bytes, powers of two <= 256).
 #define HM_CFG_UART_BAUD 115200UL
 #define HM_CFG_UART_RX_BYTES 64
@@ -23,8 +26,8 @@
 /// Active window 16 x 16 cells of 50 mm (0.8 m square), mapped on board: 128 B of cells + 23 B
 /// GridView, 51 B strip queue (2 strips of 16 cells, sealed and kept across a watchdog reset in
 /// .noinit), 20 B delta tracker (16 blocks of 2 x 8 cells, 8-bit sums) = 222 B. The whole image:
-/// 1498 B static RAM, 550 B left for the stack (reserve 512 B; 305 B high-water measured in
-/// emulation, hm_avrsim_uno_mission), 30.6 KB of the 32 KB flash (with LTO,
+/// 1512 B static RAM, 536 B left for the stack (reserve 512 B; 309 B high-water measured in
+/// emulation, hm_avrsim_uno_mission), 31.0 KB of the 32 KB flash (with LTO,
 /// cmake/boards/uno.cmake). 18 x 18 would need ~50 B more RAM and break the reserve; 32 x 32 is 1.9
 /// KB of static RAM.
 #define HM_CFG_GRID_W 16

@@ -24,8 +24,9 @@ inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
   h.world = app.add_option("--world", s.world_path,
                            "world map: a ROS map_server YAML with a 'start' pose, a world of "
                            "host_sim/worlds by name (thesis_room) or shared/NAME");
-  app.add_option("--robot", s.robot,
-                 "robot preset (thesis, thesis_ideal, handyboard) or a robot YAML file")
+  app.add_option(
+         "--robot", s.robot,
+         "robot preset (thesis, thesis_ideal, handyboard, handyboard_ideal) or a robot YAML file")
       ->capture_default_str();
   app.add_option("--seed", s.seed, "seed of every random stream (same seed, same bytes)")
       ->capture_default_str();

@@ -39,6 +39,11 @@
 #ifndef HM_CFG_ENCODER_QUADRATURE
 #define HM_CFG_ENCODER_QUADRATURE 1
 #endif
+/// Motor time constant (ms) for single-channel encoders: the direction of their edges follows the
+/// command through this lag (EncoderTracker). 0: the last command's sign. Unused for quadrature.
+#ifndef HM_CFG_MOTOR_TAU_MS
+#define HM_CFG_MOTOR_TAU_MS 0
+#endif
 #ifndef HM_CFG_UART_TX_BYTES
 #define HM_CFG_UART_TX_BYTES 256
 #endif
@@ -218,6 +223,7 @@ constexpr uint16_t kRxFrameBytes = HM_CFG_APP_RX_FRAME_BYTES;
 constexpr uint8_t kSonarCount = HM_CFG_SONAR_COUNT;
 constexpr bool kSonarSweep = HM_CFG_SONAR_SWEEP != 0;
 constexpr bool kEncoderQuadrature = HM_CFG_ENCODER_QUADRATURE != 0;
+constexpr uint16_t kMotorTauMs = HM_CFG_MOTOR_TAU_MS;
 constexpr uint16_t kSonarRingMm = HM_CFG_APP_SONAR_RING_MM;
 constexpr int16_t kSonarOriginXMm = HM_CFG_APP_SONAR_ORIGIN_X_MM;
 constexpr int16_t kSonarOriginYMm = HM_CFG_APP_SONAR_ORIGIN_Y_MM;

@@ -38,24 +38,35 @@ struct WheelCounts {
 /// Extends the HAL's wrapping 16-bit counters to 32-bit signed totals. Call update() at least
 /// once per 32767 counts of either wheel (at 0.15 mm/count that is 4.9 m of travel) so that the
 /// 16-bit difference is unambiguous.
+///
+/// Single-channel encoders count edges, not direction. A wheel told to reverse keeps turning the
+/// old way while its motor decelerates (time constant motor_tau_ms), so taking the direction
+/// from the new command at once counts those edges backwards: on the HandyBoard robot (11 mm per
+/// count, 0.12 m wheel base) about one count per wheel per reversal, 5 degrees of heading each,
+/// and the behaviours reverse a wheel many times a minute. The tracker therefore runs the
+/// motor's first-order lag on the commanded duty (implicit Euler, integer) and gives each
+/// update's edges the sign of the modelled wheel's mean speed over the interval.
 class EncoderTracker {
  public:
   /// @p quadrature: true when the port decodes A/B (counters are signed), false for
-  /// single-channel encoders (counters only increase; the direction comes from
-  /// set_motor_direction()). Starts from a zero baseline; call reset() with the first reading.
-  explicit EncoderTracker(bool quadrature = true);
+  /// single-channel encoders (counters only increase; the direction comes from the motor
+  /// command through the motor's lag, @p motor_tau_ms, 0 = none: the last command's sign).
+  /// Starts from a zero baseline; call reset() with the first reading.
+  explicit EncoderTracker(bool quadrature = true, uint16_t motor_tau_ms = 0);
 
-  /// Takes @p raw as the new baseline: totals and the invalid count restart at 0.
-  void reset(const hal::EncoderCounts& raw);
+  /// Takes @p raw, read at @p now_ms, as the new baseline: totals and the invalid count restart
+  /// at 0; the modelled wheel speeds restart at rest.
+  void reset(const hal::EncoderCounts& raw, uint32_t now_ms = 0);
 
-  /// Records the last motor command (signed duties as given to hal::motor_set). For
-  /// single-channel encoders, counts are added in the direction of the last non-zero duty of that
-  /// side (a coasting wheel keeps turning the way it was driven). No effect for quadrature.
+  /// Records the motor command (signed duties as given to hal::motor_set), in force from now on.
+  /// For single-channel encoders a wheel at rest (modelled speed 0) keeps the direction it last
+  /// turned (a coasting wheel turns the way it was driven). No effect for quadrature.
   void set_motor_direction(int16_t left_duty, int16_t right_duty);
 
-  /// Consumes a new reading @p raw; returns the signed count change of each wheel since the
-  /// previous update() or reset(). Totals wrap modulo 2^32 (never undefined).
-  WheelCounts update(const hal::EncoderCounts& raw);
+  /// Consumes a new reading @p raw taken at @p now_ms (ms, wrapping; the same clock as reset());
+  /// returns the signed count change of each wheel since the previous update() or reset().
+  /// Totals wrap modulo 2^32 (never undefined).
+  WheelCounts update(const hal::EncoderCounts& raw, uint32_t now_ms);
 
   /// Signed counts since reset().
   WheelCounts total() const { return total_; }
@@ -64,9 +75,19 @@ class EncoderTracker {
   uint16_t invalid_transitions() const { return invalid_; }
 
  private:
+  /// One wheel's motor lag: the modelled speed (duty units) steps towards the command; returns
+  /// the direction (+1 / -1) of the mean speed over the step, @p dir when it is 0.
+  int8_t advance(int16_t& speed, int16_t cmd, uint32_t dt_ms, int8_t dir) const;
+
   hal::EncoderCounts last_;
   WheelCounts total_;
+  uint32_t last_ms_;
   uint16_t invalid_;
+  uint16_t motor_tau_ms_;
+  int16_t cmd_left_;
+  int16_t cmd_right_;
+  int16_t speed_left_;  // modelled wheel speeds, duty units
+  int16_t speed_right_;
   int8_t dir_left_;
   int8_t dir_right_;
   bool quadrature_;
