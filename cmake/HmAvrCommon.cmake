@@ -4,13 +4,14 @@ add_compile_options(-mmcu=${HM_MCU} -DF_CPU=${HM_F_CPU} -Os -ffunction-sections 
 add_link_options(-mmcu=${HM_MCU} -Wl,--gc-sections)
 
 # hm_avr_firmware(tgt): after linking, print flash/RAM with avr-size, write the .hex, and fail when
-# static RAM leaves less than HM_STACK_RESERVE_BYTES, or when the ELF pulls in the heap or float
+# static RAM leaves less than HM_STACK_RESERVE_BYTES, when the image outgrows HM_APP_FLASH_BYTES
+# (the flash the board's bootloader leaves), or when the ELF pulls in the heap or float
 # emulation (tools/avr-size-check.sh does the checking).
 function(hm_avr_firmware tgt)
   add_custom_command(TARGET ${tgt} POST_BUILD
     COMMAND ${CMAKE_OBJCOPY} -O ihex -R .eeprom $<TARGET_FILE:${tgt}> $<TARGET_FILE_DIR:${tgt}>/${tgt}.hex
     COMMAND bash ${CMAKE_SOURCE_DIR}/tools/avr-size-check.sh $<TARGET_FILE:${tgt}> ${HM_MCU}
-            ${HM_RAM_BYTES} ${HM_STACK_RESERVE_BYTES}
+            ${HM_RAM_BYTES} ${HM_STACK_RESERVE_BYTES} ${HM_APP_FLASH_BYTES}
     VERBATIM)
 endfunction()
 

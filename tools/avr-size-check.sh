@@ -1,23 +1,31 @@
 #!/usr/bin/env bash
-# avr-size-check.sh ELF MCU RAM_BYTES STACK_RESERVE_BYTES
+# avr-size-check.sh ELF MCU RAM_BYTES STACK_RESERVE_BYTES [FLASH_BYTES]
 # Prints flash and static RAM of an AVR ELF (avr-size -C) and fails (exit 1) when
 #  - static RAM (.data + .bss + .noinit) leaves fewer than STACK_RESERVE_BYTES of RAM_BYTES free;
+#  - the image (.text + .data) is larger than FLASH_BYTES, the flash the board's bootloader leaves
+#    to the application (the linker only knows the whole chip's);
 #  - the ELF contains the heap (malloc, free, operator new/delete);
 #  - the ELF contains soft-float routines (the firmware is integer-only);
 #  - a variable the firmware keeps across a watchdog reset (g_last_assert_id, g_strips: the strips
 #    not yet acked) is not in .noinit, where the C runtime would leave it alone at start-up.
 set -euo pipefail
-elf=$1 mcu=$2 ram=$3 reserve=$4
+elf=$1 mcu=$2 ram=$3 reserve=$4 flash=${5:-0}
 size_out=$(avr-size -C --mcu="$mcu" "$elf")
 echo "$size_out" | sed 's/^/  /'
 data=$(echo "$size_out" | awk '/^Data:/ {print $2}')
 prog=$(echo "$size_out" | awk '/^Program:/ {print $2}')
 if [ -z "$data" ]; then echo "avr-size-check: cannot read Data size of $elf" >&2; exit 1; fi
 free=$((ram - data))
-echo "avr-size-check: $(basename "$elf") [$mcu] flash ${prog} B, static RAM ${data} B of ${ram} B, ${free} B left for the stack (reserve ${reserve} B)"
+flash_of=""
+[ "$flash" -gt 0 ] && flash_of=" of ${flash} B"
+echo "avr-size-check: $(basename "$elf") [$mcu] flash ${prog} B${flash_of}, static RAM ${data} B of ${ram} B, ${free} B left for the stack (reserve ${reserve} B)"
 fail=0
 if [ "$free" -lt "$reserve" ]; then
   echo "avr-size-check: FAIL static RAM leaves ${free} B < stack reserve ${reserve} B" >&2; fail=1
+fi
+if [ "$flash" -gt 0 ] && [ "$prog" -gt "$flash" ]; then
+  echo "avr-size-check: FAIL image ${prog} B > ${flash} B of application flash (bootloader excluded)" >&2
+  fail=1
 fi
 syms=$(avr-nm -C "$elf" | awk '{print $NF}')
 heap=$(echo "$syms" | grep -E '^(malloc|free|calloc|realloc|operator new.*|operator delete.*|__brkval)$' || true)

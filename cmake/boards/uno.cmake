@@ -1,6 +1,8 @@
 # Arduino Uno: ATmega328P, 16 MHz, 2 KB SRAM. Reduced configuration (see mcu/boards/uno).
 set(HM_MCU atmega328p)
 set(HM_F_CPU 16000000UL)
+# Flash the application may use: 32 KB less the 512 B optiboot takes at the top.
+set(HM_APP_FLASH_BYTES 32256)
 set(HM_RAM_BYTES 2048)
 set(HM_STACK_RESERVE_BYTES 512 CACHE STRING "Bytes of SRAM the build must leave free for the stack")
 set(HM_BOARD_DIR ${CMAKE_SOURCE_DIR}/mcu/boards/uno)
