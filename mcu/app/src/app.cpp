@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "app_state.hpp"
+#include "hm/core/flash.hpp"
 #include "hm/core/util.hpp"
 #include "hm/hal/adc.hpp"
 #include "hm/hal/encoder.hpp"
@@ -381,12 +382,12 @@ __attribute__((noinline)) void app_init(uint32_t now_us, const BootInfo& boot) {
   reset_state(now_us, boot);
   map_init(now_us);
   App& a = g_app;
-  a.sched.add("sense", task_sense, nullptr, kSenseMs, 0);
-  a.sched.add("control", task_control, nullptr, kControlMs, 1);
-  a.sched.add("grid", task_grid, nullptr, kGridMs, 3);
-  a.sched.add("map_tx", task_map_tx, nullptr, kMapTxMs, 5);
-  a.sched.add("telemetry", task_telemetry, nullptr, kTelemetryMs, 7);
-  a.sched.add("status", task_status, nullptr, kStatusMs, kStatusMs);
+  a.sched.add(HM_FLASH_STR("sense"), task_sense, nullptr, kSenseMs, 0);
+  a.sched.add(HM_FLASH_STR("control"), task_control, nullptr, kControlMs, 1);
+  a.sched.add(HM_FLASH_STR("grid"), task_grid, nullptr, kGridMs, 3);
+  a.sched.add(HM_FLASH_STR("map_tx"), task_map_tx, nullptr, kMapTxMs, 5);
+  a.sched.add(HM_FLASH_STR("telemetry"), task_telemetry, nullptr, kTelemetryMs, 7);
+  a.sched.add(HM_FLASH_STR("status"), task_status, nullptr, kStatusMs, kStatusMs);
   send_hello();
   post_event(proto::EventId::Boot, boot.reset_cause_flags);
   if (boot.last_assert_id != 0) post_event(proto::EventId::AssertFailed, boot.last_assert_id);

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app_state.hpp"
+#include "hm/core/flash.hpp"
 #include "hm/core/util.hpp"
 #include "hm/hal/system.hpp"
 
@@ -227,7 +228,7 @@ void send_hello() {
   h.protocol_version = proto::kProtocolVersion;
   h.schema_hash = proto::kSchemaHash;
   h.mcu_id = HM_CFG_MCU_ID;
-  strncpy(h.board_name, HM_CFG_BOARD_NAME, sizeof(h.board_name));
+  flash_strncpy(h.board_name, HM_FLASH_STR(HM_CFG_BOARD_NAME), sizeof(h.board_name));
   h.grid_w_cells = HM_CFG_APP_GRID ? kGridW : 0;
   h.grid_h_cells = HM_CFG_APP_GRID ? kGridH : 0;
   h.cell_mm = kGridCellMm;

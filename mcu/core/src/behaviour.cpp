@@ -176,12 +176,21 @@ void stop_step(const BehaviourConfig& /*cfg*/, const BehaviourInputs& /*in*/, ui
   *out = MotorCmd{0, 0};
 }
 
+const char kNameCollide[] HM_FLASH = "collide";
+const char kNameAvoid[] HM_FLASH = "avoid";
+const char kNameGoal[] HM_FLASH = "goal";
+const char kNameLight[] HM_FLASH = "light";
+const char kNameWander[] HM_FLASH = "wander";
+const char kNameManual[] HM_FLASH = "manual";
+const char kNameStop[] HM_FLASH = "stop";
+
 }  // namespace
 
-const BehaviourDesc kBehaviourTable[kBehaviourCount] = {
-    {"collide", 50, collision_step}, {"avoid", 40, avoid_step},   {"goal", 30, goal_step},
-    {"light", 20, light_step},       {"wander", 15, wander_step}, {"manual", 10, manual_step},
-    {"stop", 0, stop_step},
+const BehaviourDesc kBehaviourTable[kBehaviourCount] HM_FLASH = {
+    {kNameCollide, 50, collision_step}, {kNameAvoid, 40, avoid_step},
+    {kNameGoal, 30, goal_step},         {kNameLight, 20, light_step},
+    {kNameWander, 15, wander_step},     {kNameManual, 10, manual_step},
+    {kNameStop, 0, stop_step},
 };
 
 uint8_t behaviour_mask(DriveMode mode) {

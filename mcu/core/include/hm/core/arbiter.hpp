@@ -24,7 +24,7 @@ struct MotorCmd {
 
 /// One arbitrated process (behaviour).
 struct Process {
-  const char* name;  ///< short name for status output; never null
+  const char* name;  ///< short name for status output, an HM_FLASH string; never null
   uint8_t
       priority;     ///< larger wins; priorities in one table are distinct (checked by Arbiter::add)
   bool enabled;     ///< false: the process does not compete

@@ -15,6 +15,7 @@
 
 #include "hm/core/arbiter.hpp"
 #include "hm/core/fixed.hpp"
+#include "hm/core/flash.hpp"
 
 namespace hm {
 
@@ -109,15 +110,15 @@ struct BehaviourState {
 
 /// One row of the behaviour table: a plain function that computes (enabled, output).
 struct BehaviourDesc {
-  const char* name;  ///< short name
+  const char* name;  ///< short name (HM_FLASH)
   uint8_t priority;  ///< larger wins
   /// Runs the behaviour; sets *enabled and, when enabled, *out.
   void (*step)(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t now_ms,
                BehaviourState& st, bool* enabled, MotorCmd* out);
 };
 
-/// The table, indexed by BehaviourId.
-extern const BehaviourDesc kBehaviourTable[kBehaviourCount];
+/// The table, indexed by BehaviourId (HM_FLASH: read it with flash_read()).
+extern const BehaviourDesc kBehaviourTable[kBehaviourCount] HM_FLASH;
 
 /// Bit mask (bit i = BehaviourId i) of the behaviours allowed in @p mode. Unknown modes allow only
 /// Stop.
@@ -131,7 +132,8 @@ template <uint8_t N>
 void behaviours_init(Arbiter<N>& arb) {
   static_assert(N >= kBehaviourCount, "arbiter too small for the behaviour table");
   for (uint8_t i = 0; i < kBehaviourCount; ++i) {
-    const uint8_t id = arb.add(kBehaviourTable[i].name, kBehaviourTable[i].priority);
+    const BehaviourDesc d = flash_read(kBehaviourTable[i]);
+    const uint8_t id = arb.add(d.name, d.priority);
     HM_ASSERT(0x0A10, id == i);
   }
 }
@@ -149,7 +151,7 @@ void behaviours_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint
     bool enabled = false;
     MotorCmd out = {0, 0};
     if ((static_cast<unsigned>(mask) >> i) & 1u)
-      kBehaviourTable[i].step(cfg, in, now_ms, st, &enabled, &out);
+      flash_read(kBehaviourTable[i].step)(cfg, in, now_ms, st, &enabled, &out);
     arb.set(i, enabled, out);
   }
 }

@@ -25,7 +25,7 @@ using FeedFn = void (*)(void* ctx);
 
 /// One periodic task.
 struct Task {
-  const char* name;    ///< short name for status output
+  const char* name;    ///< short name for status output, HM_FLASH (e.g. HM_FLASH_STR("sense"))
   TaskFn fn;           ///< body; never null
   void* ctx;           ///< passed to fn
   uint16_t period_ms;  ///< run every period_ms (>= 1)
