@@ -41,9 +41,11 @@ struct BearingReading {
 /// Drives all sonar drivers, the edge queue of the HAL and the sweep servo.
 class SonarScheduler {
  public:
-  /// Readings kept until take() (at most max_together finish per poll(): take them after each
-  /// poll()); the oldest is dropped (counted) when it is full.
-  static constexpr uint8_t kQueue = 4;
+  /// Readings kept until take() (at most max_together finish per poll(), and never more than the
+  /// sensors wired: take them after each poll()); the oldest is dropped (counted) when it is full.
+  /// One slot per sensor up to 4: a single sonar (the Uno's sweep) needs one, 14 B per slot.
+  static constexpr uint8_t kQueue = HM_CFG_SONAR_COUNT < 4 ? HM_CFG_SONAR_COUNT : 4;
+  static_assert(kQueue >= 1, "a reading slot");
 
   SonarScheduler() = default;
   /// Sets up the drivers and the slot plan. Returns Status::Invalid (scheduler stays stopped)
