@@ -140,6 +140,28 @@ void vfh_cell_entry(int8_t dx, int8_t dy, uint8_t& sector, uint8_t& weight) {
   weight = flash_u8(&e->weight);
 }
 
+namespace {
+
+/// Walks the sectors of a bit-per-sector histogram in order (no variable shifts: the AVR has no
+/// barrel shifter, and evaluate() visits every sector twice).
+struct BitCursor {
+  explicit BitCursor(uint8_t* bits) : byte(bits), bit(1), k(0) {}
+  bool set() const { return (*byte & bit) != 0; }
+  void next() {
+    ++k;
+    bit = static_cast<uint8_t>(bit << 1);
+    if (bit == 0) {
+      bit = 1;
+      ++byte;
+    }
+  }
+  uint8_t* byte;  ///< byte holding sector k
+  uint8_t bit;    ///< sector k's mask in it
+  uint8_t k;      ///< sector
+};
+
+}  // namespace
+
 Vfh::Vfh() : hist_(), smooth_(), blocked_(), prev_sector_(0), has_prev_(false) {}
 
 void Vfh::reset() {
@@ -305,15 +327,14 @@ Status Vfh::evaluate(const GridView& g, int16_t rx, int16_t ry, bam16_t target_b
   const uint16_t tau_high = p.tau_high;
   const uint16_t tau_low = p.tau_low;
   const uint16_t* sm = smooth_;
-  uint8_t* bl = blocked_;
-  for (uint8_t k = 0; k < kVfhSectors; ++k, ++bl) {
+  for (BitCursor c(blocked_); c.k < kVfhSectors; c.next()) {
     const uint16_t v = *sm++;
     if (v > tau_high) {
-      *bl = 1;
+      *c.byte = static_cast<uint8_t>(*c.byte | c.bit);
     } else if (v < tau_low) {
-      *bl = 0;
+      *c.byte = static_cast<uint8_t>(*c.byte & static_cast<uint8_t>(~c.bit));
     }
-    n_free = static_cast<uint8_t>(n_free + (*bl ^ 1u));
+    if (!c.set()) ++n_free;
   }
   const uint8_t heading_sector = vfh_sector_of(heading_bam);
   const uint8_t target_sector = vfh_sector_of(target_bam);
@@ -341,13 +362,13 @@ Status Vfh::evaluate(const GridView& g, int16_t rx, int16_t ry, bam16_t target_b
     best = target_sector;
   } else {
     // Scan once around the circle starting at a blocked sector, so every valley is seen whole.
-    uint8_t start = 0;
-    while (!blocked_[start]) ++start;
-    uint8_t k = start;
+    BitCursor c(blocked_);
+    while (!c.set()) c.next();
     uint8_t len = 0;
     uint8_t first = 0;
     for (uint8_t i = 0; i <= kVfhSectors; ++i) {
-      if (i != kVfhSectors && !blocked_[k]) {
+      const uint8_t k = c.k;
+      if (i != kVfhSectors && !c.set()) {
         if (len == 0) first = k;
         ++len;
       } else if (len != 0) {
@@ -364,7 +385,8 @@ Status Vfh::evaluate(const GridView& g, int16_t rx, int16_t ry, bam16_t target_b
         }
         len = 0;
       }
-      if (++k == kVfhSectors) k = 0;
+      c.next();
+      if (c.k == kVfhSectors) c = BitCursor(blocked_);
     }
   }
   out.sector = best;

@@ -69,9 +69,9 @@ struct VfhResult {
   uint16_t density_ahead;  ///< smoothed density in the current heading's sector
 };
 
-/// VFH state: histograms of the last evaluation and the VFH+ memory (binary histogram, last
-/// choice). RAM: 5 * kVfhSectors + 4 * l + 2 bytes (an evaluation also uses 2 * (kVfhSectors + l)
-/// bytes of stack).
+/// VFH state: histograms of the last evaluation and the VFH+ memory (binary histogram, one bit per
+/// sector, last choice). RAM: 4 * kVfhSectors + 4 * l + ceil(kVfhSectors / 8) + 2 bytes (an
+/// evaluation also uses 2 * (kVfhSectors + l) bytes of stack).
 class Vfh {
  public:
   Vfh();
@@ -86,7 +86,9 @@ class Vfh {
   /// Smoothed histogram of the last evaluation.
   const uint16_t* smoothed() const { return smooth_; }
   /// True when sector @p k was blocked in the last evaluation.
-  bool blocked(uint8_t k) const { return blocked_[k] != 0; }
+  bool blocked(uint8_t k) const {
+    return (static_cast<unsigned>(blocked_[k >> 3u]) & (1u << (k & 7u))) != 0;
+  }
   /// Forgets the hysteresis memory and the previous direction.
   void reset();
 
@@ -95,7 +97,7 @@ class Vfh {
   void smooth();
   uint16_t hist_[kVfhSectors + 2 * kVfhSmoothL];  ///< h[k] at [l + k], l wrapped copies each side
   uint16_t smooth_[kVfhSectors];
-  uint8_t blocked_[kVfhSectors];  ///< VFH+ binary histogram, 1 = blocked
+  uint8_t blocked_[(kVfhSectors + 7u) / 8u];  ///< VFH+ binary histogram, bit k set = k blocked
   uint8_t prev_sector_;
   bool has_prev_;
 };
