@@ -22,8 +22,10 @@ constexpr OdometryParams kOdoParams = make_odometry_params(kGeometry);
 
 #if HM_CFG_APP_LANDMARK
 /// Ground sensor: white floor reads low, dark tape high (10-bit ADC), 3-sample debounce at 10 ms,
-/// gate 150 mm (tape lines must be > 300 mm apart), at most 120 mm travelled on one tape.
-constexpr LandmarkConfig kLandmarkConfig = {600, 450, true, 3, 150, 120, kGroundSensorFwdMm, 0};
+/// gate 150 mm (tape lines must be > 300 mm apart), at most 120 mm travelled on one tape. In flash
+/// (read with flash_read()), like kSquareExecutor: both are only copied into their owners.
+constexpr LandmarkConfig kLandmarkConfig HM_FLASH = {
+    600, 450, true, 3, 150, 120, kGroundSensorFwdMm, 0};
 #endif
 
 constexpr BehaviourConfig behaviour_config() {
@@ -44,7 +46,7 @@ constexpr ExecutorConfig square_executor() {
   c.stall_ms = 1000;
   return c;
 }
-constexpr ExecutorConfig kSquareExecutor = square_executor();
+constexpr ExecutorConfig kSquareExecutor HM_FLASH = square_executor();
 #endif  // HM_CFG_APP_SQUARE
 
 void feed_watchdog(void* /*ctx*/) {
@@ -252,7 +254,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.wp_index = 0;
   a.goal_seq = 0;
 #if HM_CFG_APP_SQUARE
-  a.motion = MotionExecutor(kSquareExecutor);
+  a.motion = MotionExecutor(flash_read(kSquareExecutor));
   a.square_next = kSquareSegments;
   a.final_turn = false;
   a.goal_has_heading = false;
@@ -260,7 +262,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.control_delta = WheelCounts{0, 0};
 #endif
   behaviour_state_reset(a.bst);
-  a.arb = Arbiter<kBehaviourCount>();
+  a.arb.clear();
   behaviours_init(a.arb);
   for (uint8_t i = 0; i < kRangeSlots; ++i) {
     a.range_mm[i] = kRangeNoEcho;
@@ -282,10 +284,10 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.telemetry_pose = a.odo.pose();
   a.telemetry_ms = 0;
 #if HM_CFG_APP_LANDMARK
-  a.landmark = LandmarkDetector(kLandmarkConfig, a.landmarks, 0);
+  a.landmark = LandmarkDetector(flash_read(kLandmarkConfig), a.landmarks, 0);
 #endif
   a.event_count = 0;
-  a.sched = Scheduler<kTaskCount>(kTickBudgetMs, feed_watchdog, nullptr);
+  a.sched.reset(kTickBudgetMs, feed_watchdog, nullptr);
   memset(&a.status, 0, sizeof(a.status));
   a.status.mode = DriveMode::Stop;
   a.status.winner = BehaviourId::Count;
@@ -301,7 +303,7 @@ const BehaviourConfig kAppBehaviourConfig = behaviour_config();
 App g_app;
 
 #if HM_CFG_APP_SQUARE
-#define HM_APP_MOTION_INIT motion(kSquareExecutor),
+#define HM_APP_MOTION_INIT motion(flash_read(kSquareExecutor)),
 #else
 #define HM_APP_MOTION_INIT
 #endif
@@ -313,7 +315,7 @@ App g_app;
 #if HM_CFG_APP_LANDMARK
 App::App()
     : HM_APP_MOTION_INIT odo(kOdoParams),
-      landmark(kLandmarkConfig, landmarks, 0) HM_APP_SELFTEST_INIT {}
+      landmark(flash_read(kLandmarkConfig), landmarks, 0) HM_APP_SELFTEST_INIT {}
 #else
 App::App() : HM_APP_MOTION_INIT odo(kOdoParams) HM_APP_SELFTEST_INIT {}
 #endif
@@ -434,7 +436,7 @@ Status app_set_landmarks(const Landmark* table, uint8_t count) {
   if (count > kMaxLandmarks) return Status::Full;
   App& a = g_app;
   for (uint8_t i = 0; i < count; ++i) a.landmarks[i] = table[i];
-  a.landmark = LandmarkDetector(kLandmarkConfig, a.landmarks, count);
+  a.landmark = LandmarkDetector(flash_read(kLandmarkConfig), a.landmarks, count);
   return Status::Ok;
 #else
   (void)table;

@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "app_state.hpp"
+#include "hm/core/flash.hpp"
 #include "hm/core/util.hpp"
 
 namespace hm {
@@ -43,6 +44,12 @@ SonarMount mount_for(int16_t bearing_bam) {
 constexpr uint16_t kDeltaScanBlocks = kDeltaBlocks / 4u > 0 ? kDeltaBlocks / 4u : 1u;
 #endif
 
+/// The sonar schedule and driver limits (HM_FLASH copies of the core's defaults: read with
+/// flash_read(); the core's constexpr objects stay unreferenced at run time, so not in SRAM).
+constexpr SonarScheduleConfig kAppSonarSchedule HM_FLASH =
+    kSonarSweep ? kSweepScheduleDefaults : kRingScheduleDefaults;
+constexpr Hcsr04Config kAppHcsr04 HM_FLASH = kHcsr04Defaults;
+
 uint8_t slot_of(const BearingReading& r) {
   if (!kSonarSweep) return r.reading.sensor < kRangeSlots ? r.reading.sensor : 0;
   const int32_t k = (static_cast<int32_t>(r.bearing_bam) - kSweepScheduleDefaults.sweep_min_bam +
@@ -74,9 +81,10 @@ void map_init(uint32_t now_us) {
 #if HM_CFG_APP_DELTAS
   a.deltas.reset();
 #endif
-  a.sonar = SonarScheduler();
-  a.sonar.init(kSonarSweep ? kSweepScheduleDefaults : kRingScheduleDefaults, kHcsr04Defaults,
-               sound_speed_from_temp(200), now_us);
+  // init() resets every field a reading depends on, in place (a SonarScheduler() temporary assigned
+  // here was the deepest frame of the Uno's stack).
+  a.sonar.init(flash_read(kAppSonarSchedule), flash_read(kAppHcsr04), sound_speed_from_temp(200),
+               now_us);
   memset(&a.sonar_stats, 0, sizeof(a.sonar_stats));
   a.scan.count = 0;
 #if HM_CFG_APP_VFH

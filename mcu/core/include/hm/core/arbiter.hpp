@@ -8,6 +8,7 @@
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "hm/core/assert.hpp"
 
@@ -46,6 +47,14 @@ class Arbiter {
   static_assert(N > 0 && N < kNoProcess, "Arbiter capacity must be 1..254");
 
  public:
+  /// Empties the table in place: the state of a newly constructed Arbiter, without a temporary.
+  void clear() {
+    memset(procs_, 0, sizeof(procs_));
+    count_ = 0;
+    winner_ = kNoProcess;
+    motors_ = MotorCmd{0, 0};
+  }
+
   /// Adds a disabled process with output {0,0}; returns its index (0..N-1). Adding more than N
   /// processes, a null name or a priority already in the table is a programming error (HM_ASSERT
   /// 0x0A01 / 0x0A02).

@@ -13,6 +13,7 @@
 /// Times are uint32_t milliseconds and may wrap; all comparisons use wrap-safe differences.
 #pragma once
 #include <stdint.h>
+#include <string.h>
 
 #include "hm/core/assert.hpp"
 
@@ -48,6 +49,20 @@ class Scheduler {
   /// the end of every tick (may be null: no watchdog).
   explicit Scheduler(uint16_t budget_ms = 0, FeedFn feed = nullptr, void* feed_ctx = nullptr)
       : budget_ms_(budget_ms), feed_(feed), feed_ctx_(feed_ctx) {}
+
+  /// Empties the table and restarts every statistic in place, with a new @p budget_ms, @p feed and
+  /// @p feed_ctx: the same state as a newly constructed Scheduler, without an N-task temporary on
+  /// the stack.
+  void reset(uint16_t budget_ms, FeedFn feed, void* feed_ctx) {
+    memset(tasks_, 0, sizeof(tasks_));
+    count_ = 0;
+    budget_ms_ = budget_ms;
+    feed_ = feed;
+    feed_ctx_ = feed_ctx;
+    tick_start_ms_ = 0;
+    tick_overruns_ = 0;
+    longest_tick_ms_ = 0;
+  }
 
   /// Adds task @p name running @p fn(@p ctx, now) every @p period_ms (1..65535), first at
   /// @p first_due_ms (use distinct offsets to spread tasks over ticks). Returns its index.

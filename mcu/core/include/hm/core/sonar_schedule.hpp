@@ -77,7 +77,7 @@ class SonarScheduler {
  private:
   void fire_slot(uint32_t now_us);
   void push(const SonarReading& r, int16_t bearing_bam);
-  Hcsr04Params params_{kHcsr04Defaults, SoundSpeed{0}};
+  Hcsr04Params params_{};  // set by init()
   Hcsr04 sensors_[HM_CFG_SONAR_COUNT];
   BearingReading queue_[kQueue];
   SonarScheduleConfig cfg_{};
