@@ -76,6 +76,20 @@ uint16_t uart_tx_free() {
       used >= b.uart_tx_capacity ? 0 : std::min<size_t>(b.uart_tx_capacity - used, 65535));
 }
 
+UartTxWindow uart_tx_window() {
+  // The simulated wire keeps its bytes in a deque; a frame is assembled in this scratch window
+  // (larger than any frame, 126 B) and copied there on commit.
+  static uint8_t window[256];
+  return UartTxWindow{window, sizeof(window) - 1u, 0,
+                      std::min<uint16_t>(uart_tx_free(), sizeof(window))};
+}
+
+void uart_tx_commit(uint16_t len) {
+  const UartTxWindow w = uart_tx_window();
+  const uint16_t n = std::min(len, w.free_bytes);
+  board().uart_tx.insert(board().uart_tx.end(), w.ring, w.ring + n);
+}
+
 uint16_t uart_write(const uint8_t* data, uint16_t len) {
   const uint16_t n = std::min(len, uart_tx_free());
   board().uart_tx.insert(board().uart_tx.end(), data, data + n);

@@ -6,6 +6,10 @@ namespace hm {
 namespace proto {
 
 size_t cobs_encode_in_place(uint8_t* buf, size_t raw_bytes) {
+  return cobs_encode_in_place(ByteSpan{buf, kNoWrap, 0}, raw_bytes);
+}
+
+size_t cobs_encode_in_place(ByteSpan buf, size_t raw_bytes) {
   if (raw_bytes > kCobsInPlaceMaxBytes) return 0;
   size_t code_pos = 0;
   uint8_t code = 1;

@@ -9,20 +9,39 @@ namespace proto {
 
 Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, uint8_t* out, size_t cap_bytes,
                     size_t* wire_bytes) {
+  return finish_frame(type, seq, payload_bytes, ByteSpan{out, kNoWrap, 0}, cap_bytes, wire_bytes);
+}
+
+Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, ByteSpan out, size_t cap_bytes,
+                    size_t* wire_bytes) {
   *wire_bytes = 0;
   if (payload_bytes > kMaxPayloadBytes) return Status::BadLength;
   const size_t raw_bytes = kFrameHeaderBytes + payload_bytes + kFrameCrcBytes;
   if (cap_bytes < raw_bytes + 2) return Status::Full;  // + COBS code byte + delimiter
-  uint8_t* raw = out + 1;
-  raw[0] = static_cast<uint8_t>((kFrameVersion << 6) | (static_cast<uint8_t>(type) & 0x3Fu));
-  raw[1] = seq;
-  const uint16_t crc = crc16(raw, kFrameHeaderBytes + payload_bytes);
-  raw[kFrameHeaderBytes + payload_bytes] = static_cast<uint8_t>(crc & 0xFFu);
-  raw[kFrameHeaderBytes + payload_bytes + 1] = static_cast<uint8_t>(crc >> 8);
-  const size_t encoded = cobs_encode_in_place(out, raw_bytes);
-  out[encoded] = 0;
-  *wire_bytes = encoded + 1;
+  // out[0] is the first COBS code byte, out[1 .. raw_bytes] the raw frame.
+  out[1] = static_cast<uint8_t>((kFrameVersion << 6) | (static_cast<uint8_t>(type) & 0x3Fu));
+  out[2] = seq;
+  uint16_t crc = kCrc16Init;
+  for (size_t i = 1; i <= kFrameHeaderBytes + payload_bytes; ++i) crc = crc16_update(crc, out[i]);
+  out[1 + kFrameHeaderBytes + payload_bytes] = static_cast<uint8_t>(crc & 0xFFu);
+  out[2 + kFrameHeaderBytes + payload_bytes] = static_cast<uint8_t>(crc >> 8);
+  cobs_encode_in_place(out, raw_bytes);
+  out[raw_bytes + 1] = kFrameDelimiter;
+  *wire_bytes = raw_bytes + 2;
   return Status::Ok;
+}
+
+Status encode_frame(MsgType type, PayloadWriter write, const void* msg, uint8_t seq, ByteSpan out,
+                    size_t cap_bytes, size_t* wire_bytes) {
+  *wire_bytes = 0;
+  if (cap_bytes < kPayloadOffsetInWire + kFrameCrcBytes + 1) return Status::Full;
+  const size_t room = cap_bytes - kPayloadOffsetInWire - kFrameCrcBytes - 1;
+  ByteSpan payload = out;
+  payload.start = (out.start + kPayloadOffsetInWire) & out.mask;
+  Writer w(payload, room < kMaxPayloadBytes ? room : kMaxPayloadBytes);
+  write(w, msg);
+  if (!w.ok()) return Status::Full;
+  return finish_frame(type, seq, w.size(), out, cap_bytes, wire_bytes);
 }
 
 Status encode_raw_frame(MsgType type, uint8_t seq, const uint8_t* payload, size_t payload_bytes,
@@ -58,6 +77,7 @@ Status parse_frame(const uint8_t* raw, size_t raw_bytes, Frame* out) {
 template class FrameDecoder<kDefaultDecoderBytes, uint16_t>;
 #define HM_INSTANTIATE(M)                                                        \
   template Status encode_frame<M>(const M&, uint8_t, uint8_t*, size_t, size_t*); \
+  template Status encode_frame<M>(const M&, uint8_t, ByteSpan, size_t, size_t*); \
   template Status FrameEncoder::encode<M>(const M&, uint8_t*, size_t, size_t*);  \
   template Status decode_message<M>(const Frame&, M*);
 HM_INSTANTIATE(Hello)

@@ -102,6 +102,29 @@ TEST(Frame, EncodeChecksCapacityAndLength) {
     EXPECT_EQ(encode_frame(Ping{1}, 0, out.data(), cap, &n), Status::Full);
 }
 
+TEST(Frame, EncodingIntoAWrappingRingGivesTheSameBytes) {
+  // A StatusLog with zeros in its payload (COBS code bytes land on both sides of the wrap), built
+  // in place at every start position of a 64-byte ring (the Uno's UART tx ring).
+  StatusLog m{};
+  m.time_ms = 0x01000200u;
+  m.event_id = 0x0300;
+  m.value = 0;
+  const Bytes linear = wire_of(m, 9);
+  for (size_t start = 0; start < 64; ++start) {
+    uint8_t ring[64];
+    memset(ring, 0xAA, sizeof(ring));
+    size_t n = 0;
+    ASSERT_EQ(encode_frame(m, 9, ByteSpan{ring, 63, start}, linear.size(), &n), Status::Ok);
+    ASSERT_EQ(n, linear.size());
+    for (size_t i = 0; i < n; ++i)
+      ASSERT_EQ(ring[(start + i) & 63], linear[i]) << start << " " << i;
+    for (size_t i = n; i < 64; ++i) ASSERT_EQ(ring[(start + i) & 63], 0xAA) << "outside the frame";
+    // One byte short of the frame: Full, as for a plain buffer.
+    EXPECT_EQ(encode_frame(m, 9, ByteSpan{ring, 63, start}, linear.size() - 1, &n), Status::Full);
+    EXPECT_EQ(n, 0u);
+  }
+}
+
 TEST(Frame, EncoderCountsSequence) {
   FrameEncoder enc;
   Bytes out(kMaxWireFrameBytes);

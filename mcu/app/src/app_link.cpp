@@ -189,13 +189,18 @@ void on_frame(const proto::Frame& f) {
 
 }  // namespace
 
-bool link_write(size_t wire_bytes) {
+// noinline: one frame for every message type's send, not one inlined into each caller's.
+__attribute__((noinline)) bool link_send_payload(proto::MsgType type, proto::PayloadWriter write,
+                                                 const void* msg) {
   App& a = g_app;
-  if (hal::uart_tx_free() < wire_bytes) {
+  const hal::UartTxWindow w = hal::uart_tx_window();
+  size_t wire_bytes = 0;
+  if (proto::encode_frame(type, write, msg, a.tx_seq, proto::ByteSpan{w.ring, w.mask, w.start},
+                          w.free_bytes, &wire_bytes) != Status::Ok) {
     bump(a.status.tx_dropped);
     return false;
   }
-  hal::uart_write(a.tx_buf, static_cast<uint16_t>(wire_bytes));
+  hal::uart_tx_commit(static_cast<uint16_t>(wire_bytes));
   a.tx_seq = static_cast<uint8_t>(a.tx_seq + 1u);
   bump(a.status.tx_frames);
   return true;

@@ -88,7 +88,6 @@ struct App {
   // --- link
   proto::FrameDecoder<kRxFrameBytes> rx;
   uint8_t tx_seq;
-  uint8_t tx_buf[kTxFrameBytes];
   uint32_t last_rx_ms;
   BootInfo boot;
   bool mounts_due;  // the SonarMounts after the last Hello are still to be sent
@@ -167,21 +166,17 @@ StripQueue& strips();
 // app_link.cpp
 /// Drains the UART into the frame decoder and handles every complete frame.
 void link_poll();
-/// Writes an encoded frame of @p wire_bytes from g_app.tx_buf when the UART has room for all of
-/// it; advances the sequence number and counts tx_frames, else counts tx_dropped. Returns true
-/// when written.
-bool link_write(size_t wire_bytes);
-/// Encodes @p m as the next frame and writes it to the UART if the whole frame fits; returns false
-/// (and counts tx_dropped) when it does not.
+/// Encodes the message at @p msg of @p type (payload written by @p write) as the next frame
+/// straight into the UART's tx buffer (hal::uart_tx_window(): no frame buffer of the app's own)
+/// and sends it if the whole frame fits: advances the sequence number and counts tx_frames.
+/// Returns false (and counts tx_dropped) when it does not fit.
+bool link_send_payload(proto::MsgType type, proto::PayloadWriter write, const void* msg);
+/// link_send_payload() of message @p m.
 template <typename M>
 bool link_send(const M& m) {
-  size_t wire_bytes = 0;
-  if (proto::encode_frame(m, g_app.tx_seq, g_app.tx_buf, sizeof(g_app.tx_buf), &wire_bytes) !=
-      Status::Ok) {
-    if (g_app.status.tx_dropped != 0xFFFFu) ++g_app.status.tx_dropped;
-    return false;
-  }
-  return link_write(wire_bytes);
+  return link_send_payload(
+      M::kType,
+      [](proto::Writer& w, const void* msg) { write_payload(w, *static_cast<const M*>(msg)); }, &m);
 }
 /// True when the UART tx buffer can take a frame of the largest size the app sends.
 inline bool link_has_room() {

@@ -58,21 +58,27 @@ uint16_t uart_tx_free() {
   return static_cast<uint16_t>(HM_CFG_UART_TX_BYTES - used);
 }
 
+UartTxWindow uart_tx_window() {
+  // Only the writer side moves g_tx_write, so start stays valid while the ISR drains the ring.
+  return UartTxWindow{avr::g_tx, avr::kTxMask,
+                      static_cast<uint16_t>(static_cast<uint8_t>(avr::g_tx_write) & avr::kTxMask),
+                      uart_tx_free()};
+}
+
+void uart_tx_commit(uint16_t len) {
+  if (len == 0) return;
+  const uint8_t sreg = SREG;
+  cli();
+  avr::g_tx_write = static_cast<uint16_t>(avr::g_tx_write + len);
+  UCSR0B = static_cast<uint8_t>(UCSR0B | _BV(UDRIE0));
+  SREG = sreg;
+}
+
 uint16_t uart_write(const uint8_t* data, uint16_t len) {
-  uint16_t n = uart_tx_free();
-  if (n > len) n = len;
-  uint16_t w = avr::g_tx_write;  // only this function writes g_tx_write
-  for (uint16_t i = 0; i < n; ++i) {
-    avr::g_tx[static_cast<uint8_t>(w) & avr::kTxMask] = data[i];
-    w = static_cast<uint16_t>(w + 1u);
-  }
-  if (n != 0) {
-    const uint8_t sreg = SREG;
-    cli();
-    avr::g_tx_write = w;
-    UCSR0B = static_cast<uint8_t>(UCSR0B | _BV(UDRIE0));
-    SREG = sreg;
-  }
+  const UartTxWindow w = uart_tx_window();
+  const uint16_t n = len < w.free_bytes ? len : w.free_bytes;
+  for (uint16_t i = 0; i < n; ++i) w.ring[(w.start + i) & w.mask] = data[i];
+  uart_tx_commit(n);
   return n;
 }
 

@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "hm/proto/wire.hpp"
 #include "hm/status.hpp"
 
 namespace hm {
@@ -19,6 +20,8 @@ constexpr size_t kCobsInPlaceMaxBytes = 253;
 /// delimiter). Returns the encoded size raw_bytes + 1, or 0 when raw_bytes > kCobsInPlaceMaxBytes
 /// (buffer untouched).
 size_t cobs_encode_in_place(uint8_t* buf, size_t raw_bytes);
+/// cobs_encode_in_place() over a run that may wrap (@p buf[0 .. raw_bytes], e.g. in a ring).
+size_t cobs_encode_in_place(ByteSpan buf, size_t raw_bytes);
 
 /// Receive state of a streaming COBS decoder (size-free: the bytes go to a caller's buffer).
 struct CobsRxState {

@@ -64,6 +64,10 @@ constexpr size_t kPayloadOffsetInWire = 1 + kFrameHeaderBytes;
 /// is too small (then *wire_bytes = 0).
 Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, uint8_t* out, size_t cap_bytes,
                     size_t* wire_bytes);
+/// finish_frame() over a run that may wrap (@p out, @p cap_bytes bytes of it usable): the same
+/// bytes, written in place in a ring.
+Status finish_frame(MsgType type, uint8_t seq, size_t payload_bytes, ByteSpan out, size_t cap_bytes,
+                    size_t* wire_bytes);
 
 /// Encodes @p payload (@p payload_bytes bytes) as a frame of @p type and @p seq into @p out
 /// (capacity @p cap_bytes); stores the wire size (delimiter included) in *wire_bytes. Returns as
@@ -76,13 +80,25 @@ Status encode_raw_frame(MsgType type, uint8_t seq, const uint8_t* payload, size_
 /// Returns Status::Ok or Status::Full (out too small; *wire_bytes = 0).
 template <typename M>
 Status encode_frame(const M& m, uint8_t seq, uint8_t* out, size_t cap_bytes, size_t* wire_bytes) {
-  *wire_bytes = 0;
-  if (cap_bytes < kPayloadOffsetInWire + kFrameCrcBytes + 1) return Status::Full;
-  const size_t room = cap_bytes - kPayloadOffsetInWire - kFrameCrcBytes - 1;
-  Writer w(out + kPayloadOffsetInWire, room < kMaxPayloadBytes ? room : kMaxPayloadBytes);
-  write_payload(w, m);
-  if (!w.ok()) return Status::Full;
-  return finish_frame(M::kType, seq, w.size(), out, cap_bytes, wire_bytes);
+  return encode_frame(m, seq, ByteSpan{out, kNoWrap, 0}, cap_bytes, wire_bytes);
+}
+
+/// Writes the payload of the message at @p msg (of the type the caller knows) into @p w.
+using PayloadWriter = void (*)(Writer& w, const void* msg);
+
+/// encode_frame() of the message at @p msg, of @p type, whose payload @p write writes, into a run
+/// that may wrap (@p out, @p cap_bytes bytes of it usable), e.g. the free part of a UART transmit
+/// ring: the frame is built in place, with no frame buffer. The same bytes as encode_frame() into a
+/// plain buffer of @p cap_bytes, and the same failures. One body for every message type.
+Status encode_frame(MsgType type, PayloadWriter write, const void* msg, uint8_t seq, ByteSpan out,
+                    size_t cap_bytes, size_t* wire_bytes);
+
+/// encode_frame() of @p m into a run that may wrap (see above).
+template <typename M>
+Status encode_frame(const M& m, uint8_t seq, ByteSpan out, size_t cap_bytes, size_t* wire_bytes) {
+  return encode_frame(
+      M::kType, [](Writer& w, const void* msg) { write_payload(w, *static_cast<const M*>(msg)); },
+      &m, seq, out, cap_bytes, wire_bytes);
 }
 
 /// Decodes the payload of @p f into @p out. Returns Status::BadType when f.type is not

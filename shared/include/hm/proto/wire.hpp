@@ -12,30 +12,36 @@
 namespace hm {
 namespace proto {
 
+/// A run of bytes in a buffer that may wrap: byte i of the run is buf[(start + i) & mask]. A
+/// plain buffer is {buf, kNoWrap, 0}; a power-of-two ring of N bytes has mask N - 1. Lets a frame
+/// be assembled straight in a UART's transmit ring.
+struct ByteSpan {
+  uint8_t* buf;
+  size_t mask;   ///< ring size - 1 (a power of two minus one), or kNoWrap
+  size_t start;  ///< index of byte 0 (< ring size)
+  /// Byte @p i of the run.
+  uint8_t& operator[](size_t i) const { return buf[(start + i) & mask]; }
+};
+/// ByteSpan::mask of a buffer that does not wrap.
+constexpr size_t kNoWrap = ~static_cast<size_t>(0);
+
 /// Appends little-endian fields to a fixed buffer.
 class Writer {
  public:
   /// Writes into @p buf, at most @p cap_bytes bytes (buf may be nullptr when cap_bytes == 0).
-  Writer(uint8_t* buf, size_t cap_bytes) : buf_(buf), cap_(cap_bytes), size_(0), ok_(true) {}
+  Writer(uint8_t* buf, size_t cap_bytes)
+      : out_{buf, kNoWrap, 0}, cap_(cap_bytes), size_(0), ok_(true) {}
+  /// Writes into the run @p out (which may wrap), at most @p cap_bytes bytes.
+  Writer(ByteSpan out, size_t cap_bytes) : out_(out), cap_(cap_bytes), size_(0), ok_(true) {}
 
-  /// Appends one byte; sets the error flag instead when the buffer is full.
-  void put_u8(uint8_t v) {
-    if (size_ < cap_) {
-      buf_[size_++] = v;
-    } else {
-      ok_ = false;
-    }
-  }
+  /// Appends one byte; sets the error flag instead when the buffer is full. (The put functions are
+  /// out of line, in wire.cpp: inlined at every field of every message they cost the AVR's flash
+  /// more than the calls.)
+  void put_u8(uint8_t v);
   /// Appends @p v little-endian (2 bytes).
-  void put_u16(uint16_t v) {
-    put_u8(static_cast<uint8_t>(v & 0xFFu));
-    put_u8(static_cast<uint8_t>(v >> 8));
-  }
+  void put_u16(uint16_t v);
   /// Appends @p v little-endian (4 bytes).
-  void put_u32(uint32_t v) {
-    put_u16(static_cast<uint16_t>(v & 0xFFFFu));
-    put_u16(static_cast<uint16_t>(v >> 16));
-  }
+  void put_u32(uint32_t v);
   /// Appends @p v as its two's complement byte.
   void put_i8(int8_t v) { put_u8(static_cast<uint8_t>(v)); }
   /// Appends @p v two's complement, little-endian (2 bytes).
@@ -53,7 +59,7 @@ class Writer {
   size_t size() const { return size_; }
 
  private:
-  uint8_t* buf_;
+  ByteSpan out_;
   size_t cap_;
   size_t size_;
   bool ok_;
