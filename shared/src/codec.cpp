@@ -43,17 +43,8 @@ size_t packed_bytes(size_t cells) {
 // GridStrip and StripRestore share one layout.
 template <typename S>
 void write_strip(Writer& w, const S& m) {
-  w.put_u16(m.strip_seq);
-  w.put_i16(m.origin_x_cells);
-  w.put_i16(m.origin_y_cells);
-  w.put_u8(m.axis);
-  const size_t cells = clamp_count(m.length_cells, S::kMaxCells);
-  w.put_u8(static_cast<uint8_t>(cells));
-  const size_t n = packed_bytes(cells);
-  for (size_t i = 0; i < n; ++i) {
-    const bool half = (cells & 1u) != 0 && i + 1 == n;
-    w.put_u8(half ? static_cast<uint8_t>(m.cells_packed[i] & 0x0Fu) : m.cells_packed[i]);
-  }
+  write_grid_strip(w, m.strip_seq, m.origin_x_cells, m.origin_y_cells, m.axis,
+                   static_cast<uint8_t>(clamp_count(m.length_cells, S::kMaxCells)), m.cells_packed);
 }
 
 template <typename S>
@@ -77,6 +68,20 @@ Status read_strip(const uint8_t* buf, size_t len, S* out) {
 }
 
 }  // namespace
+
+void write_grid_strip(Writer& w, uint16_t strip_seq, int16_t origin_x_cells, int16_t origin_y_cells,
+                      uint8_t axis, uint8_t length_cells, const uint8_t* cells_packed) {
+  w.put_u16(strip_seq);
+  w.put_i16(origin_x_cells);
+  w.put_i16(origin_y_cells);
+  w.put_u8(axis);
+  w.put_u8(length_cells);
+  const size_t n = packed_bytes(length_cells);
+  for (size_t i = 0; i < n; ++i) {
+    const bool half = (length_cells & 1u) != 0 && i + 1 == n;
+    w.put_u8(half ? static_cast<uint8_t>(cells_packed[i] & 0x0Fu) : cells_packed[i]);
+  }
+}
 
 // ------------------------------------------------------------------ firmware -> bridge
 
@@ -150,19 +155,24 @@ Status decode_payload(const uint8_t* buf, size_t len, Telemetry* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const SonarScan& m) {
-  w.put_u32(m.time_ms);
-  w.put_i32(m.x_mm);
-  w.put_i32(m.y_mm);
-  w.put_u16(m.heading_bam);
-  const size_t n = clamp_count(m.count, SonarScan::kMaxReadings);
-  w.put_u8(static_cast<uint8_t>(n));
-  for (size_t i = 0; i < n; ++i) {
-    w.put_u8(m.readings[i].sensor_index);
-    w.put_u16(m.readings[i].range_mm);
-    w.put_u8(m.readings[i].status);
-    w.put_u8(m.readings[i].dt_ms);
+void write_sonar_scan(Writer& w, uint32_t time_ms, int32_t x_mm, int32_t y_mm, uint16_t heading_bam,
+                      uint8_t count, const SonarReading* readings) {
+  w.put_u32(time_ms);
+  w.put_i32(x_mm);
+  w.put_i32(y_mm);
+  w.put_u16(heading_bam);
+  w.put_u8(count);
+  for (size_t i = 0; i < count; ++i) {
+    w.put_u8(readings[i].sensor_index);
+    w.put_u16(readings[i].range_mm);
+    w.put_u8(readings[i].status);
+    w.put_u8(readings[i].dt_ms);
   }
+}
+
+void write_payload(Writer& w, const SonarScan& m) {
+  write_sonar_scan(w, m.time_ms, m.x_mm, m.y_mm, m.heading_bam,
+                   static_cast<uint8_t>(clamp_count(m.count, SonarScan::kMaxReadings)), m.readings);
 }
 
 Status decode_payload(const uint8_t* buf, size_t len, SonarScan* out) {
@@ -185,15 +195,20 @@ Status decode_payload(const uint8_t* buf, size_t len, SonarScan* out) {
   return finish(r);
 }
 
-void write_payload(Writer& w, const GridDelta& m) {
-  w.put_i16(m.origin_x_cells);
-  w.put_i16(m.origin_y_cells);
-  const size_t n = clamp_count(m.count, GridDelta::kMaxCells);
-  w.put_u8(static_cast<uint8_t>(n));
-  for (size_t i = 0; i < n; ++i) {
-    w.put_u16(m.cells[i].cell_index);
-    w.put_u8(m.cells[i].value);
+void write_grid_delta(Writer& w, int16_t origin_x_cells, int16_t origin_y_cells, uint8_t count,
+                      const CellValue* cells) {
+  w.put_i16(origin_x_cells);
+  w.put_i16(origin_y_cells);
+  w.put_u8(count);
+  for (size_t i = 0; i < count; ++i) {
+    w.put_u16(cells[i].cell_index);
+    w.put_u8(cells[i].value);
   }
+}
+
+void write_payload(Writer& w, const GridDelta& m) {
+  write_grid_delta(w, m.origin_x_cells, m.origin_y_cells,
+                   static_cast<uint8_t>(clamp_count(m.count, GridDelta::kMaxCells)), m.cells);
 }
 
 Status decode_payload(const uint8_t* buf, size_t len, GridDelta* out) {

@@ -143,15 +143,15 @@ void map_flush_scan() {
     bump(a.status.tx_dropped);
     return;
   }
-  proto::SonarScan m;
-  memset(&m, 0, sizeof(m));
-  m.time_ms = a.scan.time_ms;
-  m.x_mm = a.scan.pose.x_mm;
-  m.y_mm = a.scan.pose.y_mm;
-  m.heading_bam = a.scan.pose.heading_bam;
-  m.count = a.scan.count;
-  for (uint8_t i = 0; i < a.scan.count; ++i) m.readings[i] = a.scan.readings[i];
-  link_send(m);  // dropped (and counted) when the UART is full: scans are not retransmitted
+  // Written from the batch itself: a proto::SonarScan (16 readings) would be 70 B of stack.
+  link_send_payload(
+      proto::MsgType::SonarScan,
+      [](proto::Writer& w, const void* batch) {
+        const ScanBatch& b = *static_cast<const ScanBatch*>(batch);
+        proto::write_sonar_scan(w, b.time_ms, b.pose.x_mm, b.pose.y_mm, b.pose.heading_bam, b.count,
+                                b.readings);
+      },
+      &a.scan);  // dropped (and counted) when the UART is full: scans are not retransmitted
   a.scan.count = 0;
 }
 
@@ -261,9 +261,14 @@ void map_tx() {
   // Strips first (they are the only copy of evicted cells), one per tick.
   const QueuedStrip* q = strips().due(a.now_ms, kStripResendMs);
   if (q != nullptr && link_has_room()) {
-    proto::GridStrip m;
-    StripQueue::to_message(*q, &m);
-    if (link_send(m)) {
+    // Written from the queue slot itself: a proto::GridStrip (224 cells) would be 120 B of stack.
+    if (link_send_payload(
+            proto::MsgType::GridStrip,
+            [](proto::Writer& w, const void* strip) {
+              const QueuedStrip& s = *static_cast<const QueuedStrip*>(strip);
+              proto::write_grid_strip(w, s.seq, s.x0_cells, s.y0_cells, s.axis, s.len, s.packed);
+            },
+            q)) {
       strips().mark_sent(q, a.now_ms);
       bump(a.status.strips_sent);
     }
@@ -273,9 +278,16 @@ void map_tx() {
 #if HM_CFG_APP_DELTAS
   // Then changed blocks while the UART has room (at most two frames per tick).
   for (uint8_t n = 0; n < 2 && link_has_room(); ++n) {
-    proto::GridDelta d;
+    DeltaBlock d;
     if (!a.deltas.next_delta(g_view, kDeltaScanBlocks, &d)) break;
-    if (link_send(d)) bump(a.status.deltas_sent);
+    const bool sent = link_send_payload(
+        proto::MsgType::GridDelta,
+        [](proto::Writer& w, const void* block) {
+          const DeltaBlock& b = *static_cast<const DeltaBlock*>(block);
+          proto::write_grid_delta(w, b.origin_x_cells, b.origin_y_cells, b.count, b.cells);
+        },
+        &d);
+    if (sent) bump(a.status.deltas_sent);
   }
 #endif
 }

@@ -55,7 +55,16 @@ uint16_t DeltaTracker::block_sum(const GridView& grid, uint16_t b) {
   return h;
 }
 
+bool DeltaTracker::next_delta(const GridView& grid, uint16_t max_blocks, DeltaBlock* out) {
+  return scan(grid, max_blocks, out);
+}
+
 bool DeltaTracker::next_delta(const GridView& grid, uint16_t max_blocks, proto::GridDelta* out) {
+  return scan(grid, max_blocks, out);
+}
+
+template <typename Out>
+bool DeltaTracker::scan(const GridView& grid, uint16_t max_blocks, Out* out) {
   const uint8_t px0 = grid.phys_x(grid.origin_x());
   const uint8_t py0 = grid.phys_y(grid.origin_y());
   for (uint16_t n = 0; n < max_blocks && n < kDeltaBlocks; ++n) {

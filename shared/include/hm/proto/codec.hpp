@@ -47,6 +47,23 @@ void write_payload(Writer& w, const StripRestore& m);
 void write_payload(Writer& w, const Ping& m);
 /// @}
 
+/// @name Field writers from a message's parts, for a sender that keeps them in its own smaller
+/// layout (the firmware: a strip in its queue, a scan batch of a few readings) and would otherwise
+/// need the whole message on its stack. The same bytes as write_payload() of the message with those
+/// fields; counts must not exceed the message's capacity (kMaxCells, kMaxReadings).
+/// @{
+/// GridStrip: @p length_cells cells packed two per byte at @p cells_packed ((length_cells + 1) / 2
+/// bytes; an odd strip's unused high nibble is sent as 0).
+void write_grid_strip(Writer& w, uint16_t strip_seq, int16_t origin_x_cells, int16_t origin_y_cells,
+                      uint8_t axis, uint8_t length_cells, const uint8_t* cells_packed);
+/// SonarScan: @p count readings at @p readings.
+void write_sonar_scan(Writer& w, uint32_t time_ms, int32_t x_mm, int32_t y_mm, uint16_t heading_bam,
+                      uint8_t count, const SonarReading* readings);
+/// GridDelta: @p count cells at @p cells.
+void write_grid_delta(Writer& w, int16_t origin_x_cells, int16_t origin_y_cells, uint8_t count,
+                      const CellValue* cells);
+/// @}
+
 /// @name Payload decoders: parse exactly @p len bytes at @p buf into @p out. Return Status::Ok, or
 /// BadLength / Invalid as in the file comment (then *out is unspecified but fully written).
 /// @{

@@ -55,6 +55,15 @@ static_assert(kDeltaBlockW * kDeltaBlockH <= 16,
 typedef uint16_t DeltaSum;
 #endif
 
+/// A changed block as next_delta() reports it: a GridDelta's fields with room for the kDeltaCells
+/// cells of one block (a proto::GridDelta holds 38 cells, 119 B on the sender's stack).
+struct DeltaBlock {
+  int16_t origin_x_cells;
+  int16_t origin_y_cells;
+  uint8_t count;
+  proto::CellValue cells[kDeltaCells];
+};
+
 /// Block checksums of the board's window and the scan cursor.
 class DeltaTracker {
  public:
@@ -69,6 +78,8 @@ class DeltaTracker {
   /// then returns true (a changed block with no observed cell left is recorded silently and the
   /// scan goes on). Returns false when none of the scanned blocks changed. @p grid must be a
   /// kGridW x kGridH window.
+  bool next_delta(const GridView& grid, uint16_t max_blocks, DeltaBlock* out);
+  /// next_delta() into a GridDelta message.
   bool next_delta(const GridView& grid, uint16_t max_blocks, proto::GridDelta* out);
 
   /// Call after @p grid scrolled from origin (@p old_x, @p old_y): marks every block holding a
@@ -88,6 +99,8 @@ class DeltaTracker {
   }
 
  private:
+  template <typename Out>
+  bool scan(const GridView& grid, uint16_t max_blocks, Out* out);
   void mark(uint16_t b) {
     forced_[b >> 3] = static_cast<uint8_t>(forced_[b >> 3] | (1u << (b & 7u)));
   }
