@@ -80,6 +80,7 @@ Status on_velocity(const proto::Velocity& v) {
 
 #if HM_CFG_APP_STRIP_RESTORE
 Status on_strip_restore(const proto::StripRestore& r) {
+  if (r.length_cells > kGridStripMaxCells) return Status::Invalid;  // longer than any window here
   EvictedStrip s;
   s.x0_cells = r.origin_x_cells;
   s.y0_cells = r.origin_y_cells;
@@ -93,9 +94,10 @@ Status on_strip_restore(const proto::StripRestore& r) {
 #endif
 
 // Decodes the payload into a message of type M and runs @p handle; Acks the result. Returns false
-// when the payload did not decode (counted as garbage, Acked with the decode status).
+// when the payload did not decode (counted as garbage, Acked with the decode status). noinline:
+// one message is live at a time, but inlined into link_poll() every type's would share its frame.
 template <typename M, typename H>
-bool handle(const proto::Frame& f, H handle_fn, bool ack) {
+__attribute__((noinline)) bool handle(const proto::Frame& f, H handle_fn, bool ack) {
   M m;
   const Status s = proto::decode_message(f, &m);
   if (s != Status::Ok) {

@@ -30,6 +30,8 @@
 #define HM_CFG_GRID_W 16
 #define HM_CFG_GRID_H 16
 #define HM_CFG_GRID_CELL_MM 50
+/// Strips as long as the window's edge (a 254-cell EvictedStrip would be 134 B on the stack).
+#define HM_CFG_GRID_STRIP_MAX_CELLS (HM_CFG_GRID_W > HM_CFG_GRID_H ? HM_CFG_GRID_W : HM_CFG_GRID_H)
 /// The HandyBoard lab's counts 0..10 (+3 hit, -1 pass-through); decay off; GRO off.
 #define HM_CFG_GRID_CEILING 10
 #define HM_CFG_GRID_DECAY_TICKS 0

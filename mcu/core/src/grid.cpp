@@ -23,7 +23,7 @@ GridView::GridView(uint8_t* cells, uint8_t w, uint8_t h, int16_t origin_x, int16
       base_x_mm_(0),
       base_y_mm_(0) {
   HM_ASSERT(0x0301, cells != nullptr && w % 2u == 0 && h % 2u == 0 && w >= 4 && h >= 4 &&
-                        w <= kGridMaxEdge && h <= kGridMaxEdge);
+                        w <= kGridStripMaxCells && h <= kGridStripMaxCells);
   clear();
   update_base();
 }
@@ -166,7 +166,7 @@ Status GridView::scroll_to(int16_t new_x, int16_t new_y, StripSink sink, void* c
 }
 
 Status GridView::restore_strip(const EvictedStrip& strip) {
-  if (strip.axis > kStripAlongY || strip.len == 0 || strip.len > kGridMaxEdge)
+  if (strip.axis > kStripAlongY || strip.len == 0 || strip.len > kGridStripMaxCells)
     return Status::Invalid;
   bool inside = false;
   for (uint8_t i = 0; i < strip.len; ++i) {

@@ -31,8 +31,8 @@ struct EvictedStrip {
   int16_t x0_cells;  ///< world cell of the strip's first cell
   int16_t y0_cells;
   uint8_t axis;  ///< kStripAlongX: cell i at (x0 + i, y0); kStripAlongY: at (x0, y0 + i)
-  uint8_t len;   ///< number of cells, 1..kGridMaxEdge
-  uint8_t packed[(kGridMaxEdge + 1) / 2];
+  uint8_t len;   ///< number of cells, 1..kGridStripMaxCells
+  uint8_t packed[(kGridStripMaxCells + 1) / 2];
 };
 constexpr uint8_t kStripAlongX = 0;
 constexpr uint8_t kStripAlongY = 1;

@@ -16,6 +16,10 @@
 #ifndef HM_CFG_GRID_H
 #define HM_CFG_GRID_H 80
 #endif
+/// Longest strip (largest window edge) a GridView may have in this build; see kGridStripMaxCells.
+#ifndef HM_CFG_GRID_STRIP_MAX_CELLS
+#define HM_CFG_GRID_STRIP_MAX_CELLS 254
+#endif
 /// Cell edge in millimetres (HIMM/VFH: 100; 50 gives 80-cell rays over the HC-SR04's 4 m).
 #ifndef HM_CFG_GRID_CELL_MM
 #define HM_CFG_GRID_CELL_MM 50
@@ -132,6 +136,14 @@ constexpr uint8_t kVfhB = HM_CFG_VFH_B;
 
 /// Largest window edge any GridView may have (strips carry at most this many cells).
 constexpr uint8_t kGridMaxEdge = 254;
+/// Longest strip a GridView of this build can evict or restore, and so the largest edge it may
+/// have: EvictedStrip's capacity, on the stack while scroll_to() hands a strip to its sink
+/// ((n + 1) / 2 bytes). HM_CFG_GRID_STRIP_MAX_CELLS (4..254, even; default kGridMaxEdge) lets a
+/// board whose every window is smaller keep that frame small (the Uno: its window's edge).
+constexpr uint8_t kGridStripMaxCells = HM_CFG_GRID_STRIP_MAX_CELLS;
+static_assert(kGridStripMaxCells >= 4 && kGridStripMaxCells <= kGridMaxEdge &&
+                  kGridStripMaxCells >= kGridW && kGridStripMaxCells >= kGridH,
+              "strip capacity: 4..254 and the configured window's edges");
 /// Cells around the window covered by the 16-bit relative coordinates of the sonar update
 /// (a ray from inside the window never ends farther out than this).
 constexpr uint16_t kRayMarginCells =
