@@ -20,7 +20,9 @@ struct ByteSpan {
   size_t mask;   ///< ring size - 1 (a power of two minus one), or kNoWrap
   size_t start;  ///< index of byte 0 (< ring size)
   /// Byte @p i of the run.
-  uint8_t& operator[](size_t i) const { return buf[(start + i) & mask]; }
+  __attribute__((always_inline)) uint8_t& operator[](size_t i) const {
+    return buf[(start + i) & mask];
+  }
 };
 /// ByteSpan::mask of a buffer that does not wrap.
 constexpr size_t kNoWrap = ~static_cast<size_t>(0);
