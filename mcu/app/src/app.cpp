@@ -169,7 +169,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   in.manual = a.manual;
 
   const DriveMode mode = drive_mode_of(a.robot_mode);
-  behaviours_step(kAppBehaviourConfig, in, now_ms, mode, a.bst, a.arb);
+  behaviours_step(flash_read(kAppBehaviourConfig), in, now_ms, mode, a.bst, a.arb);
   MotorCmd m = a.arb.prioritize();
 #if HM_CFG_APP_SQUARE
   if (a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)) {
@@ -299,7 +299,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
 
 }  // namespace
 
-const BehaviourConfig kAppBehaviourConfig = behaviour_config();
+const BehaviourConfig kAppBehaviourConfig HM_FLASH = behaviour_config();
 App g_app;
 
 #if HM_CFG_APP_SQUARE

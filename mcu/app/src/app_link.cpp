@@ -73,7 +73,7 @@ Status on_waypoints(const proto::Waypoints& w) {
 
 Status on_velocity(const proto::Velocity& v) {
   App& a = g_app;
-  a.manual = velocity_to_duty(v.v_mm_s, v.omega_mrad_s, kAppBehaviourConfig);
+  a.manual = velocity_to_duty(v.v_mm_s, v.omega_mrad_s, flash_read(kAppBehaviourConfig));
   a.manual_until_ms = a.now_ms + (v.timeout_ms != 0 ? v.timeout_ms : kVelocityTimeoutMs);
   return Status::Ok;
 }
@@ -313,8 +313,9 @@ void send_telemetry() {
   }
   t.mode = a.robot_mode;
   uint8_t flags = 0;
+  const uint16_t avoid_mm = flash_read(kAppBehaviourConfig.avoid_mm);
   for (uint8_t i = 0; i < kRangeSlots; ++i) {
-    if (a.range_mm[i] < kAppBehaviourConfig.avoid_mm) {
+    if (a.range_mm[i] < avoid_mm) {
       flags = static_cast<uint8_t>(flags | (1u << (kSonarSweep ? 0 : (i & 7u))));
     }
   }

@@ -42,8 +42,9 @@ constexpr uint8_t kSquareSegments = 8;
 constexpr int32_t kSquareSideMm = 914;
 /// Scheduled tasks: sense, control, grid, map_tx, telemetry, status.
 constexpr uint8_t kTaskCount = 6;
-/// Behaviour tuning of this robot (default tuning with the configured wheel base).
-extern const BehaviourConfig kAppBehaviourConfig;
+/// Behaviour tuning of this robot (default tuning with the configured wheel base). HM_FLASH: read
+/// it with flash_read().
+extern const BehaviourConfig kAppBehaviourConfig HM_FLASH;
 /// Events waiting to go out as StatusLog.
 constexpr uint8_t kEventQueue = HM_CFG_APP_REDUCED ? 2 : 4;
 /// SonarScan batches are sent at most this long after their first reading.
