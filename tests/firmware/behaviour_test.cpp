@@ -96,6 +96,25 @@ TEST(Arbiter, AddSetPrioritize) {
   EXPECT_STREQ(arb.process(hi).name, "hi");
 }
 
+TEST(Arbiter, ClearInPlaceIsANewArbiter) {
+  hm::Arbiter<2> arb;
+  const uint8_t p = arb.add("p", 3);
+  arb.set(p, true, {10, 20});
+  arb.prioritize();
+  ASSERT_EQ(arb.winner(), p);
+  arb.clear();
+  EXPECT_EQ(arb.count(), 0u);
+  EXPECT_EQ(arb.winner(), hm::kNoProcess);
+  EXPECT_EQ(arb.motors().left_duty, 0);
+  EXPECT_EQ(arb.motors().right_duty, 0);
+  // Room for two again, the old priority free to reuse, a new process disabled.
+  EXPECT_EQ(arb.add("q", 3), 0u);
+  EXPECT_EQ(arb.add("r", 4), 1u);
+  EXPECT_FALSE(arb.process(0).enabled);
+  EXPECT_EQ(arb.prioritize().left_duty, 0);
+  EXPECT_EQ(arb.winner(), hm::kNoProcess);
+}
+
 TEST(ArbiterDeath, DuplicatePriorityAsserts) {
   hm::Arbiter<4> arb;
   arb.add("a", 3);

@@ -92,6 +92,32 @@ TEST(Scheduler, TickBudgetOverrunAndWatchdogFeed) {
   EXPECT_EQ(s.total_overruns(), 1u);
 }
 
+TEST(Scheduler, ResetInPlaceIsANewScheduler) {
+  int feeds = 0, other_feeds = 0;
+  hm::Scheduler<2> s(5, count_feed, &feeds);
+  Log a;
+  s.add("a", record, &a, 10, 0);
+  s.run(0);
+  s.end_tick(20);  // a tick overrun, the longest tick
+  s.run(100);      // a late start
+  s.end_tick(100);
+  ASSERT_NE(s.total_overruns(), 0u);
+  s.reset(3, count_feed, &other_feeds);
+  EXPECT_EQ(s.count(), 0u);
+  EXPECT_EQ(s.tick_overruns(), 0u);
+  EXPECT_EQ(s.total_overruns(), 0u);
+  EXPECT_EQ(s.longest_tick_ms(), 0u);
+  Log b;
+  EXPECT_EQ(s.add("b", record, &b, 7, 50), 0u);
+  EXPECT_EQ(s.task(0).runs, 0u);
+  s.run(50);
+  s.end_tick(54);  // 4 ms > the new budget of 3
+  EXPECT_EQ(b.times, std::vector<uint32_t>{50});
+  EXPECT_EQ(s.tick_overruns(), 1u);
+  EXPECT_EQ(other_feeds, 1);
+  EXPECT_EQ(feeds, 2);  // the old feed is not called after the reset
+}
+
 TEST(Scheduler, NoBudgetNoFeedIsAllowed) {
   hm::Scheduler<1> s;
   Log a;
