@@ -29,6 +29,8 @@ extern const size_t kGoldenTraceLen;
 namespace {
 
 hm::Grid<96, 96> g_grid;
+/// The behaviours' ring of 8 sonars at 45 deg (BehaviourInputs::bearing_bam is an HM_FLASH table).
+const int16_t kRingBearingBam[8] HM_FLASH = {0, 8192, 16384, 24576, -32768, -24576, -16384, -8192};
 hm::Vfh g_vfh;
 
 void label(const char* s) {
@@ -167,14 +169,10 @@ void bench_control_tick() {
   hm::BehaviourState st;
   hm::behaviour_state_reset(st);
   uint16_t range_mm[8];
-  int16_t bearing_bam[8];
-  for (uint8_t i = 0; i < 8; ++i) {
-    range_mm[i] = static_cast<uint16_t>(600u + 137u * i);
-    bearing_bam[i] = static_cast<int16_t>(static_cast<uint16_t>(i * 8192u));  // int is 16 bits here
-  }
+  for (uint8_t i = 0; i < 8; ++i) range_mm[i] = static_cast<uint16_t>(600u + 137u * i);
   hm::BehaviourInputs in{};
   in.range_mm = range_mm;
-  in.bearing_bam = bearing_bam;
+  in.bearing_bam = kRingBearingBam;  // in flash, as BehaviourInputs wants
   in.sonar_count = 8;
   in.goal_valid = true;
   in.goal_seq = 1;

@@ -153,7 +153,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   const PoseMm p = current_pose();
   BehaviourInputs in;
   in.range_mm = a.range_mm;
-  in.bearing_bam = a.bearing_bam;
+  in.bearing_bam = kSlotBearings.bam;
   in.sonar_count = kRangeSlots;
   in.x_mm = p.x_mm;
   in.y_mm = p.y_mm;
@@ -267,12 +267,6 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   for (uint8_t i = 0; i < kRangeSlots; ++i) {
     a.range_mm[i] = kRangeNoEcho;
     a.range_ms[i] = 0;
-    a.bearing_bam[i] =
-        kSonarSweep
-            ? static_cast<int16_t>(static_cast<int32_t>(kSweepScheduleDefaults.sweep_min_bam) +
-                                   static_cast<int32_t>(i) * kSweepScheduleDefaults.sweep_step_bam)
-            : static_cast<int16_t>(
-                  static_cast<uint16_t>(static_cast<uint32_t>(i) * 65536u / kSonarCount));
   }
   a.enc = EncoderTracker(kEncoderQuadrature);
   hal::EncoderCounts raw;
@@ -300,6 +294,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
 }  // namespace
 
 const BehaviourConfig kAppBehaviourConfig HM_FLASH = behaviour_config();
+const SlotBearings kSlotBearings HM_FLASH = make_slot_bearings();
 App g_app;
 
 #if HM_CFG_APP_SQUARE

@@ -99,7 +99,6 @@ void map_poll_sonar(uint32_t now_us) {
   while (a.sonar.take(&r)) {
     const uint8_t slot = slot_of(r);
     a.range_mm[slot] = r.reading.status == Status::Ok ? r.reading.range_mm : kRangeNoEcho;
-    a.bearing_bam[slot] = r.bearing_bam;
     a.range_ms[slot] = static_cast<uint16_t>(a.now_ms);
 #if HM_CFG_APP_SELFTEST
     a.self_test.on_reading(r.reading.sensor, r.reading.status, r.reading.range_mm);

@@ -33,6 +33,25 @@ constexpr uint8_t kSweepSlots =
                              kSweepScheduleDefaults.sweep_step_bam +
                          1);
 constexpr uint8_t kRangeSlots = kSonarSweep ? kSweepSlots : kSonarCount;
+/// Direction of each range slot relative to straight ahead (signed bam): sweep step i, or ring
+/// sensor i, exactly the bearing the SonarScheduler reports for its readings.
+struct SlotBearings {
+  int16_t bam[kRangeSlots];
+};
+constexpr SlotBearings make_slot_bearings() {
+  SlotBearings t{};
+  for (uint8_t i = 0; i < kRangeSlots; ++i) {
+    t.bam[i] =
+        kSonarSweep
+            ? static_cast<int16_t>(static_cast<int32_t>(kSweepScheduleDefaults.sweep_min_bam) +
+                                   static_cast<int32_t>(i) * kSweepScheduleDefaults.sweep_step_bam)
+            : static_cast<int16_t>(
+                  static_cast<uint16_t>(static_cast<uint32_t>(i) * 65536u / kSonarCount));
+  }
+  return t;
+}
+/// The slots' bearings (HM_FLASH: BehaviourInputs::bearing_bam; read with flash_read()).
+extern const SlotBearings kSlotBearings HM_FLASH;
 /// A range slot older than this reads as "no echo" (a dead sonar must not keep a stale obstacle).
 constexpr uint16_t kRangeMaxAgeMs = 500;
 /// Pose snapshots kept for PoseCorrection (taken with each Telemetry).
@@ -115,8 +134,7 @@ struct App {
   // --- control
   BehaviourState bst;
   Arbiter<kBehaviourCount> arb;
-  uint16_t range_mm[kRangeSlots];
-  int16_t bearing_bam[kRangeSlots];
+  uint16_t range_mm[kRangeSlots];  // directions: kSlotBearings (constants, in flash)
   uint16_t range_ms[kRangeSlots];  // low 16 bits of now_ms at the reading (ages < 65 s)
 
   // --- odometry and landmarks

@@ -15,12 +15,17 @@ bool in_arc(int16_t bearing_bam, uint16_t half_arc_bam) {
   return abs32(bearing_bam) <= static_cast<int32_t>(half_arc_bam);
 }
 
+// Bearing of range slot @p i (the table is in flash: BehaviourInputs::bearing_bam).
+int16_t bearing_of(const BehaviourInputs& in, uint8_t i) {
+  return flash_read(in.bearing_bam[i]);
+}
+
 // True when a sonar in the rear sector (the bumper sector turned round) reads closer than
 // collide_mm: backing off would run into it.
 bool rear_blocked(const BehaviourConfig& cfg, const BehaviourInputs& in) {
   const int32_t rear_from_bam = 32768 - static_cast<int32_t>(cfg.collide_arc_bam);
   for (uint8_t i = 0; i < in.sonar_count; ++i) {
-    if (abs32(in.bearing_bam[i]) >= rear_from_bam && in.range_mm[i] < cfg.collide_mm) return true;
+    if (abs32(bearing_of(in, i)) >= rear_from_bam && in.range_mm[i] < cfg.collide_mm) return true;
   }
   return false;
 }
@@ -35,11 +40,11 @@ void collision_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint3
     uint16_t closest_mm = cfg.collide_mm;
     bool hit = false;
     for (uint8_t i = 0; i < in.sonar_count; ++i) {
-      if (in_arc(in.bearing_bam[i], cfg.collide_arc_bam) && in.range_mm[i] < closest_mm) {
+      if (in_arc(bearing_of(in, i), cfg.collide_arc_bam) && in.range_mm[i] < closest_mm) {
         closest_mm = in.range_mm[i];
         hit = true;
         // Obstacle on the left (bearing > 0) -> turn right; straight ahead -> turn left.
-        st.turn_left = in.bearing_bam[i] <= 0;
+        st.turn_left = bearing_of(in, i) <= 0;
       }
     }
     if (!hit) {
@@ -77,9 +82,9 @@ void avoid_step(const BehaviourConfig& cfg, const BehaviourInputs& in, uint32_t 
   int32_t left_push = 0;   // obstacles on the left (bearing >= 0), in mm of penetration
   int32_t right_push = 0;  // obstacles on the right (bearing < 0)
   for (uint8_t i = 0; i < in.sonar_count; ++i) {
-    if (!in_arc(in.bearing_bam[i], cfg.avoid_arc_bam) || in.range_mm[i] >= cfg.avoid_mm) continue;
+    if (!in_arc(bearing_of(in, i), cfg.avoid_arc_bam) || in.range_mm[i] >= cfg.avoid_mm) continue;
     const int32_t depth_mm = static_cast<int32_t>(cfg.avoid_mm) - in.range_mm[i];
-    if (in.bearing_bam[i] >= 0) {
+    if (bearing_of(in, i) >= 0) {
       left_push = max_of(left_push, depth_mm);
     } else {
       right_push = max_of(right_push, depth_mm);

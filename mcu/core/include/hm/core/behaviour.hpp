@@ -79,8 +79,10 @@ constexpr BehaviourConfig kDefaultBehaviourConfig = {
 
 /// Everything the behaviours read in one cycle. Pointers must stay valid during behaviours_step().
 struct BehaviourInputs {
-  const uint16_t* range_mm;    ///< latest range of each sonar; kRangeNoEcho when none
-  const int16_t* bearing_bam;  ///< mounting angle of each sonar relative to straight ahead
+  const uint16_t* range_mm;  ///< latest range of each sonar; kRangeNoEcho when none
+  /// Mounting angle of each sonar relative to straight ahead: an HM_FLASH table (the directions
+  /// are the robot's constants; read with flash_read()).
+  const int16_t* bearing_bam;
   uint8_t sonar_count;  ///< entries in range_mm / bearing_bam (0 allowed, pointers may be null)
   int32_t x_mm;         ///< pose estimate, world frame
   int32_t y_mm;
