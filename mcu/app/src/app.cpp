@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "app_state.hpp"
+#include "hm/core/flash.hpp"
 #include "hm/core/util.hpp"
 #include "hm/hal/adc.hpp"
 #include "hm/hal/encoder.hpp"
@@ -21,8 +22,10 @@ constexpr OdometryParams kOdoParams = make_odometry_params(kGeometry);
 
 #if HM_CFG_APP_LANDMARK
 /// Ground sensor: white floor reads low, dark tape high (10-bit ADC), 3-sample debounce at 10 ms,
-/// gate 150 mm (tape lines must be > 300 mm apart), at most 120 mm travelled on one tape.
-constexpr LandmarkConfig kLandmarkConfig = {600, 450, true, 3, 150, 120, kGroundSensorFwdMm, 0};
+/// gate 150 mm (tape lines must be > 300 mm apart), at most 120 mm travelled on one tape. In flash
+/// (read with flash_read()), like kSquareExecutor: both are only copied into their owners.
+constexpr LandmarkConfig kLandmarkConfig HM_FLASH = {
+    600, 450, true, 3, 150, 120, kGroundSensorFwdMm, 0};
 #endif
 
 constexpr BehaviourConfig behaviour_config() {
@@ -43,7 +46,7 @@ constexpr ExecutorConfig square_executor() {
   c.stall_ms = 1000;
   return c;
 }
-constexpr ExecutorConfig kSquareExecutor = square_executor();
+constexpr ExecutorConfig kSquareExecutor HM_FLASH = square_executor();
 #endif  // HM_CFG_APP_SQUARE
 
 void feed_watchdog(void* /*ctx*/) {
@@ -150,7 +153,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   const PoseMm p = current_pose();
   BehaviourInputs in;
   in.range_mm = a.range_mm;
-  in.bearing_bam = a.bearing_bam;
+  in.bearing_bam = kSlotBearings.bam;
   in.sonar_count = kRangeSlots;
   in.x_mm = p.x_mm;
   in.y_mm = p.y_mm;
@@ -166,7 +169,7 @@ void task_control(void* /*ctx*/, uint32_t now_ms) {
   in.manual = a.manual;
 
   const DriveMode mode = drive_mode_of(a.robot_mode);
-  behaviours_step(kAppBehaviourConfig, in, now_ms, mode, a.bst, a.arb);
+  behaviours_step(flash_read(kAppBehaviourConfig), in, now_ms, mode, a.bst, a.arb);
   MotorCmd m = a.arb.prioritize();
 #if HM_CFG_APP_SQUARE
   if (a.robot_mode == static_cast<uint8_t>(proto::RobotMode::Square)) {
@@ -251,7 +254,7 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.wp_index = 0;
   a.goal_seq = 0;
 #if HM_CFG_APP_SQUARE
-  a.motion = MotionExecutor(kSquareExecutor);
+  a.motion = MotionExecutor(flash_read(kSquareExecutor));
   a.square_next = kSquareSegments;
   a.final_turn = false;
   a.goal_has_heading = false;
@@ -259,17 +262,11 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.control_delta = WheelCounts{0, 0};
 #endif
   behaviour_state_reset(a.bst);
-  a.arb = Arbiter<kBehaviourCount>();
+  a.arb.clear();
   behaviours_init(a.arb);
   for (uint8_t i = 0; i < kRangeSlots; ++i) {
     a.range_mm[i] = kRangeNoEcho;
     a.range_ms[i] = 0;
-    a.bearing_bam[i] =
-        kSonarSweep
-            ? static_cast<int16_t>(static_cast<int32_t>(kSweepScheduleDefaults.sweep_min_bam) +
-                                   static_cast<int32_t>(i) * kSweepScheduleDefaults.sweep_step_bam)
-            : static_cast<int16_t>(
-                  static_cast<uint16_t>(static_cast<uint32_t>(i) * 65536u / kSonarCount));
   }
   a.enc = EncoderTracker(kEncoderQuadrature, kMotorTauMs);
   hal::EncoderCounts raw;
@@ -281,10 +278,10 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
   a.telemetry_pose = a.odo.pose();
   a.telemetry_ms = 0;
 #if HM_CFG_APP_LANDMARK
-  a.landmark = LandmarkDetector(kLandmarkConfig, a.landmarks, 0);
+  a.landmark = LandmarkDetector(flash_read(kLandmarkConfig), a.landmarks, 0);
 #endif
   a.event_count = 0;
-  a.sched = Scheduler<kTaskCount>(kTickBudgetMs, feed_watchdog, nullptr);
+  a.sched.reset(kTickBudgetMs, feed_watchdog, nullptr);
   memset(&a.status, 0, sizeof(a.status));
   a.status.mode = DriveMode::Stop;
   a.status.winner = BehaviourId::Count;
@@ -296,11 +293,12 @@ void reset_state(uint32_t now_us, const BootInfo& boot) {
 
 }  // namespace
 
-const BehaviourConfig kAppBehaviourConfig = behaviour_config();
+const BehaviourConfig kAppBehaviourConfig HM_FLASH = behaviour_config();
+const SlotBearings kSlotBearings HM_FLASH = make_slot_bearings();
 App g_app;
 
 #if HM_CFG_APP_SQUARE
-#define HM_APP_MOTION_INIT motion(kSquareExecutor),
+#define HM_APP_MOTION_INIT motion(flash_read(kSquareExecutor)),
 #else
 #define HM_APP_MOTION_INIT
 #endif
@@ -312,7 +310,7 @@ App g_app;
 #if HM_CFG_APP_LANDMARK
 App::App()
     : HM_APP_MOTION_INIT odo(kOdoParams),
-      landmark(kLandmarkConfig, landmarks, 0) HM_APP_SELFTEST_INIT {}
+      landmark(flash_read(kLandmarkConfig), landmarks, 0) HM_APP_SELFTEST_INIT {}
 #else
 App::App() : HM_APP_MOTION_INIT odo(kOdoParams) HM_APP_SELFTEST_INIT {}
 #endif
@@ -381,12 +379,12 @@ __attribute__((noinline)) void app_init(uint32_t now_us, const BootInfo& boot) {
   reset_state(now_us, boot);
   map_init(now_us);
   App& a = g_app;
-  a.sched.add("sense", task_sense, nullptr, kSenseMs, 0);
-  a.sched.add("control", task_control, nullptr, kControlMs, 1);
-  a.sched.add("grid", task_grid, nullptr, kGridMs, 3);
-  a.sched.add("map_tx", task_map_tx, nullptr, kMapTxMs, 5);
-  a.sched.add("telemetry", task_telemetry, nullptr, kTelemetryMs, 7);
-  a.sched.add("status", task_status, nullptr, kStatusMs, kStatusMs);
+  a.sched.add(HM_FLASH_STR("sense"), task_sense, nullptr, kSenseMs, 0);
+  a.sched.add(HM_FLASH_STR("control"), task_control, nullptr, kControlMs, 1);
+  a.sched.add(HM_FLASH_STR("grid"), task_grid, nullptr, kGridMs, 3);
+  a.sched.add(HM_FLASH_STR("map_tx"), task_map_tx, nullptr, kMapTxMs, 5);
+  a.sched.add(HM_FLASH_STR("telemetry"), task_telemetry, nullptr, kTelemetryMs, 7);
+  a.sched.add(HM_FLASH_STR("status"), task_status, nullptr, kStatusMs, kStatusMs);
   send_hello();
   post_event(proto::EventId::Boot, boot.reset_cause_flags);
   if (boot.last_assert_id != 0) post_event(proto::EventId::AssertFailed, boot.last_assert_id);
@@ -433,7 +431,7 @@ Status app_set_landmarks(const Landmark* table, uint8_t count) {
   if (count > kMaxLandmarks) return Status::Full;
   App& a = g_app;
   for (uint8_t i = 0; i < count; ++i) a.landmarks[i] = table[i];
-  a.landmark = LandmarkDetector(kLandmarkConfig, a.landmarks, count);
+  a.landmark = LandmarkDetector(flash_read(kLandmarkConfig), a.landmarks, count);
   return Status::Ok;
 #else
   (void)table;

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app_state.hpp"
+#include "hm/core/flash.hpp"
 #include "hm/core/util.hpp"
 #include "hm/hal/system.hpp"
 
@@ -72,13 +73,14 @@ Status on_waypoints(const proto::Waypoints& w) {
 
 Status on_velocity(const proto::Velocity& v) {
   App& a = g_app;
-  a.manual = velocity_to_duty(v.v_mm_s, v.omega_mrad_s, kAppBehaviourConfig);
+  a.manual = velocity_to_duty(v.v_mm_s, v.omega_mrad_s, flash_read(kAppBehaviourConfig));
   a.manual_until_ms = a.now_ms + (v.timeout_ms != 0 ? v.timeout_ms : kVelocityTimeoutMs);
   return Status::Ok;
 }
 
 #if HM_CFG_APP_STRIP_RESTORE
 Status on_strip_restore(const proto::StripRestore& r) {
+  if (r.length_cells > kGridStripMaxCells) return Status::Invalid;  // longer than any window here
   EvictedStrip s;
   s.x0_cells = r.origin_x_cells;
   s.y0_cells = r.origin_y_cells;
@@ -92,9 +94,10 @@ Status on_strip_restore(const proto::StripRestore& r) {
 #endif
 
 // Decodes the payload into a message of type M and runs @p handle; Acks the result. Returns false
-// when the payload did not decode (counted as garbage, Acked with the decode status).
+// when the payload did not decode (counted as garbage, Acked with the decode status). noinline:
+// one message is live at a time, but inlined into link_poll() every type's would share its frame.
 template <typename M, typename H>
-bool handle(const proto::Frame& f, H handle_fn, bool ack) {
+__attribute__((noinline)) bool handle(const proto::Frame& f, H handle_fn, bool ack) {
   M m;
   const Status s = proto::decode_message(f, &m);
   if (s != Status::Ok) {
@@ -188,13 +191,18 @@ void on_frame(const proto::Frame& f) {
 
 }  // namespace
 
-bool link_write(size_t wire_bytes) {
+// noinline: one frame for every message type's send, not one inlined into each caller's.
+__attribute__((noinline)) bool link_send_payload(proto::MsgType type, proto::PayloadWriter write,
+                                                 const void* msg) {
   App& a = g_app;
-  if (hal::uart_tx_free() < wire_bytes) {
+  const hal::UartTxWindow w = hal::uart_tx_window();
+  size_t wire_bytes = 0;
+  if (proto::encode_frame(type, write, msg, a.tx_seq, proto::ByteSpan{w.ring, w.mask, w.start},
+                          w.free_bytes, &wire_bytes) != Status::Ok) {
     bump(a.status.tx_dropped);
     return false;
   }
-  hal::uart_write(a.tx_buf, static_cast<uint16_t>(wire_bytes));
+  hal::uart_tx_commit(static_cast<uint16_t>(wire_bytes));
   a.tx_seq = static_cast<uint8_t>(a.tx_seq + 1u);
   bump(a.status.tx_frames);
   return true;
@@ -227,7 +235,7 @@ void send_hello() {
   h.protocol_version = proto::kProtocolVersion;
   h.schema_hash = proto::kSchemaHash;
   h.mcu_id = HM_CFG_MCU_ID;
-  strncpy(h.board_name, HM_CFG_BOARD_NAME, sizeof(h.board_name));
+  flash_strncpy(h.board_name, HM_FLASH_STR(HM_CFG_BOARD_NAME), sizeof(h.board_name));
   h.grid_w_cells = HM_CFG_APP_GRID ? kGridW : 0;
   h.grid_h_cells = HM_CFG_APP_GRID ? kGridH : 0;
   h.cell_mm = kGridCellMm;
@@ -305,8 +313,9 @@ void send_telemetry() {
   }
   t.mode = a.robot_mode;
   uint8_t flags = 0;
+  const uint16_t avoid_mm = flash_read(kAppBehaviourConfig.avoid_mm);
   for (uint8_t i = 0; i < kRangeSlots; ++i) {
-    if (a.range_mm[i] < kAppBehaviourConfig.avoid_mm) {
+    if (a.range_mm[i] < avoid_mm) {
       flags = static_cast<uint8_t>(flags | (1u << (kSonarSweep ? 0 : (i & 7u))));
     }
   }

@@ -33,6 +33,25 @@ constexpr uint8_t kSweepSlots =
                              kSweepScheduleDefaults.sweep_step_bam +
                          1);
 constexpr uint8_t kRangeSlots = kSonarSweep ? kSweepSlots : kSonarCount;
+/// Direction of each range slot relative to straight ahead (signed bam): sweep step i, or ring
+/// sensor i, exactly the bearing the SonarScheduler reports for its readings.
+struct SlotBearings {
+  int16_t bam[kRangeSlots];
+};
+constexpr SlotBearings make_slot_bearings() {
+  SlotBearings t{};
+  for (uint8_t i = 0; i < kRangeSlots; ++i) {
+    t.bam[i] =
+        kSonarSweep
+            ? static_cast<int16_t>(static_cast<int32_t>(kSweepScheduleDefaults.sweep_min_bam) +
+                                   static_cast<int32_t>(i) * kSweepScheduleDefaults.sweep_step_bam)
+            : static_cast<int16_t>(
+                  static_cast<uint16_t>(static_cast<uint32_t>(i) * 65536u / kSonarCount));
+  }
+  return t;
+}
+/// The slots' bearings (HM_FLASH: BehaviourInputs::bearing_bam; read with flash_read()).
+extern const SlotBearings kSlotBearings HM_FLASH;
 /// A range slot older than this reads as "no echo" (a dead sonar must not keep a stale obstacle).
 constexpr uint16_t kRangeMaxAgeMs = 500;
 /// Pose snapshots kept for PoseCorrection (taken with each Telemetry).
@@ -42,8 +61,9 @@ constexpr uint8_t kSquareSegments = 8;
 constexpr int32_t kSquareSideMm = 914;
 /// Scheduled tasks: sense, control, grid, map_tx, telemetry, status.
 constexpr uint8_t kTaskCount = 6;
-/// Behaviour tuning of this robot (default tuning with the configured wheel base).
-extern const BehaviourConfig kAppBehaviourConfig;
+/// Behaviour tuning of this robot (default tuning with the configured wheel base). HM_FLASH: read
+/// it with flash_read().
+extern const BehaviourConfig kAppBehaviourConfig HM_FLASH;
 /// Events waiting to go out as StatusLog.
 constexpr uint8_t kEventQueue = HM_CFG_APP_REDUCED ? 2 : 4;
 /// SonarScan batches are sent at most this long after their first reading.
@@ -88,7 +108,6 @@ struct App {
   // --- link
   proto::FrameDecoder<kRxFrameBytes> rx;
   uint8_t tx_seq;
-  uint8_t tx_buf[kTxFrameBytes];
   uint32_t last_rx_ms;
   BootInfo boot;
   bool mounts_due;  // the SonarMounts after the last Hello are still to be sent
@@ -115,8 +134,7 @@ struct App {
   // --- control
   BehaviourState bst;
   Arbiter<kBehaviourCount> arb;
-  uint16_t range_mm[kRangeSlots];
-  int16_t bearing_bam[kRangeSlots];
+  uint16_t range_mm[kRangeSlots];  // directions: kSlotBearings (constants, in flash)
   uint16_t range_ms[kRangeSlots];  // low 16 bits of now_ms at the reading (ages < 65 s)
 
   // --- odometry and landmarks
@@ -167,21 +185,17 @@ StripQueue& strips();
 // app_link.cpp
 /// Drains the UART into the frame decoder and handles every complete frame.
 void link_poll();
-/// Writes an encoded frame of @p wire_bytes from g_app.tx_buf when the UART has room for all of
-/// it; advances the sequence number and counts tx_frames, else counts tx_dropped. Returns true
-/// when written.
-bool link_write(size_t wire_bytes);
-/// Encodes @p m as the next frame and writes it to the UART if the whole frame fits; returns false
-/// (and counts tx_dropped) when it does not.
+/// Encodes the message at @p msg of @p type (payload written by @p write) as the next frame
+/// straight into the UART's tx buffer (hal::uart_tx_window(): no frame buffer of the app's own)
+/// and sends it if the whole frame fits: advances the sequence number and counts tx_frames.
+/// Returns false (and counts tx_dropped) when it does not fit.
+bool link_send_payload(proto::MsgType type, proto::PayloadWriter write, const void* msg);
+/// link_send_payload() of message @p m.
 template <typename M>
 bool link_send(const M& m) {
-  size_t wire_bytes = 0;
-  if (proto::encode_frame(m, g_app.tx_seq, g_app.tx_buf, sizeof(g_app.tx_buf), &wire_bytes) !=
-      Status::Ok) {
-    if (g_app.status.tx_dropped != 0xFFFFu) ++g_app.status.tx_dropped;
-    return false;
-  }
-  return link_write(wire_bytes);
+  return link_send_payload(
+      M::kType,
+      [](proto::Writer& w, const void* msg) { write_payload(w, *static_cast<const M*>(msg)); }, &m);
 }
 /// True when the UART tx buffer can take a frame of the largest size the app sends.
 inline bool link_has_room() {
