@@ -2,8 +2,8 @@
 # The Uno firmware's single-channel odometry adds no error of its own (issue 16): the noise-free
 # HandyBoard robot (handyboard_ideal: every error and noise term 0) explores the lab arena on the
 # reduced firmware; its odometry must end within 0.15 m of the truth, with the heading within 8 deg
-# (one edge is 5.3 deg of heading on this robot) at every estimate along the run, and the
-# exploration must finish with coverage >= 0.90. Before the encoder tracker modelled the motors'
+# at every estimate along the run, and the exploration must finish with coverage >= 0.90 (host_sim
+# drives the firmware's compile-time geometry: 65 mm wheels, 200 mm base, 1440 edges per turn). Before the encoder tracker modelled the motors'
 # lag (EncoderTracker, motor_tau_ms) the edges of every reversed wheel were counted backwards
 # while it coasted: 3.1 m and up to 176 deg off, coverage 0.886.
 # Usage: handyboard_odometry_check.sh SIM_UNO SOURCE_DIR TMP

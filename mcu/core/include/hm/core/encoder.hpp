@@ -41,9 +41,9 @@ struct WheelCounts {
 ///
 /// Single-channel encoders count edges, not direction. A wheel told to reverse keeps turning the
 /// old way while its motor decelerates (time constant motor_tau_ms), so taking the direction
-/// from the new command at once counts those edges backwards: on the HandyBoard robot (11 mm per
-/// count, 0.12 m wheel base) about one count per wheel per reversal, 5 degrees of heading each,
-/// and the behaviours reverse a wheel many times a minute. The tracker therefore runs the
+/// from the new command at once counts those edges backwards: about 9 mm of travel per wheel
+/// after a reversal from full speed at tau = 80 ms, some 5 degrees of heading on a 0.2 m wheel
+/// base, and the behaviours reverse a wheel many times a minute. The tracker therefore runs the
 /// motor's first-order lag on the commanded duty (implicit Euler, integer) and gives each
 /// update's edges the sign of the modelled wheel's mean speed over the interval.
 class EncoderTracker {
