@@ -26,12 +26,12 @@
 /// Active window 16 x 16 cells of 50 mm (0.8 m square), mapped on board: 128 B of cells + 23 B
 /// GridView, 51 B strip queue (2 strips of 16 cells, sealed and kept across a watchdog reset in
 /// .noinit), 20 B delta tracker (16 blocks of 2 x 8 cells, 8-bit sums) = 222 B; the rest of the
-/// image 957 B. The whole image: 1179 B static RAM, 869 B left for the stack (reserve 512 B; 272 B
-/// high-water measured in emulation, hm_avrsim_uno_mission), 30.2 KB of the 32 KB flash (with LTO,
-/// cmake/boards/uno.cmake). 32 x 32 fits the RAM with a 128 B margin (1633 B static + 266 B
-/// measured high-water = 1899 B, but 415 B left is under the 512 B reserve, and the mission's
-/// Telemetry share falls to 32 of the 35 frames it requires: the 64 B tx ring); 34 x 34 needs
-/// 289 delta blocks (1979 B); 48 x 48 would need ~1 KB less of the rest.
+/// image 971 B. The whole image: 1193 B static RAM, 855 B left for the stack (reserve 512 B; 272 B
+/// high-water measured in emulation, hm_avrsim_uno_mission), 31,462 B of the 32,256 B optiboot
+/// leaves (with LTO, cmake/boards/uno.cmake). 32 x 32 fits the RAM with a 128 B margin (about
+/// 1647 B static + 266 B measured high-water = 1913 B, but 401 B left is under the 512 B reserve,
+/// and the mission's Telemetry share falls to 32 of the 35 frames it requires: the 64 B tx ring);
+/// 34 x 34 needs 289 delta blocks (1979 B); 48 x 48 would need ~1 KB less of the rest.
 #define HM_CFG_GRID_W 16
 #define HM_CFG_GRID_H 16
 #define HM_CFG_GRID_CELL_MM 50
