@@ -8,6 +8,10 @@ add_link_options(-mmcu=${HM_MCU} -Wl,--gc-sections)
 # (the flash the board's bootloader leaves), or when the ELF pulls in the heap or float
 # emulation (tools/avr-size-check.sh does the checking).
 function(hm_avr_firmware tgt)
+  if(NOT HM_APP_FLASH_BYTES)
+    message(FATAL_ERROR "HM_APP_FLASH_BYTES is not set: the board file (cmake/boards/*.cmake) must "
+                        "give the flash its bootloader leaves to the application")
+  endif()
   add_custom_command(TARGET ${tgt} POST_BUILD
     COMMAND ${CMAKE_OBJCOPY} -O ihex -R .eeprom $<TARGET_FILE:${tgt}> $<TARGET_FILE_DIR:${tgt}>/${tgt}.hex
     COMMAND bash ${CMAKE_SOURCE_DIR}/tools/avr-size-check.sh $<TARGET_FILE:${tgt}> ${HM_MCU}

@@ -14,7 +14,9 @@ size_out=$(avr-size -C --mcu="$mcu" "$elf")
 echo "$size_out" | sed 's/^/  /'
 data=$(echo "$size_out" | awk '/^Data:/ {print $2}')
 prog=$(echo "$size_out" | awk '/^Program:/ {print $2}')
-if [ -z "$data" ]; then echo "avr-size-check: cannot read Data size of $elf" >&2; exit 1; fi
+if [ -z "$data" ] || [ -z "$prog" ]; then
+  echo "avr-size-check: cannot read the Program / Data sizes of $elf" >&2; exit 1
+fi
 free=$((ram - data))
 flash_of=""
 [ "$flash" -gt 0 ] && flash_of=" of ${flash} B"

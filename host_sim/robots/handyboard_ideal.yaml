@@ -1,8 +1,8 @@
 # The HandyBoard lab robot without errors: handyboard.yaml with every error and noise term at 0
 # (wheel diameters, base width, slip, sonar range, light and ground sensor noise). The physics
-# stays: the 30 degree cone, specular reflection, the single-channel encoders' 16 edges per wheel
-# turn, the motors' lag. A run with this robot shows what the firmware's odometry and the mapping
-# alone get wrong.
+# stays: the 30 degree cone, specular reflection, single-channel encoders, the motors' lag (host_sim
+# drives the firmware's compile-time wheel geometry, see its note at start-up). A run with this
+# robot shows what the firmware's odometry and the mapping alone get wrong.
 # Units: metres, seconds, degrees where the key says _deg. Errors are fractions of nominal.
 name: handyboard_ideal
 drive:

@@ -37,10 +37,10 @@ def check(ok, what):
 h, fr, so, en, fw, st = a["hello"], a["frames"], a["sonar"], a["encoders"], a["firmware"], a["stack"]
 check(h["received"] >= 1 and h["valid"], "Hello received with matching protocol version / schema hash (%d received)" % h["received"])
 check(h["board_name"] == board and h["sonar_count"] == sonars, "Hello from board %r with %d sonars" % (h["board_name"], h["sonar_count"]))
-# Telemetry every 200 ms in the reduced (Uno) build, else 100 ms. The Uno's 64 B transmit ring
-# has room for the next frame less often: a Telemetry that finds it full is dropped (issue 16:
-# rings sized from measured peaks), so the Uno is held to 70 %.
-rate, share = (5, 0.7) if board == "uno" else (10, 0.8)
+# Telemetry every 200 ms in the reduced (Uno) build, else 100 ms; a Telemetry that finds the
+# transmit ring full is dropped. The Uno's ring was 64 B, one largest frame: this mission got 34 to
+# 38 of its 50 Telemetry frames through; at 128 B (issue 16: rings sized from measured peaks) 44.
+rate, share = (5, 0.8) if board == "uno" else (10, 0.8)
 check(fr["telemetry"] >= int(sim_s * rate * share), "telemetry frames: %d in %.0f s (%d ms period)" % (fr["telemetry"], sim_s, 1000 // rate))
 check(fr["rejected"] == 0 and fr["decode_errors"] == 0, "no rejected or undecodable frames (%d / %d)" % (fr["rejected"], fr["decode_errors"]))
 check(so["triggers"] > 0 and so["short_triggers"] == 0, "trigger pulses >= 10 us: %d (short: %d)" % (so["triggers"], so["short_triggers"]))
@@ -52,8 +52,8 @@ check(en["edges_driven"] > 100 and rep["distance_m"] > 0.05, "robot moved: %.2f 
 for side in ("left", "right"):
     t, f = en["true_%s_counts" % side], en["firmware_%s_counts" % side]
     if board == "uno":
-        # Single channel: the firmware signs each count by the last motor command, so a wheel still
-        # coasting forward after a reversal counts backwards (the HandyBoard encoder's known limit).
+        # Single channel: the firmware signs each count by its model of the motor's lag on the
+        # command (EncoderTracker); a count near a reversal can still take the wrong sign.
         n = en["true_%s_transitions" % side]
         check(abs(f - t) <= 0.3 * n + 50, "firmware %s encoder total %d follows the wheel (%d, %d transitions)" % (side, f, t, n))
     else:

@@ -141,9 +141,9 @@ TEST(EncoderTracker, SingleChannelEdgesFollowTheMotorLagThroughReversals) {
   double path_m = 0.0;  // |travel|, what the encoder counts
   uint16_t edges = 0;
   for (uint32_t ms = 0; ms < 60000; ms += 10) {
-    // Chatter as behaviours do when their inputs flicker: forward 60 ms, back 40 ms. The wheel
+    // Chatter as behaviours do when their inputs flicker: forward 60 ms, back 200 ms. The wheel
     // never reaches full speed and its direction lags the command by a large part of each phase.
-    const int16_t duty = ms % 100 < 60 ? kDuty : static_cast<int16_t>(-kDuty);
+    const int16_t duty = ms % 260 < 60 ? kDuty : static_cast<int16_t>(-kDuty);
     lag.set_motor_direction(duty, 0);
     naive.set_motor_direction(duty, 0);
     const double target = kFullSpeedMps * (duty > 0 ? 1.0 : -1.0);
@@ -163,10 +163,28 @@ TEST(EncoderTracker, SingleChannelEdgesFollowTheMotorLagThroughReversals) {
   const double lag_err = std::fabs(double(lag.total().left) - truth_edges);
   const double naive_err = std::fabs(double(naive.total().left) - truth_edges);
   EXPECT_GT(edges, 300);  // the wheel went a long way back and forth
-  // Measured: 7 edges off after 1200 reversals (the edges of a 10 ms update that straddles the
-  // zero crossing share one sign); the command's sign alone is 255 edges off.
-  EXPECT_LT(lag_err, 15.0);
+  // Measured: 1 edge off after 460 reversals; the command's sign alone is 305 edges off (and
+  // counting every edge forwards would be 2063).
+  EXPECT_LT(lag_err, 8.0);
   EXPECT_GT(naive_err, 100.0);
+}
+
+// The modelled speed reaches a small command after a large one (no dead band from the integer
+// steps): full speed forward, then a crawl backwards; the crawl's edges count backwards.
+TEST(EncoderTracker, SingleChannelLagReachesASlowReverse) {
+  hm::EncoderTracker t(false, 80);
+  hm::hal::EncoderCounts raw{0, 0, 0};
+  t.reset(raw, 0);
+  uint32_t ms = 0;
+  t.set_motor_direction(255, 255);
+  for (int k = 0; k < 100; ++k) t.update(raw, ms += 10);
+  t.set_motor_direction(-5, 300);  // 300: beyond full scale, clamped
+  for (int k = 0; k < 300; ++k) t.update(raw, ms += 10);
+  raw.left = 10;
+  raw.right = 10;
+  const hm::WheelCounts d = t.update(raw, ms += 10);
+  EXPECT_EQ(d.left, -10);
+  EXPECT_EQ(d.right, 10);
 }
 
 }  // namespace

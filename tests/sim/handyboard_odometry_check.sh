@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The Uno firmware's single-channel odometry adds no error of its own (issue 16): the noise-free
+# The Uno firmware's single-channel odometry stays on the truth (issue 16): the noise-free
 # HandyBoard robot (handyboard_ideal: every error and noise term 0) explores the lab arena on the
 # reduced firmware; its odometry must end within 0.15 m of the truth, with the heading within 8 deg
 # at every estimate along the run, and the exploration must finish with coverage >= 0.90 (host_sim
-# drives the firmware's compile-time geometry: 65 mm wheels, 200 mm base, 1440 edges per turn). Before the encoder tracker modelled the motors'
-# lag (EncoderTracker, motor_tau_ms) the edges of every reversed wheel were counted backwards
-# while it coasted: 3.1 m and up to 176 deg off, coverage 0.886.
+# drives the firmware's compile-time geometry: 65 mm wheels, 200 mm base, 1440 edges per turn).
+# Before the encoder tracker modelled the motors' lag (EncoderTracker, motor_tau_ms) the edges of
+# every reversed wheel were counted backwards while it coasted: 3.1 m and up to 176 deg off,
+# coverage 0.886.
 # Usage: handyboard_odometry_check.sh SIM_UNO SOURCE_DIR TMP
 set -u
 sim=$1; src=$2; tmp=$3
@@ -16,6 +17,12 @@ rm -rf "$tmp"; mkdir -p "$tmp"
 python3 - "$tmp/run/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
+missing = [k for k in ("odometry_error_at_stamp_m", "heading_at_stamp_max_deg", "coverage",
+                       "exploration_done", "firmware") if k not in r]
+if missing:
+    print("FAIL: report.json lacks " + ", ".join(missing)); sys.exit(1)
+# The bridge fuses no gyro on this robot, so its estimate is the firmware's odometry, and the
+# heading at the estimates' stamps is the odometry's.
 odo, head = r["odometry_error_at_stamp_m"], r["heading_at_stamp_max_deg"]
 print("handyboard_ideal on the uno firmware: odometry %.3f m off at the end, heading at most %.1f deg "
       "off, coverage %.3f, done %s at %.0f s, %d collisions"

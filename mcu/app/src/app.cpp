@@ -233,6 +233,9 @@ void task_status(void* /*ctx*/, uint32_t /*now_ms*/) {
   g_app.worst_tick_us = 0;
 }
 
+static_assert(kMotorTauMs <= EncoderTracker::kMaxMotorTauMs,
+              "HM_CFG_MOTOR_TAU_MS: the encoder's lag model takes at most 255 ms");
+
 void reset_state(uint32_t now_us, const BootInfo& boot) {
   App& a = g_app;
   a.last_us = now_us;

@@ -12,26 +12,28 @@
 #define HM_CFG_SONAR_SWEEP 1
 /// Capacity of the port's echo-edge queue (all sensors), entries of 6 bytes.
 #define HM_CFG_SONAR_EDGE_QUEUE 8
-/// 1: quadrature (A/B) encoders; 0: single-channel, direction from the last motor command.
+/// 1: quadrature (A/B) encoders; 0: single-channel, direction from the motor command.
 #define HM_CFG_ENCODER_QUADRATURE 0
 /// The gear motors' time constant (host_sim/robots/handyboard.yaml: motor_tau_s 0.08): a reversed
 /// wheel's edges keep the old direction until the modelled wheel has slowed through zero.
 #define HM_CFG_MOTOR_TAU_MS 80
-/// UART to the bridge: default baud and ring buffer sizes (bytes, powers of two <= 256).
+/// UART to the bridge: default baud and ring buffer sizes (bytes, powers of two <= 256). The
+/// transmit ring holds two largest frames: at 64 B (one) the emulated mission
+/// (hm_avrsim_uno_mission) got 34-38 of its 50 Telemetry frames through, at 128 B 44.
 #define HM_CFG_UART_BAUD 115200UL
 #define HM_CFG_UART_RX_BYTES 64
-#define HM_CFG_UART_TX_BYTES 64
+#define HM_CFG_UART_TX_BYTES 128
 
 // --- Mapping core (HIMM grid, sonar rays, VFH; see mcu/core/docs/grid.md) ---
 /// Active window 16 x 16 cells of 50 mm (0.8 m square), mapped on board: 128 B of cells + 23 B
 /// GridView, 51 B strip queue (2 strips of 16 cells, sealed and kept across a watchdog reset in
 /// .noinit), 20 B delta tracker (16 blocks of 2 x 8 cells, 8-bit sums) = 222 B; the rest of the
-/// image 971 B. The whole image: 1193 B static RAM, 855 B left for the stack (reserve 512 B; 272 B
-/// high-water measured in emulation, hm_avrsim_uno_mission), 31,462 B of the 32,256 B optiboot
-/// leaves (with LTO, cmake/boards/uno.cmake). 32 x 32 fits the RAM with a 128 B margin (about
-/// 1647 B static + 266 B measured high-water = 1913 B, but 401 B left is under the 512 B reserve,
-/// and the mission's Telemetry share falls to 32 of the 35 frames it requires: the 64 B tx ring);
-/// 34 x 34 needs 289 delta blocks (1979 B); 48 x 48 would need ~1 KB less of the rest.
+/// image 1035 B. The whole image: 1257 B static RAM, 791 B left for the stack (reserve 512 B; 277
+/// B high-water measured in emulation, hm_avrsim_uno_mission), 31,572 B of the 32,256 B optiboot
+/// leaves (with LTO, cmake/boards/uno.cmake). 32 x 32 would be about 1711 B static + ~270 B
+/// measured high-water + the 128 B margin = ~2110 B: over, and under the 512 B build reserve (the
+/// 128 B tx ring costs the 64 B that made it fit before); 48 x 48 would need ~1 KB less of the
+/// rest.
 #define HM_CFG_GRID_W 16
 #define HM_CFG_GRID_H 16
 #define HM_CFG_GRID_CELL_MM 50

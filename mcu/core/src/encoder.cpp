@@ -15,7 +15,7 @@ EncoderTracker::EncoderTracker(bool quadrature, uint16_t motor_tau_ms)
       total_{0, 0},
       last_ms_(0),
       invalid_(0),
-      motor_tau_ms_(motor_tau_ms),
+      motor_tau_ms_(motor_tau_ms > kMaxMotorTauMs ? kMaxMotorTauMs : motor_tau_ms),
       cmd_left_(0),
       cmd_right_(0),
       speed_left_(0),
@@ -34,22 +34,32 @@ void EncoderTracker::reset(const hal::EncoderCounts& raw, uint32_t now_ms) {
 }
 
 void EncoderTracker::set_motor_direction(int16_t left_duty, int16_t right_duty) {
-  cmd_left_ = left_duty;
-  cmd_right_ = right_duty;
+  cmd_left_ = clamp_duty(left_duty);
+  cmd_right_ = clamp_duty(right_duty);
 }
 
-int8_t EncoderTracker::advance(int16_t& speed, int16_t cmd, uint32_t dt_ms, int8_t dir) const {
-  if (motor_tau_ms_ == 0) return cmd > 0 ? 1 : cmd < 0 ? -1 : dir;
-  // tau * dv/dt = cmd - v over dt by the trapezoid rule: v moves by the fraction
-  // dt / (tau + dt / 2) of the gap (1 - exp(-dt / tau) to within 0.1 % at dt = tau / 8; 1 from
-  // dt = 2 tau on), in 1/64 steps. 16-bit throughout: |gap| <= 2 * 255, times 64 < 32768.
-  const uint16_t tau2 = static_cast<uint16_t>(2u * motor_tau_ms_);
-  const uint16_t dt = dt_ms > tau2 ? tau2 : static_cast<uint16_t>(dt_ms);
-  const int16_t frac_q6 = static_cast<int16_t>(static_cast<uint16_t>(128u * dt) / (tau2 + dt));
-  const int16_t before = speed;
-  const int16_t gap = static_cast<int16_t>(cmd - before);
-  speed = static_cast<int16_t>(before + static_cast<int16_t>(gap * frac_q6) / 64);
-  const int16_t mean2 = static_cast<int16_t>(before + speed);  // its sign is the travel's
+int16_t EncoderTracker::clamp_duty(int16_t duty) {
+  return duty > hal::kMotorDutyMax    ? hal::kMotorDutyMax
+         : duty < -hal::kMotorDutyMax ? static_cast<int16_t>(-hal::kMotorDutyMax)
+                                      : duty;
+}
+
+int8_t EncoderTracker::advance(int16_t& speed_duty, int16_t cmd_duty, uint32_t dt_ms,
+                               int8_t dir) const {
+  if (motor_tau_ms_ == 0) return cmd_duty > 0 ? 1 : cmd_duty < 0 ? -1 : dir;
+  // The lag tau * dv/dt = cmd - v over dt (rationale: encoder.hpp). 16-bit throughout: tau <=
+  // kMaxMotorTauMs keeps 128 * dt < 65536, |gap| <= 2 * kMotorDutyMax keeps gap * 64 < 32768.
+  const uint16_t tau2_ms = static_cast<uint16_t>(2u * motor_tau_ms_);
+  const uint16_t dt = dt_ms > tau2_ms ? tau2_ms : static_cast<uint16_t>(dt_ms);
+  const uint16_t den = static_cast<uint16_t>(tau2_ms + dt);
+  const int16_t frac_q6 =
+      static_cast<int16_t>(static_cast<uint16_t>(128u * dt + den / 2u) / den);  // rounded
+  const int16_t before = speed_duty;
+  const int16_t gap = static_cast<int16_t>(cmd_duty - before);
+  int16_t step = static_cast<int16_t>(static_cast<int16_t>(gap * frac_q6) / 64);
+  if (step == 0 && frac_q6 != 0) step = gap > 0 ? 1 : gap < 0 ? -1 : 0;  // no dead band
+  speed_duty = static_cast<int16_t>(before + step);
+  const int16_t mean2 = static_cast<int16_t>(before + speed_duty);  // its sign is the travel's
   return mean2 > 0 ? 1 : mean2 < 0 ? -1 : dir;
 }
 

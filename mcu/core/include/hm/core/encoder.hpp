@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "hm/hal/encoder.hpp"
+#include "hm/hal/motor.hpp"
 
 namespace hm {
 
@@ -44,23 +45,31 @@ struct WheelCounts {
 /// from the new command at once counts those edges backwards: about 9 mm of travel per wheel
 /// after a reversal from full speed at tau = 80 ms, some 5 degrees of heading on a 0.2 m wheel
 /// base, and the behaviours reverse a wheel many times a minute. The tracker therefore runs the
-/// motor's first-order lag on the commanded duty (implicit Euler, integer) and gives each
-/// update's edges the sign of the modelled wheel's mean speed over the interval.
+/// motor's first-order lag on the commanded duty and gives each update's edges the sign of the
+/// modelled wheel's mean speed over the interval. The lag is stepped by the trapezoid rule: the
+/// speed moves by dt / (tau + dt / 2) of its gap to the command (1 - exp(-dt / tau) to within
+/// 0.1 % at dt = tau / 8, the whole gap from dt = 2 tau on), in rounded 1/64 steps of at least one
+/// duty unit, so it never overshoots and reaches the command. A command takes effect from the
+/// previous update() (at most one sense period early).
 class EncoderTracker {
  public:
+  /// Largest motor time constant the 16-bit lag model takes (ms); larger values are clamped.
+  static constexpr uint16_t kMaxMotorTauMs = 255;
+
   /// @p quadrature: true when the port decodes A/B (counters are signed), false for
   /// single-channel encoders (counters only increase; the direction comes from the motor
-  /// command through the motor's lag, @p motor_tau_ms, 0 = none: the last command's sign).
-  /// Starts from a zero baseline; call reset() with the first reading.
+  /// command through the motor's lag, @p motor_tau_ms in [0, kMaxMotorTauMs], 0 = none: the last
+  /// non-zero command's sign). Starts from a zero baseline; call reset() with the first reading.
   explicit EncoderTracker(bool quadrature = true, uint16_t motor_tau_ms = 0);
 
-  /// Takes @p raw, read at @p now_ms, as the new baseline: totals and the invalid count restart
-  /// at 0; the modelled wheel speeds restart at rest.
+  /// Takes @p raw, read at @p now_ms (ms; 0 when the caller's clock starts there), as the new
+  /// baseline: totals and the invalid count restart at 0; the modelled wheel speeds at rest.
   void reset(const hal::EncoderCounts& raw, uint32_t now_ms = 0);
 
-  /// Records the motor command (signed duties as given to hal::motor_set), in force from now on.
-  /// For single-channel encoders a wheel at rest (modelled speed 0) keeps the direction it last
-  /// turned (a coasting wheel turns the way it was driven). No effect for quadrature.
+  /// Records the motor command (signed duties as given to hal::motor_set, clamped to
+  /// +-kMotorDutyMax). For single-channel encoders a wheel at rest (modelled speed 0) keeps the
+  /// direction it last turned (a coasting wheel turns the way it was driven). No effect for
+  /// quadrature.
   void set_motor_direction(int16_t left_duty, int16_t right_duty);
 
   /// Consumes a new reading @p raw taken at @p now_ms (ms, wrapping; the same clock as reset());
@@ -75,16 +84,18 @@ class EncoderTracker {
   uint16_t invalid_transitions() const { return invalid_; }
 
  private:
-  /// One wheel's motor lag: the modelled speed (duty units) steps towards the command; returns
-  /// the direction (+1 / -1) of the mean speed over the step, @p dir when it is 0.
-  int8_t advance(int16_t& speed, int16_t cmd, uint32_t dt_ms, int8_t dir) const;
+  /// One wheel's motor lag over dt_ms: speed_duty steps towards cmd_duty; returns the direction
+  /// (+1 / -1) of the mean speed over the step, @p dir when it is 0.
+  int8_t advance(int16_t& speed_duty, int16_t cmd_duty, uint32_t dt_ms, int8_t dir) const;
+  /// duty clamped to +-kMotorDutyMax.
+  static int16_t clamp_duty(int16_t duty);
 
   hal::EncoderCounts last_;
   WheelCounts total_;
   uint32_t last_ms_;
   uint16_t invalid_;
   uint16_t motor_tau_ms_;
-  int16_t cmd_left_;
+  int16_t cmd_left_;  // last commands, duty units
   int16_t cmd_right_;
   int16_t speed_left_;  // modelled wheel speeds, duty units
   int16_t speed_right_;
