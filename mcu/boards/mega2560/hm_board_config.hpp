@@ -24,8 +24,9 @@
 /// queue, 427 B delta tracker = 3981 B; the rest of the image 2239 B. The whole image: 6220 B
 /// static RAM (1972 B left for the stack, reserve 1 KB; 374 B high-water measured in emulation,
 /// hm_avrsim_mission). 90 x 90 fits with a 256 B margin (7154 B static + 374 B measured
-/// high-water = 7528 B; tools/quality at 90 x 90 maps no better than at 80 x 80); 96 x 96 is 7781 B static (over by ~220 B); 92 and 94 cost far more in
-/// delta blocks (no divisor of their edge makes blocks near 36 cells).
+/// high-water = 7528 B; tools/quality at 90 x 90 maps no better than at 80 x 80); 96 x 96 is 7781 B
+/// static (over by ~220 B); 92 and 94 cost far more in delta blocks (no divisor of their edge makes
+/// blocks near 36 cells).
 #define HM_CFG_GRID_W 80
 #define HM_CFG_GRID_H 80
 #define HM_CFG_GRID_CELL_MM 50
