@@ -413,6 +413,37 @@ void stage_rays(Fnv64& h) {
   }
 }
 
+/// Single-channel encoders through the motor-lag model (EncoderTracker with a time constant):
+/// random commands (beyond full scale too), edge bursts and update intervals, with a long gap now
+/// and then, for two time constants (one at the model's limit). Hashes every signed count step,
+/// the totals and the invalid count.
+void stage_encoder_lag(Fnv64& h) {
+  Rng rng{0x5EED1A6u};
+  const uint16_t kTausMs[] = {80, hm::EncoderTracker::kMaxMotorTauMs};
+  for (const uint16_t tau_ms : kTausMs) {
+    hm::EncoderTracker enc(false, tau_ms);
+    hm::hal::EncoderCounts raw{0, 0, 0};
+    uint32_t now_ms = 0xFFFFF000u;  // wraps during the run
+    enc.reset(raw, now_ms);
+    for (uint16_t i = 0; i < 3000; ++i) {
+      if ((rng.next_u32() & 7u) == 0) {
+        const int16_t l = static_cast<int16_t>(static_cast<int32_t>(rng.next_u16() % 601u) - 300);
+        const int16_t r = static_cast<int16_t>(static_cast<int32_t>(rng.next_u16() % 601u) - 300);
+        enc.set_motor_direction(l, r);
+      }
+      raw.left = static_cast<uint16_t>(raw.left + (rng.next_u32() % 21u));
+      raw.right = static_cast<uint16_t>(raw.right + (rng.next_u32() % 21u));
+      now_ms += (rng.next_u32() & 255u) == 0 ? 70000u : 5u + rng.next_u32() % 21u;
+      const hm::WheelCounts d = enc.update(raw, now_ms);
+      h.add_i32(d.left);
+      h.add_i32(d.right);
+    }
+    h.add_i32(enc.total().left);
+    h.add_i32(enc.total().right);
+    h.add_u16(enc.invalid_transitions());
+  }
+}
+
 struct Stage {
   const char* name;
   void (*run)(Fnv64& h);
@@ -423,7 +454,7 @@ const Stage kStages[] = {
     {"isqrt", stage_isqrt},       {"mul_q15", stage_mul_q15},
     {"rounding", stage_rounding}, {"odometry", stage_odometry},
     {"grid", stage_grid},         {"grid_odometry", stage_grid_odometry},
-    {"rays", stage_rays},
+    {"rays", stage_rays},         {"encoder_lag", stage_encoder_lag},
 };
 
 void write_str(const char* s) {
