@@ -1,6 +1,8 @@
 // Encoder count extension (see hm/core/encoder.hpp).
 #include "hm/core/encoder.hpp"
 
+#include "hm/core/util.hpp"
+
 namespace hm {
 
 namespace {
@@ -15,7 +17,7 @@ EncoderTracker::EncoderTracker(bool quadrature, uint16_t motor_tau_ms)
       total_{0, 0},
       last_ms_(0),
       invalid_(0),
-      motor_tau_ms_(motor_tau_ms > kMaxMotorTauMs ? kMaxMotorTauMs : motor_tau_ms),
+      motor_tau_ms_(min_of<uint16_t>(motor_tau_ms, kMaxMotorTauMs)),
       cmd_left_(0),
       cmd_right_(0),
       speed_left_(0),
@@ -34,14 +36,9 @@ void EncoderTracker::reset(const hal::EncoderCounts& raw, uint32_t now_ms) {
 }
 
 void EncoderTracker::set_motor_direction(int16_t left_duty, int16_t right_duty) {
-  cmd_left_ = clamp_duty(left_duty);
-  cmd_right_ = clamp_duty(right_duty);
-}
-
-int16_t EncoderTracker::clamp_duty(int16_t duty) {
-  return duty > hal::kMotorDutyMax    ? hal::kMotorDutyMax
-         : duty < -hal::kMotorDutyMax ? static_cast<int16_t>(-hal::kMotorDutyMax)
-                                      : duty;
+  constexpr int16_t kLo = -hal::kMotorDutyMax;
+  cmd_left_ = clamp<int16_t>(left_duty, kLo, hal::kMotorDutyMax);
+  cmd_right_ = clamp<int16_t>(right_duty, kLo, hal::kMotorDutyMax);
 }
 
 int8_t EncoderTracker::advance(int16_t& speed_duty, int16_t cmd_duty, uint32_t dt_ms,

@@ -87,8 +87,6 @@ class EncoderTracker {
   /// One wheel's motor lag over dt_ms: speed_duty steps towards cmd_duty; returns the direction
   /// (+1 / -1) of the mean speed over the step, @p dir when it is 0.
   int8_t advance(int16_t& speed_duty, int16_t cmd_duty, uint32_t dt_ms, int8_t dir) const;
-  /// duty clamped to +-kMotorDutyMax.
-  static int16_t clamp_duty(int16_t duty);
 
   hal::EncoderCounts last_;
   WheelCounts total_;
