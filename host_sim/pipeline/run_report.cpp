@@ -133,6 +133,35 @@ void add_map_scores(const link::BridgeCore& core, const mapping::TruthGrid& trut
                          {"estimated_occupied_cells", c.estimated_occupied}};
 }
 
+/// window.pgm against the firmware's own RAM: the bridge's mirror of the board's window, built
+/// from GridDeltas alone, holds what the board holds (issue 16's "dump the map from the board").
+void add_window_check(const link::BridgeCore& core, const FirmwareTarget& t,
+                      nlohmann::ordered_json& rep) {
+  int16_t ox = 0;
+  int16_t oy = 0;
+  uint8_t w = 0;
+  uint8_t h = 0;
+  const link::WindowMirror& m = core.window();
+  if (!m.valid() || !t.firmware_window(ox, oy, w, h)) return;
+  uint32_t equal = 0;
+  for (int32_t y = 0; y < m.height_cells(); ++y) {
+    for (int32_t x = 0; x < m.width_cells(); ++x) {
+      const uint8_t board = t.firmware_window_code(static_cast<int16_t>(m.origin_x_cells() + x),
+                                                   static_cast<int16_t>(m.origin_y_cells() + y));
+      equal += board == m.code(x, y) ? 1u : 0u;
+    }
+  }
+  const uint32_t cells = uint32_t(m.width_cells()) * m.height_cells();
+  rep["window_check"] = {{"board_origin_x_cells", ox},
+                         {"board_origin_y_cells", oy},
+                         {"board_w_cells", w},
+                         {"board_h_cells", h},
+                         {"same_origin", ox == m.origin_x_cells() && oy == m.origin_y_cells()},
+                         {"cells", cells},
+                         {"equal_cells", equal},
+                         {"equal_fraction", cells > 0 ? double(equal) / cells : 0.0}};
+}
+
 /// The map of a pty run lives in handymap-bridge (its export has its own report.html): no image
 /// here, and never a stale map.png left in the folder by an earlier run.
 mapping::IoResult write_pty_report(const std::string& dir, const nlohmann::ordered_json& rep) {
@@ -183,6 +212,7 @@ nlohmann::ordered_json build_report(const RunOutcome& o) {
     rep["exploration_reason"] = o.core->exploration_reason();
     rep["bridge_linked"] = o.core->linked();
     if (o.truth != nullptr) add_map_scores(*o.core, *o.truth, rep);
+    add_window_check(*o.core, t, rep);
     if (o.coverage != nullptr) {
       rep["time_to_90_s"] = o.coverage->time_to_90_s;  // -1: never reached
       rep["time_to_95_s"] = o.coverage->time_to_95_s;

@@ -171,6 +171,15 @@ Pose2 Runner::firmware_pose() const {
   return geo::pose_of_mm_bam(st.x_mm, st.y_mm, st.heading_bam);
 }
 
+bool Runner::firmware_window(int16_t& origin_x_cells, int16_t& origin_y_cells, uint8_t& w_cells,
+                             uint8_t& h_cells) const {
+  return app::app_window(&origin_x_cells, &origin_y_cells, &w_cells, &h_cells);
+}
+
+uint8_t Runner::firmware_window_code(int16_t x_cells, int16_t y_cells) const {
+  return app::app_window_code(x_cells, y_cells);
+}
+
 void Runner::set_run_meta(const std::string& key, const std::string& value) {
   if (!replay_) log_.meta[key] = value;
 }

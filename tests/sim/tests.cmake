@@ -64,3 +64,14 @@ if(TARGET handymap-sim-uno)
                    ${CMAKE_BINARY_DIR}/test-tmp/handyboard_odometry)
   set_tests_properties(sim.handyboard_noise_free_odometry PROPERTIES LABELS "sim;no-asan" TIMEOUT 120)
 endif()
+
+# The board's HIMM window dumped to the PC (issue 16, the HandyBoard lab's "dump the map"): the
+# bridge's window.pgm / window.png, built from GridDeltas alone, must hold what the firmware's own
+# RAM holds at the end of the run (window_check in report.json), on the Uno and the Mega images.
+if(TARGET handymap-sim-uno)
+  add_test(NAME sim.window_dump
+           COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/window_dump_check.sh
+                   $<TARGET_FILE:handymap-sim-uno> $<TARGET_FILE:handymap-sim> ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/test-tmp/window_dump)
+  set_tests_properties(sim.window_dump PROPERTIES LABELS "sim;no-asan" TIMEOUT 180)
+endif()

@@ -82,6 +82,8 @@ void BridgeCore::on_hello(const proto::Hello& h, double /*now_s*/) {
         std::to_string(cfg_.map.resolution_m * 1000.0) +
         " mm: strips and deltas are not merged into the counts layer");
   }
+  // The window is sent again in full after this Hello (MapSnapshotRequest below).
+  window_.reset(h.grid_w_cells, h.grid_h_cells);
   if (!cfg_.sonar_mounts.empty()) {
     registration_.set_mounts(cfg_.sonar_mounts);
     have_mounts_ = true;
@@ -227,6 +229,7 @@ void BridgeCore::on_strip(const proto::GridStrip& s) {
 
 void BridgeCore::on_delta(const proto::GridDelta& d) {
   ++counters_.grid_deltas;
+  window_.apply(d);
   const proto::Hello& h = session_.hello();
   if (h.grid_w_cells == 0 || std::lround(cfg_.map.resolution_m * 1000.0) != h.cell_mm) return;
   for (const CountCell& c : count_cells(d, h.grid_w_cells)) map_.set_count_code(c.cell, c.code);

@@ -27,8 +27,14 @@ mapping::IoResult export_bridge(const BridgeCore& core, const std::string& dir,
     for (auto it = extra_report.begin(); it != extra_report.end(); ++it)
       report[it.key()] = it.value();
   }
-  return mapping::export_run(core.map(), dir, trajs, fe != nullptr ? &fe->frontiers() : nullptr,
-                             report);
+  mapping::IoResult r = mapping::export_run(core.map(), dir, trajs,
+                                            fe != nullptr ? &fe->frontiers() : nullptr, report);
+  // The board's window alone, when one came in (a board built without the grid sends none).
+  if (r.ok && core.window().valid()) {
+    r = write_window_images(core.window(), core.hello().count_max, dir + "/window.pgm",
+                            dir + "/window.png");
+  }
+  return r;
 }
 
 mapping::IoResult BridgeCore::export_to(const std::string& dir,

@@ -87,6 +87,13 @@ nlohmann::ordered_json BridgeCore::report_json() const {
       {"grid_h_cells", h.grid_h_cells},
       {"cell_mm", h.cell_mm},
       {"sonar_count", h.sonar_count}};
+  // The board's own window as the GridDeltas alone gave it (window.pgm / window.png).
+  j["window"] = {{"received", window_.valid()},
+                 {"origin_x_cells", window_.origin_x_cells()},
+                 {"origin_y_cells", window_.origin_y_cells()},
+                 {"w_cells", window_.width_cells()},
+                 {"h_cells", window_.height_cells()},
+                 {"observed_cells", window_.observed_cells()}};
   j["explore"] = exploration_.strategy();
   j["exploration_done"] = exploration_.done();
   j["exploration_reason"] = exploration_.reason();

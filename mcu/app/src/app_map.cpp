@@ -291,6 +291,33 @@ void map_tx() {
 #endif
 }
 
+bool app_window(int16_t* origin_x_cells, int16_t* origin_y_cells, uint8_t* w_cells,
+                uint8_t* h_cells) {
+#if HM_CFG_APP_GRID
+  *origin_x_cells = g_view.origin_x();
+  *origin_y_cells = g_view.origin_y();
+  *w_cells = g_view.width();
+  *h_cells = g_view.height();
+  return true;
+#else
+  (void)origin_x_cells;
+  (void)origin_y_cells;
+  (void)w_cells;
+  (void)h_cells;
+  return false;
+#endif
+}
+
+uint8_t app_window_code(int16_t x_cells, int16_t y_cells) {
+#if HM_CFG_APP_GRID
+  return g_view.contains(x_cells, y_cells) ? g_view.code_at(x_cells, y_cells) : 0;
+#else
+  (void)x_cells;
+  (void)y_cells;
+  return 0;
+#endif
+}
+
 uint8_t app_strips_queued() {
 #if HM_CFG_APP_GRID
   return strips().size();

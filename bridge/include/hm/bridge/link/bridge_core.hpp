@@ -29,6 +29,7 @@
 #include "hm/bridge/link/link_stats.hpp"
 #include "hm/bridge/link/pose_corrections.hpp"
 #include "hm/bridge/link/strip_tracker.hpp"
+#include "hm/bridge/link/window_mirror.hpp"
 #include "hm/bridge/mapping/exploration_control.hpp"
 #include "hm/bridge/mapping/export.hpp"
 #include "hm/bridge/mapping/global_map.hpp"
@@ -135,6 +136,8 @@ class BridgeCore final : private LinkHandler {
   /// Counters of every part (a snapshot, valid until the next call).
   const LinkStats& stats() const;
   const mapping::GlobalMap& map() const { return map_; }
+  /// The firmware's HIMM window from GridDeltas alone (window_mirror.hpp).
+  const WindowMirror& window() const { return window_; }
   /// The run is over: re-renders the map's log-odds layer from every reading with the walls
   /// mapped by now known from the start (GlobalMap::rerender_knowing_walls; a no-op unless
   /// BridgeConfig::refine_map). Call once, before scoring and exporting the map.
@@ -244,6 +247,7 @@ class BridgeCore final : private LinkHandler {
   mapping::ScanRegistration registration_;
   slam::MapCorrection slam_;
   StripTracker strips_;
+  WindowMirror window_;  ///< the firmware's window from GridDeltas alone (window.pgm)
   PoseCorrections corrections_;
   mapping::ExplorationControl exploration_;
   Counters counters_;

@@ -91,6 +91,23 @@ class FirmwareTarget {
   /// The inputs recorded so far, to be written as sensors.csv; null when the target records none.
   virtual const SensorLog* recorded_log() const = 0;
 
+  /// The firmware's HIMM window as its own RAM holds it: origin (global cells) and size into the
+  /// references. False (nothing written) when the target cannot read the firmware's memory.
+  virtual bool firmware_window(int16_t& origin_x_cells, int16_t& origin_y_cells, uint8_t& w_cells,
+                               uint8_t& h_cells) const {
+    (void)origin_x_cells;
+    (void)origin_y_cells;
+    (void)w_cells;
+    (void)h_cells;
+    return false;
+  }
+  /// HIMM code (hm/core/himm.hpp) of global cell (x_cells, y_cells) in that RAM (0 outside).
+  virtual uint8_t firmware_window_code(int16_t x_cells, int16_t y_cells) const {
+    (void)x_cells;
+    (void)y_cells;
+    return 0;
+  }
+
   /// Adds the target's own report keys (firmware counters, emulator figures) to @p rep; @p wall_s
   /// is the run's wall-clock time, s.
   virtual void add_report(nlohmann::ordered_json& rep, double wall_s) const = 0;

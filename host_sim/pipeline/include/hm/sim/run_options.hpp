@@ -39,7 +39,7 @@ inline RunOptionHandles add_run_options(CLI::App& app, RunSettings& s) {
   app.add_option("--cell-mm", s.cell_mm, "bridge map cell size, mm (default: the firmware's cell)")
       ->check(CLI::Range(5, 500));
   app.add_option("--out", s.out_dir,
-                 "output directory (map.pgm/yaml/png, counts.pgm, trajectory.csv, "
+                 "output directory (map.pgm/yaml/png, counts.pgm, window.pgm/png, trajectory.csv, "
                  "sensors.csv, report.json, report.html)");
   h.pty = app.add_flag("--pty", s.pty,
                        "firmware UART on a pseudo-terminal for handymap-bridge; real time");

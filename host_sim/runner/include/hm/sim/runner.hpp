@@ -108,6 +108,10 @@ class Runner final : public FirmwareTarget {
   const MapFrame& frame() const override { return frame_; }
   /// The firmware's odometry (AppStatus), map frame.
   Pose2 firmware_pose() const override;
+  /// The natively built firmware's window (app_window(); false in a build without the grid).
+  bool firmware_window(int16_t& origin_x_cells, int16_t& origin_y_cells, uint8_t& w_cells,
+                       uint8_t& h_cells) const override;
+  uint8_t firmware_window_code(int16_t x_cells, int16_t y_cells) const override;
   /// Start pose in the world frame (the firmware's map frame origin).
   const Pose2& start_world() const { return frame_.origin_world; }
   /// World -> map frame (the firmware's start frame) and back.

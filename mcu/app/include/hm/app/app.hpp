@@ -79,6 +79,13 @@ Status app_set_landmarks(const Landmark* table, uint8_t count);
 const AppStatus& app_status();
 /// Strips waiting for their StripAck in the queue kept across resets (0 without the grid).
 uint8_t app_strips_queued();
+/// The HIMM window's origin (global cells of its first column and row) and size in cells into
+/// the non-null pointers. Returns false (nothing written) in a build without the grid.
+bool app_window(int16_t* origin_x_cells, int16_t* origin_y_cells, uint8_t* w_cells,
+                uint8_t* h_cells);
+/// HIMM code (0 never observed, count + 1; hm/core/himm.hpp) of global cell (x_cells, y_cells);
+/// 0 outside the window or without the grid.
+uint8_t app_window_code(int16_t x_cells, int16_t y_cells);
 
 }  // namespace app
 }  // namespace hm
