@@ -56,8 +56,8 @@ TEST(WindowMirror, AScrollKeepsTheCellsThatStayAndClearsThoseThatEnter) {
   add(d, 5, 3);   // global (11, 21)
   add(d, 11, 9);  // global (13, 22)
   m.apply(d);
-  m.apply(delta(11, 19));  // one column east, one row south
-  EXPECT_EQ(m.code(0, 2), 4);  // global (11, 21)
+  m.apply(delta(11, 19));             // one column east, one row south
+  EXPECT_EQ(m.code(0, 2), 4);         // global (11, 21)
   EXPECT_EQ(m.observed_cells(), 1u);  // (13, 22) left the window (y 19..21)
   for (int32_t y = 0; y < 3; ++y) EXPECT_EQ(m.code(3, y), 0) << y;  // the column that entered
   m.reset(4, 3);  // a new Hello: nothing until the firmware resends its window

@@ -2,6 +2,9 @@
 /// The run's files from a BridgeCore (bridge_export.hpp).
 #include "hm/bridge/link/bridge_export.hpp"
 
+#include <filesystem>
+#include <system_error>
+
 namespace hm::link {
 
 mapping::IoResult export_bridge(const BridgeCore& core, const std::string& dir,
@@ -29,10 +32,15 @@ mapping::IoResult export_bridge(const BridgeCore& core, const std::string& dir,
   }
   mapping::IoResult r = mapping::export_run(core.map(), dir, trajs,
                                             fe != nullptr ? &fe->frontiers() : nullptr, report);
-  // The board's window alone, when one came in (a board built without the grid sends none).
+  // The board's window alone, when one came in (a board built without the grid sends none: then
+  // no window image from an earlier run is left in the folder either).
   if (r.ok && core.window().valid()) {
     r = write_window_images(core.window(), core.hello().count_max, dir + "/window.pgm",
                             dir + "/window.png");
+  } else if (r.ok) {
+    std::error_code ec;
+    std::filesystem::remove(dir + "/window.pgm", ec);
+    std::filesystem::remove(dir + "/window.png", ec);
   }
   return r;
 }

@@ -3,8 +3,8 @@
 /// alone (no strips, no global map): the HandyBoard lab's "dump the map to the PC and view it".
 /// Cells hold the firmware's 4-bit codes (0 never observed, count + 1 otherwise; hm/core/himm.hpp).
 /// The window keeps its cells when it scrolls (cells that stay keep their code, cells that enter
-/// start never observed, as in the firmware's grid), and a MapSnapshotRequest after each Hello makes
-/// the firmware resend all of it.
+/// start never observed, as in the firmware's grid), and a MapSnapshotRequest after each Hello
+/// makes the firmware resend all of it.
 #pragma once
 #include <cstdint>
 #include <string>
