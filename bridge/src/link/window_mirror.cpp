@@ -62,7 +62,7 @@ mapping::IoResult write_window_images(const WindowMirror& m, uint8_t count_max,
       const int32_t code = m.code(x, y);
       const int32_t count = std::min<int32_t>(code - 1, top);
       gray[size_t(row) * size_t(w) + size_t(x)] =
-          code == 0 ? 205 : static_cast<uint8_t>(254 - (count * 254 + top / 2) / top);
+          static_cast<uint8_t>(code == 0 ? 205 : 254 - (count * 254 + top / 2) / top);
     }
   }
   {
