@@ -94,6 +94,9 @@ TEST(WindowMirror, ImagesAreNorthUpWithUnknownFreeAndCeilingShades) {
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
   std::remove(pgm.c_str());
   std::remove(png.c_str());
+  // The shared writer refuses pixels that do not fill the size, and writes nothing.
+  EXPECT_FALSE(mapping::write_gray_images(pgm, png, 2, 2, {1, 2, 3}, 1).ok);
+  EXPECT_FALSE(std::ifstream(pgm).good());
 }
 
 }  // namespace

@@ -2,10 +2,7 @@
 /// WindowMirror (window_mirror.hpp).
 #include "hm/bridge/link/window_mirror.hpp"
 
-#include <png.h>
-
 #include <algorithm>
-#include <fstream>
 
 namespace hm::link {
 
@@ -65,31 +62,8 @@ mapping::IoResult write_window_images(const WindowMirror& m, uint8_t count_max,
           static_cast<uint8_t>(code == 0 ? 205 : 254 - (count * 254 + top / 2) / top);
     }
   }
-  {
-    std::ofstream f(pgm_path, std::ios::binary | std::ios::trunc);
-    f << "P5\n" << w << " " << h << "\n255\n";
-    f.write(reinterpret_cast<const char*>(gray.data()), std::streamsize(gray.size()));
-    if (!f) return mapping::IoResult{false, "cannot write " + pgm_path};
-  }
   const int32_t scale = std::max(1, 256 / std::max(w, h));
-  std::vector<uint8_t> px(size_t(w * scale) * size_t(h * scale));
-  for (int32_t r = 0; r < h * scale; ++r) {
-    for (int32_t c = 0; c < w * scale; ++c) {
-      px[size_t(r) * size_t(w * scale) + size_t(c)] =
-          gray[size_t(r / scale) * size_t(w) + size_t(c / scale)];
-    }
-  }
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  img.width = png_uint_32(w * scale);
-  img.height = png_uint_32(h * scale);
-  img.format = PNG_FORMAT_GRAY;
-  if (png_image_write_to_file(&img, png_path.c_str(), 0, px.data(), 0, nullptr) == 0) {
-    const std::string msg = img.message;
-    png_image_free(&img);
-    return mapping::IoResult{false, png_path + ": " + msg};
-  }
-  return mapping::IoResult{true, ""};
+  return mapping::write_gray_images(pgm_path, png_path, w, h, gray, scale);
 }
 
 }  // namespace hm::link

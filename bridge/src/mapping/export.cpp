@@ -251,6 +251,38 @@ IoResult write_map_png(const GlobalMap& map, const std::string& path, const Expo
   return IoResult{};
 }
 
+IoResult write_gray_images(const std::string& pgm_path, const std::string& png_path, int32_t w,
+                           int32_t h, const std::vector<uint8_t>& gray, int32_t png_scale) {
+  if (w <= 0 || h <= 0 || gray.size() != size_t(w) * size_t(h) || png_scale <= 0) {
+    return fail(pgm_path, "no image to write (" + std::to_string(w) + " x " + std::to_string(h) +
+                              ", " + std::to_string(gray.size()) + " pixels)");
+  }
+  std::string pgm = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
+  pgm.append(reinterpret_cast<const char*>(gray.data()), gray.size());
+  IoResult r = write_file(pgm_path, pgm);
+  if (!r.ok) return r;
+  const int32_t sw = w * png_scale;
+  std::vector<uint8_t> px(size_t(sw) * size_t(h * png_scale));
+  for (int32_t row = 0; row < h * png_scale; ++row) {
+    for (int32_t col = 0; col < sw; ++col) {
+      px[size_t(row) * size_t(sw) + size_t(col)] =
+          gray[size_t(row / png_scale) * size_t(w) + size_t(col / png_scale)];
+    }
+  }
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  img.width = png_uint_32(sw);
+  img.height = png_uint_32(h * png_scale);
+  img.format = PNG_FORMAT_GRAY;
+  if (png_image_write_to_file(&img, png_path.c_str(), 0, px.data(), 0, nullptr) == 0) {
+    const std::string msg = img.message;
+    png_image_free(&img);
+    return fail(png_path, "PNG write failed: " + msg);
+  }
+  return IoResult{};
+}
+
 IoResult write_cells_csv(const GlobalMap& map, const std::string& path, CsvLayer layer) {
   std::string out = "x,y,value\n";
   char line[96];

@@ -46,6 +46,12 @@ IoResult write_map_pgm_yaml(const GlobalMap& map, const std::string& pgm_path,
 IoResult write_counts_pgm(const GlobalMap& map, const std::string& path,
                           const ExportRegion& region);
 
+/// Writes a w x h grey image (gray row by row, row 0 = top) as binary PGM to @p pgm_path and as
+/// a PNG with every pixel png_scale x png_scale (>= 1) to @p png_path. Fails, writing nothing, on
+/// a size that does not match gray.
+IoResult write_gray_images(const std::string& pgm_path, const std::string& png_path, int32_t w,
+                           int32_t h, const std::vector<uint8_t>& gray, int32_t png_scale);
+
 /// A polyline drawn on the PNG (world metres) in one colour.
 struct Trajectory {
   std::vector<Point2> points;
